@@ -1,0 +1,82 @@
+"""The package's own exceptions.
+
+Every error that graspqp raises on purpose derives from :class:`GraspQPError`, so a caller
+(or the ``mesh-grasp`` command) can catch one type and show one clear line. Each exception
+carries the context needed to act on it: the argument that was wrong, the problem that
+could not be solved, the answers each solver gave.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+
+class GraspQPError(Exception):
+    """Base class of every exception raised by graspqp."""
+
+
+class InvalidInputError(GraspQPError, ValueError):
+    """An argument has the wrong shape, contains NaN/inf, or is out of its range.
+
+    Attributes:
+        argument: name of the offending argument (``"points"``, ``"radius"``...), or None.
+    """
+
+    def __init__(self, message: str, argument: str | None = None) -> None:
+        super().__init__(message)
+        self.argument = argument
+
+
+class UnknownNameError(InvalidInputError, KeyError):
+    """A name (law, solver, surface kind...) is not one graspqp knows.
+
+    Attributes:
+        name: the name that was given.
+        choices: the names that would have been accepted.
+    """
+
+    def __init__(self, kind: str, name: str, choices: Sequence[str]) -> None:
+        self.name = name
+        self.choices = tuple(choices)
+        super().__init__(
+            f"unknown {kind} {name!r}; choose one of: {', '.join(self.choices)}", argument=kind
+        )
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return str(self.args[0])
+
+
+class MeshError(GraspQPError):
+    """A mesh file is missing, unreadable, empty, or cannot be made watertight.
+
+    Attributes:
+        path: the file (or description of the mesh) concerned, if any.
+    """
+
+    def __init__(self, message: str, path: str | None = None) -> None:
+        super().__init__(message)
+        self.path = path
+
+
+class NoSolutionFound(GraspQPError):
+    """No solver backend returned an answer that passed graspqp's own re-check.
+
+    Attributes:
+        problem: the problem that was posed (a :class:`graspqp.qp.QPProblem` or an LP).
+        results: one entry per backend tried, in order, each describing what that backend
+            returned and why it was rejected.
+    """
+
+    def __init__(self, message: str, problem: Any = None, results: Sequence[Any] = ()) -> None:
+        super().__init__(message)
+        self.problem = problem
+        self.results = list(results)
+
+
+class SolverNotAvailable(GraspQPError):
+    """A solver backend was asked for by name but its package is not installed."""
+
+    def __init__(self, name: str, reason: str) -> None:
+        super().__init__(f"solver backend {name!r} is not available: {reason}")
+        self.name = name
+        self.reason = reason

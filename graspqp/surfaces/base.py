@@ -1,0 +1,158 @@
+"""The surface family: what every object surface answers, and the batch it answers in.
+
+A :class:`Surface` is the surface the *fingertip centre* moves on. For point contacts
+(``fingertip_radius == 0``) that is the object's own surface; for a rounded fingertip of
+radius rho it is the extruded (offset) surface ``S_rho = {x : dist(x, object) = rho}``
+(paper, Fig. 2). Both share one outward normal field, so the control laws never need
+to know which one they are on.
+
+Conventions (DESIGN.md; tested in ``tests/test_surfaces.py``):
+
+* ``normal`` is the **outward** unit normal n̂.
+* ``(tangent1, tangent2, normal)`` is orthonormal and right-handed: t₁ × t₂ = n̂.
+* ``curvature`` is the 2x2 shape operator K in (t₁, t₂), positive on convex surfaces,
+  defined by ∂n̂/∂u = (t₁, t₂) K, where u are arc-length coordinates along t₁, t₂.
+* ``distance`` is signed: positive outside the object, negative inside.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validate import as_points
+
+__all__ = ["Surface", "SurfacePoint", "tangent_frame"]
+
+
+@dataclass(frozen=True)
+class SurfacePoint:
+    """A batch of N surface queries (every array's first axis is N).
+
+    Attributes:
+        point: (N, 3) closest point on this surface (the fingertip centre's surface).
+        contact: (N, 3) physical contact point on the object: ``point - rho * normal``
+            (equal to ``point`` for point contacts).
+        normal: (N, 3) outward unit normal n̂.
+        tangent1: (N, 3) first tangent t₁.
+        tangent2: (N, 3) second tangent t₂ = n̂ × t₁.
+        curvature: (N, 2, 2) symmetric shape operator K in (t₁, t₂).
+        distance: (N,) signed distance of the *query* point from this surface.
+        feature: (N,) integer feature id (mesh triangle for offset surfaces, -1 for
+            analytic ones); pass it back as ``hint`` to warm-start the next query.
+    """
+
+    point: NDArray[np.float64]
+    contact: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    tangent1: NDArray[np.float64]
+    tangent2: NDArray[np.float64]
+    curvature: NDArray[np.float64]
+    distance: NDArray[np.float64]
+    feature: NDArray[np.int64]
+
+    def __len__(self) -> int:
+        return int(self.point.shape[0])
+
+    @property
+    def frame(self) -> NDArray[np.float64]:
+        """(N, 3, 3) rotation matrices whose columns are (t₁, t₂, n̂)."""
+        return np.stack([self.tangent1, self.tangent2, self.normal], axis=-1)
+
+    @property
+    def tangents(self) -> NDArray[np.float64]:
+        """(N, 3, 2) matrices whose columns are (t₁, t₂)."""
+        return np.stack([self.tangent1, self.tangent2], axis=-1)
+
+
+def tangent_frame(normals: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Right-handed tangents (t₁, t₂) for (N, 3) unit normals, so that t₁ × t₂ = n̂.
+
+    t₁ is the normalized cross product of n̂ with the coordinate axis least aligned with
+    it (never degenerate). The control laws and closure tests are invariant to this
+    choice; tests check that.
+    """
+    normals = np.asarray(normals, dtype=np.float64)
+    axis_index = np.argmin(np.abs(normals), axis=-1)
+    axes = np.zeros_like(normals)
+    np.put_along_axis(axes, axis_index[..., None], 1.0, axis=-1)
+    tangent1 = np.cross(axes, normals)
+    tangent1 /= np.linalg.norm(tangent1, axis=-1, keepdims=True)
+    tangent2 = np.cross(normals, tangent1)
+    return tangent1, tangent2
+
+
+class Surface(ABC):
+    """Base class of every surface a fingertip centre can move on.
+
+    Subclasses implement :meth:`_query` on a validated (N, 3) array; the public
+    :meth:`query` validates input once for all of them.
+
+    Attributes:
+        fingertip_radius: rho, the offset between the object and this surface (0 for
+            point contacts).
+        is_convex: whether the object is convex (the paper's convergence theorems need it;
+            the code runs on any object).
+    """
+
+    fingertip_radius: float = 0.0
+    is_convex: bool = True
+
+    def query(self, points: ArrayLike, hint: ArrayLike | None = None) -> SurfacePoint:
+        """Closest surface point, frame, curvature and signed distance for each point.
+
+        Args:
+            points: (N, 3) or (3,) query points in metres.
+            hint: optional (N,) feature ids from a previous query of nearby points
+                (warm start; ignored by analytic surfaces).
+
+        Raises:
+            InvalidInputError: if ``points`` is not (N, 3) or holds NaN/inf.
+        """
+        array = as_points(points, "points")
+        hint_array = None if hint is None else np.asarray(hint, dtype=np.int64).reshape(-1)
+        if hint_array is not None and hint_array.shape[0] != array.shape[0]:
+            hint_array = None
+        return self._query(array, hint_array)
+
+    @abstractmethod
+    def _query(self, points: NDArray[np.float64], hint: NDArray[np.int64] | None) -> SurfacePoint:
+        """Answer :meth:`query` for validated (N, 3) points."""
+
+    def signed_distance(self, points: ArrayLike) -> NDArray[np.float64]:
+        """(N,) signed distance from this surface: > 0 outside, < 0 inside."""
+        return self.query(points).distance
+
+    def project(self, points: ArrayLike) -> NDArray[np.float64]:
+        """(N, 3) closest points on this surface."""
+        return self.query(points).point
+
+    @property
+    @abstractmethod
+    def centroid(self) -> NDArray[np.float64]:
+        """(3,) centroid of the object (volume centroid where known)."""
+
+    @property
+    @abstractmethod
+    def characteristic_length(self) -> float:
+        """The object's largest distance from its centroid to its surface, in metres.
+
+        Used to scale torques (closure quality) and to make step sizes and tolerances
+        independent of the object's size.
+        """
+
+    @property
+    @abstractmethod
+    def bounds(self) -> NDArray[np.float64]:
+        """(2, 3) axis-aligned bounds of this (offset) surface: min row, max row."""
+
+    @abstractmethod
+    def sample(self, count: int, rng: np.random.Generator | int | None = None) -> NDArray[np.float64]:
+        """(count, 3) random points on this surface (seeded with ``rng``)."""
+
+    def describe(self) -> str:
+        """One line naming the surface and its size, for logs and reports."""
+        return f"{type(self).__name__}(rho={self.fingertip_radius:g})"
