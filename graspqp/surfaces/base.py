@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._linalg import cross, norm
 from .._validate import as_points
 
 __all__ = ["Surface", "SurfacePoint", "tangent_frame"]
@@ -76,12 +77,22 @@ def tangent_frame(normals: NDArray[np.float64]) -> tuple[NDArray[np.float64], ND
     choice; tests check that.
     """
     normals = np.asarray(normals, dtype=np.float64)
-    axis_index = np.argmin(np.abs(normals), axis=-1)
-    axes = np.zeros_like(normals)
-    np.put_along_axis(axes, axis_index[..., None], 1.0, axis=-1)
-    tangent1 = np.cross(axes, normals)
-    tangent1 /= np.linalg.norm(tangent1, axis=-1, keepdims=True)
-    tangent2 = np.cross(normals, tangent1)
+    nx, ny, nz = normals[..., 0], normals[..., 1], normals[..., 2]
+    ax, ay, az = np.abs(nx), np.abs(ny), np.abs(nz)
+    use_x = (ax <= ay) & (ax <= az)
+    use_y = ~use_x & (ay <= az)
+    zero = np.zeros_like(nx)
+    # e_x × n = (0, -nz, ny); e_y × n = (nz, 0, -nx); e_z × n = (-ny, nx, 0)
+    tangent1 = np.stack(
+        [
+            np.where(use_x, zero, np.where(use_y, nz, -ny)),
+            np.where(use_x, -nz, np.where(use_y, zero, nx)),
+            np.where(use_x, ny, np.where(use_y, -nx, zero)),
+        ],
+        axis=-1,
+    )
+    tangent1 /= norm(tangent1)[..., None]
+    tangent2 = cross(normals, tangent1)
     return tangent1, tangent2
 
 
