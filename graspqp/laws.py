@@ -1,0 +1,196 @@
+"""The grasp control laws: desired surface velocities u̇ for all contacts.
+
+Each law maps :class:`~graspqp.residuals.Residuals` to a (B, 2k) velocity in the contacts'
+tangent coordinates (u̇₁¹, u̇₂¹, …, u̇₁ᵏ, u̇₂ᵏ); :meth:`Law.displacement` turns it into
+(B, k, 3) world vectors. Moments enter as m / L (see ``Residuals.length_scale``), so with
+L = 1 these are exactly the paper's laws:
+
+=========================  =========================================================
+``ForceResidual``          u̇ = −Ĵ_fᵀ f                                         (5)
+``MomentResidual``         u̇ = −Ĵ_mᵀ m                                         (7)
+``ExactNullSpace``         u̇ = −Ĵ_fᵀ f − 𝒩(fᵀ Ĵ_f K) Ĵ_mᵀ m,  𝒩(a) = I − a⁺a    (8)
+``ApproximateNullSpace``   u̇ = −Ĵ_fᵀ f − 𝒩(Ĵ_f) Ĵ_mᵀ m,  Ĵ_f⁺ damped            (21)
+``Switching``              u̇ = −Ĵ_fᵀ f − [‖f‖ ≤ β] Ĵ_mᵀ m                      (22)
+=========================  =========================================================
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._validate import as_positive
+from .errors import InvalidInputError, UnknownNameError
+from .residuals import Residuals
+
+__all__ = [
+    "Law",
+    "ForceResidual",
+    "MomentResidual",
+    "ExactNullSpace",
+    "ApproximateNullSpace",
+    "Switching",
+    "LAWS",
+    "get_law",
+]
+
+
+def _force_term(residuals: Residuals) -> NDArray[np.float64]:
+    """(B, 2k) Ĵ_fᵀ f: each contact's tangent components of f."""
+    return residuals.tangent_components(np.broadcast_to(residuals.force[:, None, :], residuals.points.shape))
+
+
+def _moment_term(residuals: Residuals) -> NDArray[np.float64]:
+    """(B, 2k) Ĵ_mᵀ m / L = per contact (−t₂·m, t₁·m) / L."""
+    moment = residuals.moment / residuals.length_scale
+    first = -np.sum(residuals.tangent2 * moment[:, None, :], axis=-1)
+    second = np.sum(residuals.tangent1 * moment[:, None, :], axis=-1)
+    return np.stack([first, second], axis=-1).reshape(residuals.batch_size, -1)
+
+
+class Law(ABC):
+    """Base class of the control laws.
+
+    Attributes:
+        name: the law's registry name ("force", "moment", "exact", ...).
+        needs_curvature: whether the law reads K (only the exact null-space law does).
+    """
+
+    name: str = ""
+    needs_curvature: bool = False
+
+    @abstractmethod
+    def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
+        """(B, 2k) desired surface velocity u̇ in tangent coordinates."""
+
+    def displacement(self, residuals: Residuals) -> NDArray[np.float64]:
+        """(B, k, 3) desired contact velocities as world vectors, Σ u̇ⱼ tⱼ per contact."""
+        return residuals.to_vectors(self.velocity(residuals))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+
+class ForceResidual(Law):
+    """Force residual law (5): u̇ = −Ĵ_fᵀ f, gradient descent on ½‖f‖² under unit curvature."""
+
+    name = "force"
+
+    def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
+        return -_force_term(residuals)
+
+
+class MomentResidual(Law):
+    """Moment residual law (7): u̇ = −Ĵ_mᵀ m, under the planar assumption."""
+
+    name = "moment"
+
+    def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
+        return -_moment_term(residuals)
+
+
+class ExactNullSpace(Law):
+    """Exact null-space law (8): u̇ = −Ĵ_fᵀ f − 𝒩(fᵀĴ_f K) Ĵ_mᵀ m.
+
+    a = fᵀ Ĵ_f K is a single row, so 𝒩(a) v = v − aᵀ (a·v) / (a·a); where ‖a‖ vanishes
+    (force equilibrium, or zero curvature under the contacts) 𝒩 = I. Since
+    fᵀĴ_f K 𝒩(a) = 0, the moment term never changes ½‖f‖² to first order (eq. 9).
+    """
+
+    name = "exact"
+    needs_curvature = True
+
+    def __init__(self, threshold: float = 1e-12) -> None:
+        self.threshold = as_positive(threshold, "threshold")
+
+    def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
+        force_term = _force_term(residuals)
+        moment_term = _moment_term(residuals)
+        batch, count = residuals.batch_size, residuals.contact_count
+        # a = (fᵀĴ_f) K, blockwise: a_i = (t₁ⁱ·f, t₂ⁱ·f) Kᵢ.
+        row = (force_term.reshape(batch, count, 1, 2) @ residuals.curvature).reshape(batch, -1)
+        row_square = np.sum(row * row, axis=1)
+        safe = row_square > self.threshold
+        overlap = np.sum(row * moment_term, axis=1) / np.where(safe, row_square, 1.0)
+        projected = moment_term - np.where(safe, overlap, 0.0)[:, None] * row
+        return -force_term - projected
+
+    def __repr__(self) -> str:
+        return "ExactNullSpace()"
+
+
+class ApproximateNullSpace(Law):
+    """Approximate null-space law (21): u̇ = −Ĵ_fᵀ f − 𝒩(Ĵ_f) Ĵ_mᵀ m.
+
+    𝒩(Ĵ_f) = I − Ĵ_f⁺ Ĵ_f with the damped least-squares inverse
+    Ĵ_f⁺ = Ĵ_fᵀ (Ĵ_f Ĵ_fᵀ + λ² I)⁻¹, λ = ``damping`` (paper: 0.01). Ĵ_f Ĵ_fᵀ =
+    Σᵢ (I − n̂ᵢn̂ᵢᵀ), so only a 3x3 system is solved per grasp.
+    """
+
+    name = "approximate"
+
+    def __init__(self, damping: float = 0.01) -> None:
+        self.damping = as_positive(damping, "damping")
+
+    def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
+        force_term = _force_term(residuals)
+        moment_term = _moment_term(residuals)
+        jacobian = residuals.force_jacobian  # (B, 3, 2k)
+        gram = jacobian @ jacobian.transpose(0, 2, 1)
+        gram[:, [0, 1, 2], [0, 1, 2]] += self.damping**2
+        image = (jacobian @ moment_term[..., None])  # (B, 3, 1)
+        correction = jacobian.transpose(0, 2, 1) @ np.linalg.solve(gram, image)
+        return -force_term - (moment_term - correction[..., 0])
+
+    def __repr__(self) -> str:
+        return f"ApproximateNullSpace(damping={self.damping:g})"
+
+
+class Switching(Law):
+    """Switching law (22): u̇ = u̇_f + N_a u̇_m, with N_a = 1 when ‖f‖ ≤ β, else 0 (paper β = 0.1)."""
+
+    name = "switching"
+
+    def __init__(self, beta: float = 0.1) -> None:
+        self.beta = as_positive(beta, "beta")
+
+    def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
+        active = (residuals.force_error <= self.beta)[:, None]
+        return -_force_term(residuals) - np.where(active, _moment_term(residuals), 0.0)
+
+    def __repr__(self) -> str:
+        return f"Switching(beta={self.beta:g})"
+
+
+LAWS: dict[str, type[Law]] = {
+    "force": ForceResidual,
+    "moment": MomentResidual,
+    "exact": ExactNullSpace,
+    "approximate": ApproximateNullSpace,
+    "switching": Switching,
+}
+
+
+LawLike = Union[Law, str]
+
+
+def get_law(law: LawLike, **parameters: float) -> Law:
+    """A law instance from an instance or a registry name (with keyword parameters).
+
+    Raises:
+        UnknownNameError: the name is not one of :data:`LAWS`.
+        InvalidInputError: a parameter the law does not take.
+    """
+    if isinstance(law, Law):
+        if parameters:
+            raise InvalidInputError(f"parameters {sorted(parameters)} given with a law instance {law!r}", "law")
+        return law
+    if not isinstance(law, str) or law.lower() not in LAWS:
+        raise UnknownNameError("law", str(law), LAWS)
+    try:
+        return LAWS[law.lower()](**parameters)
+    except TypeError:
+        raise InvalidInputError(f"law {law!r} does not take parameters {sorted(parameters)}", "law") from None
