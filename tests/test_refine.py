@@ -1,0 +1,118 @@
+"""Free-contact refinement: the ellipsoid's equilibria, convergence, scale covariance, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import graspqp as gq
+from graspqp.residuals import residuals_from_surface
+
+ELLIPSOID = gq.Ellipsoid([1.0, 2.0, 3.0])
+STARTS = ELLIPSOID.sample(40 * 2, rng=2024).reshape(40, 2, 3)
+
+
+def _principal_axis(points: np.ndarray) -> int:
+    """The coordinate axis along which both contacts lie (tips of one principal axis)."""
+    return int(np.argmax(np.abs(points[0] - points[1])))
+
+
+@pytest.mark.parametrize("law", ["exact", "approximate", "switching"])
+def test_null_space_laws_end_at_the_shortest_principal_axis_pair(law: str) -> None:
+    results = gq.refine_batch(ELLIPSOID, STARTS, law)
+    assert all(result.converged for result in results)
+    for result in results:
+        assert _principal_axis(result.points) == 0
+        # the contacts are the tips of the shortest axis: (±1, 0, 0)
+        assert np.allclose(np.sort(result.points[:, 0]), [-1.0, 1.0], atol=1e-3)
+        assert np.allclose(result.points[:, 1:], 0.0, atol=1e-2)
+        assert result.force_error <= 1e-4 and result.moment_error <= 1e-4
+
+
+@pytest.mark.parametrize("law", ["exact", "approximate", "switching", "force"])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_every_principal_axis_pair_is_an_equilibrium(law: str, axis: int) -> None:
+    tip = np.zeros(3)
+    tip[axis] = ELLIPSOID.semi_axes[axis]
+    start = np.stack([tip, -tip])
+    result = gq.refine(ELLIPSOID, start, law)
+    assert result.converged and result.steps == 0
+    assert np.allclose(result.points, start)
+    residuals = residuals_from_surface(ELLIPSOID.query(start), 1)
+    assert np.allclose(gq.get_law(law).velocity(residuals), 0.0)
+
+
+def test_force_law_alone_reaches_force_equilibrium_not_the_moment_one() -> None:
+    results = gq.refine_batch(ELLIPSOID, STARTS, "force", max_steps=1500)
+    force_errors = np.array([result.force_error for result in results])
+    moment_errors = np.array([result.moment_error for result in results])
+    assert np.all(force_errors < 1e-3)  # antipodal normals: f = 0
+    # ...but without the moment term most grasps keep a couple: not at a principal pair
+    assert np.mean(moment_errors > 1e-2) > 0.5
+    assert not all(result.converged for result in results)
+
+
+def test_three_contacts_end_with_coplanar_concurrent_normals() -> None:
+    starts = ELLIPSOID.sample(10 * 3, rng=7).reshape(10, 3, 3)
+    for result in gq.refine_batch(ELLIPSOID, starts, "exact"):
+        assert result.converged
+        normals, points = result.normals, result.points
+        assert abs(np.linalg.det(normals)) < 1e-3  # coplanar
+        # concurrent: the three normal lines meet at (nearly) one point
+        lines = [(points[i], normals[i]) for i in range(3)]
+        system = sum(np.eye(3) - np.outer(n, n) for _, n in lines)
+        rhs = sum((np.eye(3) - np.outer(n, n)) @ p for p, n in lines)
+        meet = np.linalg.lstsq(system, rhs, rcond=None)[0]
+        for point, normal in lines:
+            offset = meet - point
+            assert np.linalg.norm(offset - normal * (offset @ normal)) < 5e-3
+
+
+def test_refinement_is_scale_covariant() -> None:
+    small = gq.Ellipsoid([0.01, 0.02, 0.03])
+    start = STARTS[3]
+    big_result = gq.refine(ELLIPSOID, start, "approximate")
+    small_result = gq.refine(small, start * 0.01, "approximate")
+    assert big_result.steps == small_result.steps
+    assert np.allclose(big_result.points * 0.01, small_result.points, atol=1e-9)
+    assert np.allclose(big_result.history, small_result.history, atol=1e-9)
+
+
+def test_result_records_the_whole_run() -> None:
+    result = gq.refine(ELLIPSOID, STARTS[0], gq.Switching(beta=0.1))
+    assert result.history.shape == (result.steps + 1, 2)
+    assert result.trajectory.shape == (result.steps + 1, 2, 3)
+    assert np.allclose(result.trajectory[-1], result.points)
+    assert np.allclose(np.linalg.norm(result.normals, axis=1), 1.0)
+    assert result.status == "converged"
+    assert result.law == "Switching(beta=0.1)"
+
+
+def test_budget_exhausted_is_reported_not_hidden() -> None:
+    result = gq.refine(ELLIPSOID, STARTS[0], "exact", max_steps=5)
+    assert not result.converged and result.status == "max_steps" and result.steps == 5
+    assert result.history.shape == (6, 2)
+
+
+def test_initial_points_near_the_surface_are_put_on_it() -> None:
+    start = STARTS[1] * 1.01
+    result = gq.refine(ELLIPSOID, start, "exact", max_steps=0)
+    assert np.allclose(ELLIPSOID.signed_distance(result.points), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "initial, kwargs, error, fragment",
+    [
+        (np.full((2, 3), np.nan), {}, gq.InvalidInputError, "NaN"),
+        (np.zeros((2, 2)), {}, gq.InvalidInputError, "shape"),
+        (np.array([[1.0, 0.0, 0.0]]), {}, gq.InvalidInputError, "at least two"),
+        (np.array([[5.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]), {}, gq.InvalidInputError, "from the surface"),
+        (STARTS[0], {"law": "newton"}, gq.UnknownNameError, "unknown law"),
+        (STARTS[0], {"step": -0.1}, gq.InvalidInputError, "step"),
+        (STARTS[0], {"max_steps": 2.5}, gq.InvalidInputError, "max_steps"),
+        (STARTS[:2], {}, gq.InvalidInputError, "refine_batch"),
+    ],
+)
+def test_bad_input_raises_package_errors(initial, kwargs, error, fragment) -> None:
+    with pytest.raises(error, match=fragment):
+        gq.refine(ELLIPSOID, initial, **kwargs)
