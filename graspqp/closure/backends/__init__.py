@@ -1,0 +1,97 @@
+"""Registry of force-closure LP backends, by name.
+
+============  ==============================================  =====================
+name          solver                                          module
+============  ==============================================  =====================
+``daqp``      DAQP dual active set, ``daqp.solve`` LP mode     ``daqp_backend``
+``highspy``   HiGHS dual simplex via highspy, reused object    ``highspy_backend``
+``clarabel``  Clarabel interior point, set up once per size    ``clarabel_backend``
+``scipy``     HiGHS via ``scipy.optimize.linprog``             ``scipy_backend``
+``cvxpy``     cvxpy (DPP parameter W; its own LP solver)       ``cvxpy_backend``
+============  ==============================================  =====================
+
+:data:`FALLBACK_ORDER` is also the preference order: fastest first, as measured by
+``benchmarks/perf_closure.py`` (see ``benchmarks/results/perf_closure.md``). When a
+backend's answer fails the re-check, the next installed one in this order is tried.
+"""
+
+from __future__ import annotations
+
+from .base import ClosureBackend, LPAnswer
+from .clarabel_backend import ClarabelBackend
+from .cvxpy_backend import CvxpyBackend
+from .daqp_backend import DaqpBackend
+from .highspy_backend import HighspyBackend
+from .scipy_backend import ScipyHighsBackend
+from ...errors import SolverNotAvailable, UnknownNameError
+
+__all__ = [
+    "ClosureBackend",
+    "LPAnswer",
+    "FALLBACK_ORDER",
+    "closure_backends",
+    "default_closure_backend",
+    "get_backend",
+    "register_backend",
+    "backend_order",
+]
+
+_REGISTRY: dict[str, type[ClosureBackend]] = {}
+_INSTANCES: dict[str, ClosureBackend] = {}
+
+FALLBACK_ORDER: list[str] = ["daqp", "highspy", "clarabel", "scipy", "cvxpy"]
+"""Preference and fallback order (fastest first on the benchmark)."""
+
+
+def register_backend(cls: type[ClosureBackend]) -> type[ClosureBackend]:
+    """Add a backend class under ``cls.name`` (appended to the fallback order if new)."""
+    _REGISTRY[cls.name] = cls
+    if cls.name not in FALLBACK_ORDER:
+        FALLBACK_ORDER.append(cls.name)
+    _INSTANCES.pop(cls.name, None)
+    return cls
+
+
+for _cls in (DaqpBackend, HighspyBackend, ClarabelBackend, ScipyHighsBackend, CvxpyBackend):
+    register_backend(_cls)
+
+
+def closure_backends() -> tuple[str, ...]:
+    """Names of the installed backends, in preference order."""
+    return tuple(name for name in FALLBACK_ORDER if _REGISTRY[name].available())
+
+
+def default_closure_backend() -> str:
+    """The first installed backend in preference order (the fastest that passes re-checks)."""
+    installed = closure_backends()
+    if not installed:
+        raise SolverNotAvailable("any", f"none of {', '.join(FALLBACK_ORDER)} is installed")
+    return installed[0]
+
+
+def get_backend(name: str) -> ClosureBackend:
+    """The (shared, lazily created) backend instance called ``name``.
+
+    Raises:
+        UnknownNameError: no backend of that name.
+        SolverNotAvailable: its package is not installed.
+    """
+    if name not in _REGISTRY:
+        raise UnknownNameError("closure backend", str(name), tuple(FALLBACK_ORDER))
+    if name not in _INSTANCES:
+        cls = _REGISTRY[name]
+        if not cls.available():
+            raise SolverNotAvailable(name, f"package {cls.package!r} is not installed")
+        _INSTANCES[name] = cls()
+    return _INSTANCES[name]
+
+
+def backend_order(backend: str | None, fallback: bool = True) -> list[str]:
+    """Backends to try: ``backend`` (default: :func:`default_closure_backend`) first, then,
+    with ``fallback``, every other installed one in :data:`FALLBACK_ORDER`."""
+    first = default_closure_backend() if backend is None else backend
+    if first not in _REGISTRY:
+        raise UnknownNameError("closure backend", str(first), tuple(FALLBACK_ORDER))
+    if not fallback:
+        return [first]
+    return [first] + [name for name in closure_backends() if name != first]

@@ -1,0 +1,91 @@
+"""graspqp's own check of an LP answer: primal feasibility, optimality, and the margin.
+
+A backend returns x = (λ, t) and multipliers s of the rows t − λᵢ ≤ 0. Whatever status it
+reports, the answer is accepted only if every residual below is ≤ :data:`RECHECK_TOL`:
+
+* ``equality``  ‖W λ‖∞ / max(1, max|W|)                       (W λ = 0)
+* ``sum``       |1ᵀλ − 1|                                       (1ᵀλ = 1)
+* ``bound``     max(0, t − min λ)                               (λ ≥ t)
+* ``objective`` max(0, min λ − t)                               (t is as large as λ allows)
+* ``dual``      dual feasibility of s, after fixing its sign so that 1ᵀs > 0:
+                max(max(0, −min s), |1ᵀs − 1|, ‖s − (z·1 − Wᵀy)‖∞ / max(1, max|W|)),
+                with (y, z) the least-squares fit of s = z·1 − Wᵀy
+* ``gap``       |z − min λ|: the dual bound z ≥ t* against the primal value min λ ≤ t*
+
+Together they certify t* to within the tolerance, so a solver that says "optimal" on a
+wrong (infeasible or sub-optimal) point is caught. The certified margin is min λ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["RECHECK_TOL", "RESIDUAL_NAMES", "LPResiduals", "recheck_answers"]
+
+RECHECK_TOL = 1e-7
+"""Largest accepted residual (W is dimensionless with entries of order 1)."""
+
+RESIDUAL_NAMES = ("equality", "sum", "bound", "objective", "dual", "gap")
+
+
+@dataclass(frozen=True)
+class LPResiduals:
+    """Residuals of one accepted (or rejected) LP answer; see the module docstring."""
+
+    equality: float
+    sum: float
+    bound: float
+    objective: float
+    dual: float
+    gap: float
+
+    @classmethod
+    def from_row(cls, row: NDArray[np.float64]) -> "LPResiduals":
+        return cls(*(float(value) for value in row))
+
+    @property
+    def worst(self) -> float:
+        """The largest residual (NaN if any is NaN)."""
+        values = np.array([self.equality, self.sum, self.bound, self.objective, self.dual, self.gap])
+        return float(np.nan if np.isnan(values).any() else values.max())
+
+    def passed(self, tol: float = RECHECK_TOL) -> bool:
+        return bool(self.worst <= tol)
+
+
+def recheck_answers(
+    wrenches: NDArray[np.float64], x: NDArray[np.float64], duals: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Certified margins (n,) and residuals (n, 6) for n answers at once.
+
+    Args:
+        wrenches: (n, r, M) the wrench matrices the LPs were built from (rows may be zero
+            padding).
+        x: (n, M+1) primal points (NaN where a backend gave none).
+        duals: (n, M) bound multipliers in the backend's sign convention (NaN if none).
+    """
+    columns = wrenches.shape[2]
+    weights, t = x[:, :columns], x[:, columns]
+    scale = np.maximum(1.0, np.abs(wrenches).max(axis=(1, 2)))
+    margin = weights.min(axis=1)
+    residuals = np.empty((x.shape[0], len(RESIDUAL_NAMES)))
+    residuals[:, 0] = np.abs(np.einsum("nrm,nm->nr", wrenches, weights)).max(axis=1) / scale
+    residuals[:, 1] = np.abs(weights.sum(axis=1) - 1.0)
+    residuals[:, 2] = np.maximum(0.0, t - margin)
+    residuals[:, 3] = np.maximum(0.0, margin - t)
+
+    s = duals * np.sign(duals.sum(axis=1))[:, None]
+    fit = np.concatenate([-np.swapaxes(wrenches, 1, 2), np.ones((x.shape[0], columns, 1))], axis=2)
+    finite = np.isfinite(s).all(axis=1) & np.isfinite(fit).all(axis=(1, 2))
+    yz = np.full((x.shape[0], fit.shape[2]), np.nan)
+    if finite.any():
+        yz[finite] = np.einsum("nkm,nm->nk", np.linalg.pinv(fit[finite]), s[finite])
+    stationarity = np.abs(np.einsum("nmk,nk->nm", fit, yz) - s).max(axis=1) / scale
+    residuals[:, 4] = np.maximum.reduce(
+        [np.maximum(0.0, -s.min(axis=1)), np.abs(s.sum(axis=1) - 1.0), stationarity]
+    )
+    residuals[:, 5] = np.abs(yz[:, -1] - margin)
+    return margin, residuals
