@@ -1,0 +1,94 @@
+"""Shared pieces of the benchmark scripts: machine description, result writing, timing."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shlex
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+RESULTS = Path(__file__).resolve().parent / "results"
+PACKAGES = ("numpy", "scipy", "trimesh", "python-fcl", "qpsolvers", "daqp", "osqp", "clarabel",
+            "proxsuite", "piqp", "highspy", "quadprog", "cvxpy", "matplotlib")
+
+
+def machine() -> dict[str, Any]:
+    """What this was measured on: CPU, cores, Python and package versions."""
+    cpu = platform.processor() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "packages": versions,
+        "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+    }
+
+
+def command() -> str:
+    """The command line that reproduces this run (from the repository root)."""
+    script = Path(sys.argv[0]).resolve()
+    try:
+        script = script.relative_to(Path.cwd())
+    except ValueError:
+        pass
+    return " ".join(["python", shlex.quote(str(script))] + [shlex.quote(arg) for arg in sys.argv[1:]])
+
+
+def machine_markdown(info: dict[str, Any]) -> str:
+    packages = ", ".join(f"{name} {version}" for name, version in info["packages"].items())
+    return (
+        f"- Machine: {info['cpu']}, {info['cores']} cores; Python {info['python']} on {info['platform']}\n"
+        f"- Packages: {packages}\n- Measured: {info['date']}\n"
+    )
+
+
+def write_results(name: str, data: dict[str, Any], markdown: str) -> tuple[Path, Path]:
+    """Write ``results/<name>.json`` and ``results/<name>.md`` (markdown gets machine + command)."""
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    info = machine()
+    data = {"command": command(), "machine": info, **data}
+    json_path = RESULTS / f"{name}.json"
+    md_path = RESULTS / f"{name}.md"
+    json_path.write_text(json.dumps(data, indent=2, default=_jsonable) + "\n")
+    md_path.write_text(markdown.rstrip() + f"\n\n## Reproduce\n\n```\n{command()}\n```\n\n{machine_markdown(info)}")
+    return json_path, md_path
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def median_time(function: Callable[[], Any], repeats: int = 200, inner: int = 1) -> float:
+    """Median seconds per call of ``function`` over ``repeats`` samples of ``inner`` calls."""
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(inner):
+            function()
+        samples.append((time.perf_counter() - start) / inner)
+    return float(np.median(samples))

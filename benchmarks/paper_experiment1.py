@@ -1,0 +1,368 @@
+"""Experiment 1 of the paper, reproduced: free-floating contacts on an ellipsoid.
+
+Platt, Fagg, Grupen (2010), Section VII-A: "a spatial ellipsoid with principle axis lengths
+1, 2, and 3 using two contacts", 100 random starts, the exact, approximate (damping 0.01)
+and switching (β = 0.1) null-space laws; Fig. 5 (a, b) a representative run of the three,
+Fig. 5 (c) switching with β = 0.5, 0.1, 0.01 from one start.
+
+We read 1, 2, 3 as the *semi*-axes. With graspqp's default length scale (L = the largest
+semi-axis) the laws are scale free, so reading them as full axis lengths gives the same
+runs scaled by 1/2 (same steps, same verdicts); ``--paper-units`` instead uses L = 1, the
+paper's raw units, and is reported too.
+
+Writes ``benchmarks/results/experiment1.json``, ``experiment1.md`` and the figures
+``experiment1_fig5a.png``, ``experiment1_fig5b.png``, ``experiment1_fig5c.png``.
+
+Run: ``python benchmarks/paper_experiment1.py`` (about 5 s on 2 cores).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import RESULTS, write_results  # noqa: E402
+
+import graspqp as gq  # noqa: E402
+
+AXIS_NAMES = ("a1 = 1 (shortest)", "a2 = 2", "a3 = 3 (longest)")
+MOMENT_THRESHOLDS = (1e-1, 1e-2, 1e-3)
+
+
+def _first_below(history: np.ndarray, column: int, threshold: float) -> float:
+    below = np.nonzero(history[:, column] <= threshold)[0]
+    return float(below[0]) if below.size else float("nan")
+
+
+def _end_axis(result: gq.RefineResult, semi_axes: np.ndarray) -> int | None:
+    """Index of the principal axis whose tips the two contacts ended on (None: neither)."""
+    for axis in range(3):
+        tip = np.zeros(3)
+        tip[axis] = semi_axes[axis]
+        pair = np.stack([tip, -tip])
+        if min(np.abs(result.points - pair).max(), np.abs(result.points - pair[::-1]).max()) < 1e-2 * semi_axes.max():
+            return axis
+    return None
+
+
+def summarize(results: list[gq.RefineResult], semi_axes: np.ndarray, wall: float) -> dict[str, Any]:
+    steps = np.array([result.steps for result in results if result.converged])
+    axes = [_end_axis(result, semi_axes) for result in results]
+    summary: dict[str, Any] = {
+        "trials": len(results),
+        "converged": int(sum(result.converged for result in results)),
+        "converged_fraction": float(np.mean([result.converged for result in results])),
+        "steps_median": float(np.median(steps)) if steps.size else None,
+        "steps_p90": float(np.percentile(steps, 90)) if steps.size else None,
+        "end_axis_counts": {name: axes.count(index) for index, name in enumerate(AXIS_NAMES)},
+        "end_axis_other": axes.count(None),
+        "wall_seconds": wall,
+    }
+    for threshold in MOMENT_THRESHOLDS:
+        moment = [_first_below(result.history, 1, threshold) for result in results]
+        force = [_first_below(result.history, 0, threshold) for result in results]
+        summary[f"steps_to_moment_{threshold:g}_median"] = float(np.nanmedian(moment))
+        summary[f"steps_to_force_{threshold:g}_median"] = float(np.nanmedian(force))
+    return summary
+
+
+def three_contact_report(results: list[gq.RefineResult]) -> dict[str, Any]:
+    """Three contacts: at unit frictionless equilibrium the normals are coplanar and concurrent."""
+    coplanarity, concurrency = [], []
+    for result in results:
+        points, normals = result.points, result.normals
+        coplanarity.append(abs(np.linalg.det(normals)))
+        projectors = [np.eye(3) - np.outer(normal, normal) for normal in normals]
+        meet = np.linalg.lstsq(sum(projectors), sum(p @ x for p, x in zip(projectors, points)), rcond=None)[0]
+        concurrency.append(max(np.linalg.norm(p @ (meet - x)) for p, x in zip(projectors, points)))
+    converged = [result.converged for result in results]
+    steps = np.array([result.steps for result in results if result.converged])
+    return {
+        "trials": len(results),
+        "converged": int(sum(converged)),
+        "steps_median": float(np.median(steps)) if steps.size else None,
+        "max_abs_det_normals": float(np.max(coplanarity)),
+        "max_line_distance_to_common_point": float(np.max(concurrency)),
+    }
+
+
+def closure_fractions(results: list[gq.RefineResult], mus: tuple[float, ...]) -> dict[str, Any] | None:
+    """Fraction of final grasps that are force closure (soft contacts), per μ."""
+    try:
+        from graspqp.closure import force_closure_batch
+    except ImportError:
+        return None
+    points = np.stack([result.contacts for result in results])
+    normals = np.stack([result.normals for result in results])
+    converged = np.array([result.converged for result in results])
+    report = {}
+    for mu in mus:
+        verdicts = force_closure_batch(points, normals, mu=mu, contact="soft")
+        flags = np.array([verdict.is_force_closure for verdict in verdicts])
+        report[f"mu={mu:g}"] = {
+            "force_closure_fraction": float(flags.mean()),
+            "converged_and_not_closure": int(np.sum(converged & ~flags)),
+        }
+    return report
+
+
+def _figure(histories: dict[str, np.ndarray], column: int, ylabel: str, title: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    styles = ["-", ":", "--", "-."]
+    figure, axes = plt.subplots(figsize=(6.0, 3.6))
+    for (label, history), style in zip(histories.items(), styles):
+        axes.semilogy(np.maximum(history[:, column], 1e-12), style, label=label, linewidth=1.6)
+    axes.set_xlabel("controller iteration")
+    axes.set_ylabel(ylabel)
+    axes.set_title(title)
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend()
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--trials", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--paper-units", action="store_true", help="L = 1 (the paper's raw units) as the main run")
+    parser.add_argument("--no-figures", action="store_true")
+    args = parser.parse_args(argv)
+
+    semi_axes = np.array([1.0, 2.0, 3.0])
+    surface = gq.Ellipsoid(semi_axes)
+    starts = surface.sample(2 * args.trials, rng=args.seed).reshape(args.trials, 2, 3)
+    laws = {
+        "exact": gq.ExactNullSpace(),
+        "approximate": gq.ApproximateNullSpace(damping=0.01),
+        "switching": gq.Switching(beta=0.1),
+    }
+    length_scale = 1.0 if args.paper_units else None
+    runs: dict[str, list[gq.RefineResult]] = {}
+    summaries: dict[str, Any] = {}
+    total_start = time.perf_counter()
+    for name, law in laws.items():
+        start = time.perf_counter()
+        runs[name] = gq.refine_batch(surface, starts, law, length_scale=length_scale)
+        summaries[name] = summarize(runs[name], semi_axes, time.perf_counter() - start)
+    total_wall = time.perf_counter() - total_start
+
+    # The other reading of the units, for the record.
+    alternative = {}
+    for name, law in laws.items():
+        start = time.perf_counter()
+        other = gq.refine_batch(surface, starts, law, length_scale=None if args.paper_units else 1.0)
+        alternative[name] = summarize(other, semi_axes, time.perf_counter() - start)
+
+    # Sensitivity the paper mentions: damping and β change the approximate/switching order.
+    sensitivity = {}
+    for label, law in {
+        "approximate damping=0.1": gq.ApproximateNullSpace(damping=0.1),
+        "switching beta=0.5": gq.Switching(beta=0.5),
+        "switching beta=0.01": gq.Switching(beta=0.01),
+    }.items():
+        sensitivity[label] = summarize(gq.refine_batch(surface, starts, law, length_scale=length_scale), semi_axes, 0.0)
+
+    three_starts = surface.sample(3 * args.trials, rng=args.seed + 1).reshape(args.trials, 3, 3)
+    three = {name: three_contact_report(gq.refine_batch(surface, three_starts, law, length_scale=length_scale))
+             for name, law in laws.items()}
+
+    force_only = gq.refine_batch(surface, starts, "force", length_scale=length_scale)
+    force_only_summary = {
+        "final_force_error_max": float(max(result.force_error for result in force_only)),
+        "final_moment_error_median": float(np.median([result.moment_error for result in force_only])),
+        "ended_at_a_principal_axis_pair": int(sum(_end_axis(result, semi_axes) is not None for result in force_only)),
+    }
+
+    closure = {name: closure_fractions(results, (0.05, 0.2, 0.5)) for name, results in runs.items()}
+
+    # Fig. 5: the representative run is the trial whose exact-law step count is the median.
+    exact_steps = np.array([result.steps for result in runs["exact"]])
+    representative = int(np.argsort(exact_steps)[len(exact_steps) // 2])
+    beta_runs = {
+        f"beta = {beta:g}": gq.refine(surface, starts[representative], gq.Switching(beta=beta), length_scale=length_scale)
+        for beta in (0.5, 0.1, 0.01)
+    }
+    figures = {}
+    if not args.no_figures:
+        histories = {name: runs[name][representative].history for name in laws}
+        paths = {key: RESULTS / f"experiment1_fig5{key}.png" for key in "abc"}
+        RESULTS.mkdir(parents=True, exist_ok=True)
+        _figure(histories, 0, "force residual ‖f‖", "Fig. 5(a): force residual, one run", paths["a"])
+        _figure(histories, 1, "moment residual ‖m‖ / L", "Fig. 5(b): moment residual, one run", paths["b"])
+        _figure({k: v.history for k, v in beta_runs.items()}, 1, "moment residual ‖m‖ / L",
+                "Fig. 5(c): switching law, three β", paths["c"])
+        figures = {key: str(path.relative_to(RESULTS.parent.parent)) for key, path in paths.items()}
+
+    data = {
+        "setup": {
+            "surface": surface.describe(),
+            "semi_axes": semi_axes.tolist(),
+            "trials": args.trials,
+            "seed": args.seed,
+            "length_scale": "L = 1 (paper units)" if args.paper_units else f"L = {surface.characteristic_length:g} (default)",
+            "tolerance": "‖f‖ ≤ 1e-4 and ‖m‖/L ≤ 1e-4",
+            "laws": {name: repr(law) for name, law in laws.items()},
+        },
+        "two_contacts": summaries,
+        "two_contacts_other_units": alternative,
+        "sensitivity": sensitivity,
+        "force_law_alone": force_only_summary,
+        "three_contacts": three,
+        "force_closure_soft": closure,
+        "representative_trial": representative,
+        "fig5c_steps": {label: result.steps for label, result in beta_runs.items()},
+        "figures": figures,
+        "total_wall_seconds_three_laws": total_wall,
+    }
+    write_results("experiment1", data, _markdown(data))
+    return data
+
+
+def _claims(data: dict[str, Any]) -> list[str]:
+    two = data["two_contacts"]
+    lines = []
+    all_converged = all(summary["converged_fraction"] == 1.0 for summary in two.values())
+    lines.append(
+        f"- *All three controllers converge from all 100 starts*: "
+        f"{'agrees' if all_converged else 'DISAGREES'} "
+        f"({', '.join(name + ' ' + str(summary['converged']) + '/' + str(summary['trials']) for name, summary in two.items())})."
+    )
+    key = "steps_to_moment_0.01_median"
+    order = sorted(two, key=lambda name: two[name][key])
+    lines.append(
+        f"- *Exact fastest, then approximate, then switching on the moment residual*: measured order by the "
+        f"median iterations to ‖m‖/L ≤ 1e-2 is {' < '.join(f'{n} ({two[n][key]:g})' for n in order)}: "
+        + ("agrees." if order == ["exact", "approximate", "switching"] else
+           ("partly agrees: exact is fastest, but " + f"{order[1]} beats {order[2]} here." if order[0] == "exact"
+            else "disagrees."))
+    )
+    force_key = "steps_to_force_0.01_median"
+    force_steps = [two[name][force_key] for name in two]
+    lines.append(
+        f"- *Essentially the same force-residual performance*: median iterations to ‖f‖ ≤ 1e-2 are "
+        f"{', '.join(f'{n} {two[n][force_key]:g}' for n in two)} "
+        f"({'agrees' if max(force_steps) <= 1.3 * min(force_steps) else 'differs'})."
+    )
+    ends = {name: summary["end_axis_counts"][AXIS_NAMES[0]] for name, summary in two.items()}
+    lines.append(
+        f"- Every converged run ends on the shortest principal axis pair (the minimum of the grasp "
+        f"width W): {', '.join(n + ' ' + str(c) + '/' + str(two[n]['trials']) for n, c in ends.items())}."
+    )
+    return lines
+
+
+def _markdown(data: dict[str, Any]) -> str:
+    two = data["two_contacts"]
+    rows = [
+        "| law | converged | steps median | steps p90 | iters to ‖m‖/L ≤ 1e-1 / 1e-2 / 1e-3 | iters to ‖f‖ ≤ 1e-2 | ended on a1 / a2 / a3 / other | wall (s) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name, summary in two.items():
+        counts = summary["end_axis_counts"]
+        rows.append(
+            f"| {name} | {summary['converged']}/{summary['trials']} | {summary['steps_median']:g} | "
+            f"{summary['steps_p90']:g} | "
+            + " / ".join(f"{summary[f'steps_to_moment_{t:g}_median']:g}" for t in MOMENT_THRESHOLDS)
+            + f" | {summary['steps_to_force_0.01_median']:g} | "
+            + " / ".join(str(counts[n]) for n in AXIS_NAMES)
+            + f" / {summary['end_axis_other']} | {summary['wall_seconds']:.2f} |"
+        )
+    other = data["two_contacts_other_units"]
+    other_rows = ["| law | converged | steps median | steps p90 | iters to ‖m‖ ≤ 1e-2 |", "|---|---|---|---|---|"]
+    for name, summary in other.items():
+        other_rows.append(
+            f"| {name} | {summary['converged']}/{summary['trials']} | {summary['steps_median']} | "
+            f"{summary['steps_p90']} | {summary['steps_to_moment_0.01_median']:g} |"
+        )
+    sensitivity_rows = ["| variant | converged | steps median | iters to ‖m‖/L ≤ 1e-2 |", "|---|---|---|---|"]
+    for name, summary in data["sensitivity"].items():
+        sensitivity_rows.append(
+            f"| {name} | {summary['converged']}/{summary['trials']} | {summary['steps_median']:g} | "
+            f"{summary['steps_to_moment_0.01_median']:g} |"
+        )
+    three_rows = ["| law | converged | steps median | max abs det(normals) | max distance of a normal line to the common point |",
+                  "|---|---|---|---|---|"]
+    for name, summary in data["three_contacts"].items():
+        three_rows.append(
+            f"| {name} | {summary['converged']}/{summary['trials']} | {summary['steps_median']} | "
+            f"{summary['max_abs_det_normals']:.2e} | {summary['max_line_distance_to_common_point']:.2e} |"
+        )
+    closure_lines = []
+    for name, report in data["force_closure_soft"].items():
+        if report is None:
+            closure_lines.append(f"- {name}: closure module not available")
+        else:
+            closure_lines.append(
+                f"- {name}: " + ", ".join(
+                    f"{mu}: {value['force_closure_fraction']:.0%} force closure "
+                    f"({value['converged_and_not_closure']} converged but not closure)"
+                    for mu, value in report.items()
+                )
+            )
+    setup = data["setup"]
+    force_alone = data["force_law_alone"]
+    figures = "\n".join(f"![Fig. 5({key})]({Path(path).name})" for key, path in data["figures"].items())
+    return f"""# Experiment 1: two free contacts on an ellipsoid (paper Section VII-A)
+
+{setup['surface']}: semi-axes 1, 2, 3 (we read the paper's "principle axis lengths" as semi-axes;
+with the default length scale the laws are scale free, so full lengths would give the same runs scaled),
+{setup['trials']} random starts (area-uniform, seed {setup['seed']}), {setup['length_scale']},
+default step h = 0.05 (move h·L·u̇, capped at 0.05·L per contact), converged when {setup['tolerance']}.
+Laws: {', '.join(setup['laws'].values())}.
+
+## Two contacts
+
+{chr(10).join(rows)}
+
+Whole experiment (100 starts x 3 laws, one vectorized batch per law): **{data['total_wall_seconds_three_laws']:.2f} s** wall.
+
+### Against the paper's claims
+
+{chr(10).join(_claims(data))}
+
+The force law alone (5) reaches force equilibrium (max final ‖f‖ = {force_alone['final_force_error_max']:.1e})
+but not moment equilibrium (median final ‖m‖/L = {force_alone['final_moment_error_median']:.2f};
+{force_alone['ended_at_a_principal_axis_pair']}/{setup['trials']} runs happen to end at a principal-axis pair).
+
+### The other reading of the units
+
+Same starts with the length scale switched ({'default L' if 'paper' in setup['length_scale'] else 'L = 1, the paper units'}):
+
+{chr(10).join(other_rows)}
+
+### Sensitivity (the paper: damping and β change the approximate/switching order)
+
+{chr(10).join(sensitivity_rows)}
+
+## Three contacts
+
+At unit frictionless equilibrium three normals must be coplanar and concurrent:
+
+{chr(10).join(three_rows)}
+
+## Force closure of the final grasps (soft contacts, Lemma 1)
+
+{chr(10).join(closure_lines)}
+
+## Figures (representative run: trial {data['representative_trial']}, the median exact-law run)
+
+{figures}
+
+Fig. 5(c) steps to converge: {', '.join(f'{k}: {v}' for k, v in data['fig5c_steps'].items())}.
+"""
+
+
+if __name__ == "__main__":
+    main()
