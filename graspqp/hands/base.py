@@ -1,0 +1,203 @@
+"""The hand family: what every hand tells the step QP.
+
+A hand has a configuration q, a (n,) vector, and moves by steps Δq in its tangent space,
+also (n,) (for a floating base the tangent is a twist, not a difference of rotation
+vectors: see :meth:`Hand.integrate`). For a configuration it gives
+
+* the k fingertip centres x(q), (k, 3): the points that move on the object's offset
+  surface (``fingertip_radius`` ρ from the object);
+* their Jacobian J(q) = ∂x/∂Δq, (3k, n): to first order x(integrate(q, Δq)) = x(q) + J Δq;
+* configuration bounds on the coordinates that have them, in a chart where a step adds
+  exactly: ``coordinates(integrate(q, Δq)) = coordinates(q) + Δq`` on every bounded
+  coordinate (positions, aperture), so limits are exact linear rows;
+* the aperture a(q) (fingertip spread) and its gradient ∇a, a(integrate(q, Δq)) ≈ a + ∇a·Δq;
+* its collision bodies (:class:`Body`: palm box, finger links, and on request the
+  fingertip spheres), with the Jacobian of any point fixed on a body
+  (:meth:`Hand.point_jacobian`), for the collision limits.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validate import check_finite
+from ..errors import InvalidInputError, UnknownNameError
+
+__all__ = ["Body", "Hand", "BODY_KINDS"]
+
+Array = NDArray[np.float64]
+
+#: What a body is, for choosing which bodies a collision limit watches: fingertip spheres
+#: touch the object by design, palms and links must not.
+BODY_KINDS = ("palm", "link", "fingertip")
+
+_BOX_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid collision body of a hand, posed at one configuration.
+
+    Attributes:
+        name: unique within the hand ("palm", "link1", "fingertip2", ...).
+        kind: one of :data:`BODY_KINDS`.
+        shape: "box" or "sphere".
+        size: box: (3,) full side lengths along its own axes; sphere: (1,) radius.
+        rotation: (3, 3) body axes in the world frame (columns).
+        translation: (3,) body centre in the world frame.
+    """
+
+    name: str
+    kind: str
+    shape: str
+    size: Array
+    rotation: Array
+    translation: Array
+
+    def vertices(self) -> Array:
+        """(8, 3) world corners of a box, (1, 3) centre of a sphere."""
+        if self.shape == "sphere":
+            return self.translation[None, :].copy()
+        return self.translation + (_BOX_SIGNS * (self.size / 2.0)) @ self.rotation.T
+
+    def lowest_point(self) -> Array:
+        """(3,) the body's lowest point in world z (a box corner, or a sphere's bottom)."""
+        if self.shape == "sphere":
+            return self.translation - np.array([0.0, 0.0, float(self.size[0])])
+        corners = self.vertices()
+        return corners[int(np.argmin(corners[:, 2]))]
+
+    @property
+    def radius(self) -> float:
+        """Bounding-sphere radius about the centre (metres)."""
+        if self.shape == "sphere":
+            return float(self.size[0])
+        return float(np.linalg.norm(self.size) / 2.0)
+
+
+class Hand(ABC):
+    """Base class of hands: configuration, fingertips, Jacobians, bounds and bodies.
+
+    Attributes:
+        dof: n, the length of q and of Δq.
+        contact_count: k, the number of fingertips.
+        fingertip_radius: ρ in metres (0 for point contacts).
+        coordinate_names: (n,) names of the entries of Δq, used in limit labels.
+    """
+
+    dof: int
+    contact_count: int
+    fingertip_radius: float
+    coordinate_names: tuple[str, ...]
+
+    # ------------------------------------------------------------------ kinematics
+
+    @abstractmethod
+    def fingertips(self, q: ArrayLike) -> Array:
+        """(k, 3) fingertip centres for a (n,) configuration; (B, k, 3) for (B, n)."""
+
+    @abstractmethod
+    def jacobian(self, q: ArrayLike) -> Array:
+        """(3k, n) ∂x/∂Δq: x(integrate(q, Δq)) = x(q) + J Δq + O(‖Δq‖²), rows (x₁, y₁, z₁, x₂, …)."""
+
+    @abstractmethod
+    def integrate(self, q: ArrayLike, dq: ArrayLike) -> Array:
+        """The configuration reached from q by the step Δq ((n,), or batched (B, n))."""
+
+    @abstractmethod
+    def difference(self, q1: ArrayLike, q0: ArrayLike) -> Array:
+        """The step Δq with integrate(q0, Δq) = q1 (inverse of :meth:`integrate`)."""
+
+    # ------------------------------------------------------------------ bounds
+
+    @property
+    @abstractmethod
+    def lower(self) -> Array:
+        """(n,) lower configuration bounds on :meth:`coordinates` (−inf where unbounded)."""
+
+    @property
+    @abstractmethod
+    def upper(self) -> Array:
+        """(n,) upper configuration bounds on :meth:`coordinates` (+inf where unbounded)."""
+
+    @abstractmethod
+    def coordinates(self, q: ArrayLike) -> Array:
+        """(n,) coordinates that steps add to: coordinates(integrate(q, Δq))ⱼ = coordinates(q)ⱼ + Δqⱼ
+        for every j with a finite bound (other entries are 0)."""
+
+    @property
+    def step_metric(self) -> Array:
+        """(n,) weights M of the step regularizer ½ λ Δqᵀ diag(M) Δq (metres² per unit²).
+
+        1 for lengths; a hand with angles weights them by a length² so both terms of the
+        regularizer are in m².
+        """
+        return np.ones(self.dof)
+
+    # ------------------------------------------------------------------ aperture
+
+    @property
+    def aperture_range(self) -> tuple[float, float] | None:
+        """(a_min, a_max) in metres, or None when the hand has no aperture limit."""
+        return None
+
+    @abstractmethod
+    def aperture(self, q: ArrayLike) -> float:
+        """a(q), the spread of the fingertips (metres)."""
+
+    @abstractmethod
+    def aperture_gradient(self, q: ArrayLike) -> Array:
+        """(n,) ∇a: a(integrate(q, Δq)) = a(q) + ∇a·Δq + O(‖Δq‖²)."""
+
+    # ------------------------------------------------------------------ bodies
+
+    def bodies(self, q: ArrayLike, include_fingertips: bool = False) -> tuple[Body, ...]:
+        """The hand's collision bodies at q: palm and links; fingertip spheres on request.
+
+        The fingertip spheres are left out by default because they touch the object by
+        design; a table limit asks for them too.
+        """
+        return ()
+
+    def point_jacobian(self, q: ArrayLike, body: str, point: ArrayLike) -> Array:
+        """(3, n) ∂p/∂Δq of the world point ``point`` moving rigidly with body ``body``."""
+        raise UnknownNameError("body", body, [b.name for b in self.bodies(q, include_fingertips=True)])
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        """Names of every body, fingertips included (for labels and validation)."""
+        return ()
+
+    # ------------------------------------------------------------------ helpers
+
+    def check_configuration(self, q: ArrayLike, name: str = "q") -> Array:
+        """q as a float (n,) array, or (B, n) batch; InvalidInputError on a wrong shape or NaN."""
+        try:
+            array = np.asarray(q, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{name} must be a numeric array of length {self.dof}", name) from None
+        if array.ndim not in (1, 2) or array.shape[-1] != self.dof:
+            raise InvalidInputError(
+                f"{name} must have shape ({self.dof},) or (B, {self.dof}) for {type(self).__name__}, "
+                f"got {array.shape}",
+                name,
+            )
+        check_finite(array, name)
+        return array
+
+    def check_step(self, dq: ArrayLike, name: str = "dq") -> Array:
+        """Δq validated like a configuration."""
+        return self.check_configuration(dq, name)
+
+    def within_bounds(self, q: ArrayLike, tol: float = 0.0) -> bool:
+        """True if every bounded coordinate of q lies in [lower − tol, upper + tol]."""
+        values = self.coordinates(self.check_configuration(q))
+        return bool(np.all(values >= self.lower - tol) and np.all(values <= self.upper + tol))
+
+    def describe(self) -> str:
+        """One line naming the hand and its main dimensions."""
+        return f"{type(self).__name__}(dof={self.dof}, contacts={self.contact_count})"
