@@ -11,11 +11,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 
+_NEXT = np.array([1, 2, 0])
+_PREVIOUS = np.array([2, 0, 1])
+
+
 def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Row-wise cross product of (..., 3) arrays (broadcasting like ``np.cross``)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    """Row-wise cross product of (..., 3) arrays (broadcasting like ``np.cross``).
+
+    (a × b)ⱼ = a_{j+1} b_{j+2} − a_{j+2} b_{j+1}, indices mod 3.
+    """
+    return a[..., _NEXT] * b[..., _PREVIOUS] - a[..., _PREVIOUS] * b[..., _NEXT]
 
 
 def dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -38,17 +38,20 @@ __all__ = [
 ]
 
 
-def _force_term(residuals: Residuals) -> NDArray[np.float64]:
-    """(B, 2k) Ĵ_fᵀ f: each contact's tangent components of f."""
-    return residuals.tangent_components(np.broadcast_to(residuals.force[:, None, :], residuals.points.shape))
+_ROTATE = np.array([[0.0, 1.0], [-1.0, 0.0]])
 
 
-def _moment_term(residuals: Residuals) -> NDArray[np.float64]:
-    """(B, 2k) Ĵ_mᵀ m / L = per contact (−t₂·m, t₁·m) / L."""
-    moment = residuals.moment / residuals.length_scale
-    first = -np.sum(residuals.tangent2 * moment[:, None, :], axis=-1)
-    second = np.sum(residuals.tangent1 * moment[:, None, :], axis=-1)
-    return np.stack([first, second], axis=-1).reshape(residuals.batch_size, -1)
+def _tangent_terms(residuals: Residuals) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(B, 2k) Ĵ_fᵀ f and Ĵ_mᵀ m / L, from one product of the tangents with (f, m/L).
+
+    Ĵ_mᵀ m = per contact (−t₂·m, t₁·m), i.e. (t₁·m, t₂·m) rotated by a quarter turn.
+    """
+    batch = residuals.batch_size
+    both = np.concatenate((residuals.force[:, :, None], residuals.moment[:, :, None] / residuals.length_scale), axis=2)
+    products = residuals.tangents @ both[:, None]  # (B, k, 2, 2): columns for f and m
+    force_term = products[..., 0].reshape(batch, -1)
+    moment_term = (products[..., 1] @ _ROTATE).reshape(batch, -1)
+    return force_term, moment_term
 
 
 class Law(ABC):
@@ -80,7 +83,7 @@ class ForceResidual(Law):
     name = "force"
 
     def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
-        return -_force_term(residuals)
+        return -residuals.tangent_components(residuals.force[:, None])
 
 
 class MomentResidual(Law):
@@ -89,7 +92,7 @@ class MomentResidual(Law):
     name = "moment"
 
     def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
-        return -_moment_term(residuals)
+        return -_tangent_terms(residuals)[1]
 
 
 class ExactNullSpace(Law):
@@ -107,16 +110,14 @@ class ExactNullSpace(Law):
         self.threshold = as_positive(threshold, "threshold")
 
     def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
-        force_term = _force_term(residuals)
-        moment_term = _moment_term(residuals)
+        force_term, moment_term = _tangent_terms(residuals)
         batch, count = residuals.batch_size, residuals.contact_count
         # a = (fᵀĴ_f) K, blockwise: a_i = (t₁ⁱ·f, t₂ⁱ·f) Kᵢ.
         row = (force_term.reshape(batch, count, 1, 2) @ residuals.curvature).reshape(batch, -1)
-        row_square = np.sum(row * row, axis=1)
+        row_square = np.add.reduce(row * row, axis=1)
         safe = row_square > self.threshold
-        overlap = np.sum(row * moment_term, axis=1) / np.where(safe, row_square, 1.0)
-        projected = moment_term - np.where(safe, overlap, 0.0)[:, None] * row
-        return -force_term - projected
+        overlap = np.add.reduce(row * moment_term, axis=1) / np.where(safe, row_square, 1.0)
+        return -force_term - moment_term + (overlap * safe)[:, None] * row
 
     def __repr__(self) -> str:
         return "ExactNullSpace()"
@@ -136,14 +137,15 @@ class ApproximateNullSpace(Law):
         self.damping = as_positive(damping, "damping")
 
     def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
-        force_term = _force_term(residuals)
-        moment_term = _moment_term(residuals)
-        jacobian = residuals.force_jacobian  # (B, 3, 2k)
-        gram = jacobian @ jacobian.transpose(0, 2, 1)
-        gram[:, [0, 1, 2], [0, 1, 2]] += self.damping**2
-        image = (jacobian @ moment_term[..., None])  # (B, 3, 1)
-        correction = jacobian.transpose(0, 2, 1) @ np.linalg.solve(gram, image)
-        return -force_term - (moment_term - correction[..., 0])
+        force_term, moment_term = _tangent_terms(residuals)
+        normals = residuals.normals
+        # Ĵ_f Ĵ_fᵀ + λ²I = (k + λ²) I − Σ n̂ᵢ n̂ᵢᵀ: a 3x3 system per grasp.
+        gram = (residuals.contact_count + self.damping**2) * np.eye(3) - np.swapaxes(normals, 1, 2) @ normals
+        batch = residuals.batch_size
+        image = moment_term.reshape(batch, 1, -1) @ residuals.tangents.reshape(batch, -1, 3)  # (B, 1, 3)
+        solution = np.linalg.solve(gram, np.swapaxes(image, 1, 2))  # (B, 3, 1)
+        correction = residuals.tangent_components(solution[:, None, :, 0])
+        return -force_term - moment_term + correction
 
     def __repr__(self) -> str:
         return f"ApproximateNullSpace(damping={self.damping:g})"
@@ -158,8 +160,9 @@ class Switching(Law):
         self.beta = as_positive(beta, "beta")
 
     def velocity(self, residuals: Residuals) -> NDArray[np.float64]:
-        active = (residuals.force_error <= self.beta)[:, None]
-        return -_force_term(residuals) - np.where(active, _moment_term(residuals), 0.0)
+        force_term, moment_term = _tangent_terms(residuals)
+        active = residuals.force_error <= self.beta
+        return -force_term - active[:, None] * moment_term
 
     def __repr__(self) -> str:
         return f"Switching(beta={self.beta:g})"

@@ -29,6 +29,10 @@ from ._validate import as_positive, check_finite
 from .errors import InvalidInputError
 from .surfaces.base import SurfacePoint
 
+# (a × b) = axial vector of a bᵀ − b aᵀ: components (1,2), (2,0), (0,1).
+_AXIAL_ROWS = np.array([1, 2, 0])
+_AXIAL_COLUMNS = np.array([2, 0, 1])
+
 __all__ = [
     "Residuals",
     "compute_residuals",
@@ -45,7 +49,8 @@ class Residuals:
 
     Attributes:
         points: (B, k, 3) contact positions (world frame).
-        normals, tangent1, tangent2: (B, k, 3) contact frames.
+        normals: (B, k, 3) outward unit normals.
+        tangents: (B, k, 2, 3) rows t₁ⁱ, t₂ⁱ of each contact's tangent frame.
         curvature: (B, k, 2, 2) per-contact shape operators Kᵢ.
         positions: (B, k, 3) rᵢ, positions about the contact centroid.
         force: (B, 3) f = Σ n̂ᵢ.
@@ -56,8 +61,7 @@ class Residuals:
 
     points: NDArray[np.float64]
     normals: NDArray[np.float64]
-    tangent1: NDArray[np.float64]
-    tangent2: NDArray[np.float64]
+    tangents: NDArray[np.float64]
     curvature: NDArray[np.float64]
     positions: NDArray[np.float64]
     force: NDArray[np.float64]
@@ -73,6 +77,16 @@ class Residuals:
         return int(self.points.shape[1])
 
     @property
+    def tangent1(self) -> NDArray[np.float64]:
+        """(B, k, 3) t₁ of each contact."""
+        return self.tangents[:, :, 0]
+
+    @property
+    def tangent2(self) -> NDArray[np.float64]:
+        """(B, k, 3) t₂ of each contact."""
+        return self.tangents[:, :, 1]
+
+    @property
     def force_error(self) -> NDArray[np.float64]:
         """(B,) ‖f‖ (dimensionless)."""
         return norm(self.force)
@@ -85,8 +99,7 @@ class Residuals:
     @property
     def force_jacobian(self) -> NDArray[np.float64]:
         """(B, 3, 2k) Ĵ_f = (t₁¹, t₂¹, …, t₁ᵏ, t₂ᵏ)."""
-        columns = np.stack([self.tangent1, self.tangent2], axis=2)  # (B, k, 2, 3)
-        return columns.reshape(self.batch_size, -1, 3).transpose(0, 2, 1)
+        return self.tangents.reshape(self.batch_size, -1, 3).transpose(0, 2, 1)
 
     @property
     def moment_jacobian(self) -> NDArray[np.float64]:
@@ -104,15 +117,13 @@ class Residuals:
         return block.reshape(batch, 2 * count, 2 * count)
 
     def tangent_components(self, vectors: NDArray[np.float64]) -> NDArray[np.float64]:
-        """(B, 2k) (t₁ⁱ·vᵢ, t₂ⁱ·vᵢ) for per-contact vectors vᵢ, (B, k, 3)."""
-        first = np.sum(self.tangent1 * vectors, axis=-1)
-        second = np.sum(self.tangent2 * vectors, axis=-1)
-        return np.stack([first, second], axis=-1).reshape(self.batch_size, -1)
+        """(B, 2k) (t₁ⁱ·vᵢ, t₂ⁱ·vᵢ) for per-contact vectors vᵢ, (B, k, 3) or (B, 1, 3)."""
+        return (self.tangents @ vectors[..., None]).reshape(self.batch_size, -1)
 
     def to_vectors(self, velocity: NDArray[np.float64]) -> NDArray[np.float64]:
         """(B, k, 3) surface vectors u̇₁ⁱ t₁ⁱ + u̇₂ⁱ t₂ⁱ for a (B, 2k) coordinate velocity."""
-        pairs = velocity.reshape(self.batch_size, self.contact_count, 2)
-        return pairs[..., 0:1] * self.tangent1 + pairs[..., 1:2] * self.tangent2
+        pairs = velocity.reshape(self.batch_size, self.contact_count, 1, 2)
+        return (pairs @ self.tangents)[:, :, 0]
 
 
 def force_residual(normals: ArrayLike) -> NDArray[np.float64]:
@@ -169,41 +180,45 @@ def compute_residuals(
                 f"curvature must have shape {shape[:2] + (2, 2)}, got {curvature_array.shape}", "curvature"
             )
         check_finite(curvature_array, "curvature")
-    point_array, normal_array = arrays[0], arrays[1]
-    positions = point_array - point_array.mean(axis=1, keepdims=True)
+    tangents = np.concatenate((arrays[2][:, :, None], arrays[3][:, :, None]), axis=2)
+    return _assemble(arrays[0], arrays[1], tangents, curvature_array, as_positive(length_scale, "length_scale"))
+
+
+def _assemble(
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    tangents: NDArray[np.float64],
+    curvature: NDArray[np.float64],
+    length_scale: float,
+) -> Residuals:
+    """Residuals from validated (B, k, ...) arrays: f, m about the centroid."""
+    count = points.shape[1]
+    positions = points - np.add.reduce(points, axis=1, keepdims=True) / count
+    # Σ rᵢ × n̂ᵢ is the axial vector of M − Mᵀ with M = Σ rᵢ n̂ᵢᵀ: one product, no cross.
+    outer = np.swapaxes(positions, 1, 2) @ normals
+    skew = outer - np.swapaxes(outer, 1, 2)
     return Residuals(
-        points=point_array,
-        normals=normal_array,
-        tangent1=arrays[2],
-        tangent2=arrays[3],
-        curvature=curvature_array,
+        points=points,
+        normals=normals,
+        tangents=tangents,
+        curvature=curvature,
         positions=positions,
-        force=normal_array.sum(axis=1),
-        moment=cross(positions, normal_array).sum(axis=1),
-        length_scale=as_positive(length_scale, "length_scale"),
+        force=np.add.reduce(normals, axis=1),
+        moment=skew[:, _AXIAL_ROWS, _AXIAL_COLUMNS],
+        length_scale=length_scale,
     )
 
 
 def residuals_from_surface(surface_point: SurfacePoint, batch: int, length_scale: float = 1.0) -> Residuals:
     """Residuals from a surface query of ``batch * k`` points laid out grasp by grasp."""
     count = len(surface_point) // batch
-
-    def shaped(array: NDArray[np.float64]) -> NDArray[np.float64]:
-        return array.reshape((batch, count) + array.shape[1:])
-
-    positions_source = shaped(surface_point.point)
-    normals = shaped(surface_point.normal)
-    positions = positions_source - positions_source.mean(axis=1, keepdims=True)
-    return Residuals(
-        points=positions_source,
-        normals=normals,
-        tangent1=shaped(surface_point.tangent1),
-        tangent2=shaped(surface_point.tangent2),
-        curvature=shaped(surface_point.curvature),
-        positions=positions,
-        force=normals.sum(axis=1),
-        moment=cross(positions, normals).sum(axis=1),
-        length_scale=length_scale,
+    tangents = np.concatenate((surface_point.tangent1[:, None], surface_point.tangent2[:, None]), axis=1)
+    return _assemble(
+        surface_point.point.reshape(batch, count, 3),
+        surface_point.normal.reshape(batch, count, 3),
+        tangents.reshape(batch, count, 2, 3),
+        surface_point.curvature.reshape(batch, count, 2, 2),
+        length_scale,
     )
 
 
@@ -217,7 +232,7 @@ def exact_moment_jacobian(residuals: Residuals) -> NDArray[np.float64]:
     finite differences, and to show what the paper's approximation leaves out.
     """
     count = residuals.contact_count
-    tangents = np.stack([residuals.tangent1, residuals.tangent2], axis=-1)  # (B, k, 3, 2)
+    tangents = np.swapaxes(residuals.tangents, -1, -2)  # (B, k, 3, 2): columns t₁, t₂
     normal_change = tangents @ residuals.curvature  # (B, k, 3, 2): columns ∂n̂ᵢ/∂u
     columns = []
     for index in range(count):
