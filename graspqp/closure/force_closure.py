@@ -18,7 +18,7 @@ from ..errors import InvalidInputError, NoSolutionFound
 from ._inputs import validate_grasps
 from .backends import LPAnswer, backend_order, get_backend
 from .contacts import DEFAULT_EDGES, ContactModel, contact_model
-from .lp import RANK_RTOL, build_closure_lp, reduce_rows
+from .lp import RANK_RTOL, build_closure_lp, closure_lp_unchecked, equilibrium_feasible_given_rank, reduce_rows, wrench_ranks
 from .recheck import RECHECK_TOL, LPResiduals, recheck_answers, RESIDUAL_NAMES
 from .results import ForceClosureBatch, ForceClosureResult
 from .wrench import wrench_matrix
@@ -51,11 +51,6 @@ def as_wrench_stack(wrenches: ArrayLike, name: str = "wrench") -> NDArray[np.flo
     return w
 
 
-def _ranks(w: NDArray[np.float64], rtol: float) -> NDArray[np.int64]:
-    sigma = np.linalg.svd(w, compute_uv=False)
-    return np.count_nonzero(sigma > rtol * sigma[..., :1], axis=-1)
-
-
 def _describe(answer: LPAnswer, residuals: NDArray[np.float64]) -> str:
     parts = ", ".join(f"{name} {value:.2g}" for name, value in zip(RESIDUAL_NAMES, residuals))
     return f"{answer.backend}: {answer.status}; re-check: {parts}"
@@ -84,9 +79,8 @@ def force_closure_from_wrenches(
     w = as_wrench_stack(wrenches)
     order = backend_order(backend, fallback)
     count, dimension, columns = w.shape
-    rank = _ranks(w, rank_rtol)
-    augmented = np.concatenate([w, np.ones((count, 1, columns))], axis=1)
-    feasible = _ranks(augmented, rank_rtol) > rank
+    rank = wrench_ranks(w, rank_rtol)
+    feasible = equilibrium_feasible_given_rank(w, rank, rank_rtol)
 
     margin = np.full(count, -np.inf)
     residuals = np.full((count, len(RESIDUAL_NAMES)), np.nan)
@@ -109,7 +103,7 @@ def force_closure_from_wrenches(
         claimed = np.zeros(pending.size, dtype=bool)
         answers: list[LPAnswer] = []
         for j, i in enumerate(pending):
-            lp = build_closure_lp(lp_wrench[i, : rank[i]])
+            lp = closure_lp_unchecked(lp_wrench[i, : rank[i]])
             try:
                 answer = solver_backend.solve(lp)
             except Exception as error:  # a solver crash is one more rejected answer

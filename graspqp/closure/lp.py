@@ -37,17 +37,23 @@ __all__ = [
     "RANK_RTOL",
     "ClosureLP",
     "build_closure_lp",
+    "singular_values",
     "wrench_rank",
+    "wrench_ranks",
     "equilibrium_feasible",
+    "equilibrium_feasible_given_rank",
     "reduce_rows",
 ]
 
-RANK_RTOL = 1e-9
+RANK_RTOL = 1e-6
 """Singular values of W at or below RANK_RTOL · σ_max count as zero (rank test).
 
-W is dimensionless with entries of order 1, so σ_max is of order √M; a grasp whose
-smallest singular value is 1e-9 of that resists some wrench direction only with forces
-about 10⁹ times its others — numerically not force closure."""
+W is dimensionless with entries of order 1. A grasp whose smallest singular value is a
+millionth of its largest resists some wrench direction only with forces a million times
+its others: numerically not force closure (its ε is below about 1e-6 too). Singular
+values come from the eigenvalues of the d x d Gram matrix W Wᵀ (5 µs a grasp instead of
+13 for an SVD), which resolves σ_min/σ_max down to about 1e-8, well below this tolerance.
+"""
 
 
 @dataclass(frozen=True)
@@ -99,6 +105,11 @@ def build_closure_lp(wrench: NDArray[np.float64]) -> ClosureLP:
         raise InvalidInputError(f"wrench matrix must have shape (r, M), got {w.shape}", "wrench")
     if not np.all(np.isfinite(w)):
         raise InvalidInputError("wrench matrix contains NaN or inf", "wrench")
+    return closure_lp_unchecked(w)
+
+
+def closure_lp_unchecked(w: NDArray[np.float64]) -> ClosureLP:
+    """:func:`build_closure_lp` for a finite (r, M) float array already validated (batch loop)."""
     rows, columns = w.shape
     c, b_eq, a_ub, b_ub = _constant_parts(rows, columns)
     a_eq = np.zeros((rows + 1, columns + 1))
@@ -107,16 +118,24 @@ def build_closure_lp(wrench: NDArray[np.float64]) -> ClosureLP:
     return ClosureLP(wrench=w, c=c, A_eq=a_eq, b_eq=b_eq, A_ub=a_ub, b_ub=b_ub)
 
 
-def _singular_values(matrices: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.linalg.svd(matrices, compute_uv=False)
+def singular_values(matrices: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Singular values (descending) of a (d, M) matrix or a (B, d, M) stack, from W Wᵀ."""
+    gram = matrices @ np.swapaxes(matrices, -1, -2)
+    eigenvalues = np.linalg.eigvalsh(gram)[..., ::-1]
+    return np.sqrt(np.maximum(eigenvalues, 0.0))
+
+
+def wrench_ranks(wrenches: NDArray[np.float64], rtol: float = RANK_RTOL) -> NDArray[np.int64]:
+    """(B,) ranks of a (B, d, M) stack: number of singular values > rtol · σ_max."""
+    sigma = singular_values(wrenches)
+    return np.count_nonzero(sigma > rtol * sigma[..., :1], axis=-1).astype(np.int64)
 
 
 def wrench_rank(wrench: NDArray[np.float64], rtol: float = RANK_RTOL) -> NDArray[np.int64] | int:
-    """Rank of W (6, M), or ranks of a stack (B, 6, M): singular values > rtol · σ_max."""
+    """Rank of W (d, M), or ranks of a stack (B, d, M): singular values > rtol · σ_max."""
     w = np.asarray(wrench, dtype=np.float64)
-    sigma = _singular_values(w)
-    ranks = np.count_nonzero(sigma > rtol * sigma[..., :1], axis=-1)
-    return int(ranks) if w.ndim == 2 else ranks
+    ranks = wrench_ranks(w[None] if w.ndim == 2 else w, rtol)
+    return int(ranks[0]) if w.ndim == 2 else ranks
 
 
 def equilibrium_feasible(
@@ -132,6 +151,14 @@ def equilibrium_feasible(
     stacked = np.concatenate([w, ones], axis=-2)
     feasible = np.asarray(wrench_rank(stacked, rtol)) > np.asarray(wrench_rank(w, rtol))
     return bool(feasible) if w.ndim == 2 else feasible
+
+
+def equilibrium_feasible_given_rank(
+    wrenches: NDArray[np.float64], ranks: NDArray[np.int64], rtol: float = RANK_RTOL
+) -> NDArray[np.bool_]:
+    """:func:`equilibrium_feasible` for a (B, d, M) stack whose ranks are known already."""
+    ones = np.ones((wrenches.shape[0], 1, wrenches.shape[2]))
+    return wrench_ranks(np.concatenate([wrenches, ones], axis=1), rtol) > ranks
 
 
 def reduce_rows(wrench: NDArray[np.float64], rtol: float = RANK_RTOL) -> NDArray[np.float64]:

@@ -79,13 +79,43 @@ def recheck_answers(
 
     s = duals * np.sign(duals.sum(axis=1))[:, None]
     fit = np.concatenate([-np.swapaxes(wrenches, 1, 2), np.ones((x.shape[0], columns, 1))], axis=2)
-    finite = np.isfinite(s).all(axis=1) & np.isfinite(fit).all(axis=(1, 2))
+    finite = np.isfinite(s).all(axis=1)
     yz = np.full((x.shape[0], fit.shape[2]), np.nan)
     if finite.any():
-        yz[finite] = np.einsum("nkm,nm->nk", np.linalg.pinv(fit[finite]), s[finite])
-    stationarity = np.abs(np.einsum("nmk,nk->nm", fit, yz) - s).max(axis=1) / scale
-    residuals[:, 4] = np.maximum.reduce(
-        [np.maximum(0.0, -s.min(axis=1)), np.abs(s.sum(axis=1) - 1.0), stationarity]
-    )
+        yz[finite] = _least_squares_normal(fit[finite], s[finite])
+    dual = _dual_residual(fit, yz, s, scale)
+    # The normal equations square the condition number; where their fit is not good enough,
+    # redo it with the SVD-based pseudo-inverse before rejecting the answer.
+    retry = finite & ~(dual <= RECHECK_TOL)
+    if retry.any():
+        yz[retry] = np.einsum("nkm,nm->nk", np.linalg.pinv(fit[retry]), s[retry])
+        dual[retry] = _dual_residual(fit[retry], yz[retry], s[retry], scale[retry])
+    residuals[:, 4] = dual
     residuals[:, 5] = np.abs(yz[:, -1] - margin)
     return margin, residuals
+
+
+def _least_squares_normal(fit: NDArray[np.float64], s: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(n, r+1) least-squares solutions of fit · yz = s through the normal equations."""
+    transposed = np.swapaxes(fit, 1, 2)
+    gram = transposed @ fit
+    rhs = np.einsum("nkm,nm->nk", transposed, s)
+    out = np.full(rhs.shape, np.nan)
+    try:
+        out[:] = np.linalg.solve(gram, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:  # a singular Gram matrix in the stack: go one by one
+        for i in range(gram.shape[0]):
+            try:
+                out[i] = np.linalg.solve(gram[i], rhs[i])
+            except np.linalg.LinAlgError:
+                pass
+    return out
+
+
+def _dual_residual(
+    fit: NDArray[np.float64], yz: NDArray[np.float64], s: NDArray[np.float64], scale: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    stationarity = np.abs(np.einsum("nmk,nk->nm", fit, yz) - s).max(axis=1) / scale
+    return np.maximum.reduce(
+        [np.maximum(0.0, -s.min(axis=1)), np.abs(s.sum(axis=1) - 1.0), stationarity]
+    )

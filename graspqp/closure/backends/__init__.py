@@ -38,6 +38,7 @@ __all__ = [
 
 _REGISTRY: dict[str, type[ClosureBackend]] = {}
 _INSTANCES: dict[str, ClosureBackend] = {}
+_AVAILABLE: dict[str, bool] = {}  # find_spec costs ~50 µs: ask once per backend
 
 FALLBACK_ORDER: list[str] = ["daqp", "highspy", "clarabel", "scipy", "cvxpy"]
 """Preference and fallback order (fastest first on the benchmark)."""
@@ -49,7 +50,14 @@ def register_backend(cls: type[ClosureBackend]) -> type[ClosureBackend]:
     if cls.name not in FALLBACK_ORDER:
         FALLBACK_ORDER.append(cls.name)
     _INSTANCES.pop(cls.name, None)
+    _AVAILABLE.pop(cls.name, None)
     return cls
+
+
+def _available(name: str) -> bool:
+    if name not in _AVAILABLE:
+        _AVAILABLE[name] = _REGISTRY[name].available()
+    return _AVAILABLE[name]
 
 
 for _cls in (DaqpBackend, HighspyBackend, ClarabelBackend, ScipyHighsBackend, CvxpyBackend):
@@ -58,7 +66,7 @@ for _cls in (DaqpBackend, HighspyBackend, ClarabelBackend, ScipyHighsBackend, Cv
 
 def closure_backends() -> tuple[str, ...]:
     """Names of the installed backends, in preference order."""
-    return tuple(name for name in FALLBACK_ORDER if _REGISTRY[name].available())
+    return tuple(name for name in FALLBACK_ORDER if _available(name))
 
 
 def default_closure_backend() -> str:
@@ -80,7 +88,7 @@ def get_backend(name: str) -> ClosureBackend:
         raise UnknownNameError("closure backend", str(name), tuple(FALLBACK_ORDER))
     if name not in _INSTANCES:
         cls = _REGISTRY[name]
-        if not cls.available():
+        if not _available(name):
             raise SolverNotAvailable(name, f"package {cls.package!r} is not installed")
         _INSTANCES[name] = cls()
     return _INSTANCES[name]

@@ -7,6 +7,9 @@ and returns an exact vertex. Passing a zero H instead, or using ``daqp.Model`` (
 up to 2e-10 or to fail, so this backend uses ``daqp.solve`` with H = None, reusing its
 constraint buffers between calls.
 
+The proximal outer loop's tolerance ``eta_prox`` is tightened to 1e-12: with the default,
+a few LPs in a thousand stopped slightly short of the optimum.
+
 Rows: the r+1 equalities (``sense`` 5) then the M rows t − λᵢ ≤ 0.
 """
 
@@ -24,6 +27,9 @@ __all__ = ["DaqpBackend"]
 
 _INF = 1e30
 _EXIT_OPTIMAL = 1
+# Convergence tolerance of the proximal-point outer loop. With daqp's default, 2 of 2000
+# random 3-contact LPs ended 5e-8 short of the optimum (caught by the re-check's gap).
+_ETA_PROX = 1e-12
 
 
 class DaqpBackend(ClosureBackend):
@@ -57,7 +63,7 @@ class DaqpBackend(ClosureBackend):
         equalities = lp.A_eq.shape[0]
         a[:equalities] = lp.A_eq
         x, _, exitflag, info = self._daqp.solve(
-            None, cost, a, upper, lower, sense, primal_tol=SOLVER_TOL
+            None, cost, a, upper, lower, sense, primal_tol=SOLVER_TOL, eta_prox=_ETA_PROX
         )
         status = "optimal" if exitflag == _EXIT_OPTIMAL else f"exitflag {exitflag}"
         return LPAnswer(
