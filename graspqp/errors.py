@@ -80,3 +80,9 @@ class SolverNotAvailable(GraspQPError):
         super().__init__(f"solver backend {name!r} is not available: {reason}")
         self.name = name
         self.reason = reason
+
+
+class GraspQPWarning(UserWarning):
+    """Something graspqp worked around and the user should know about (a mesh that was
+    repaired, an offset surface of an open mesh...). Filter it with
+    ``warnings.simplefilter("ignore", graspqp.errors.GraspQPWarning)``."""

@@ -2,5 +2,6 @@
 
 from .analytic import Box, Cylinder, Ellipsoid, Sphere
 from .base import Surface, SurfacePoint, tangent_frame
+from .offset import OffsetSurface
 
-__all__ = ["Box", "Cylinder", "Ellipsoid", "Sphere", "Surface", "SurfacePoint", "tangent_frame"]
+__all__ = ["Box", "Cylinder", "Ellipsoid", "OffsetSurface", "Sphere", "Surface", "SurfacePoint", "tangent_frame"]

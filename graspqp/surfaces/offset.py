@@ -1,0 +1,617 @@
+"""The extruded (offset) surface of a triangle mesh: where a rounded fingertip's centre moves.
+
+A fingertip of radius rho touching a mesh M has its centre on S_rho = {x : dist(x, M) = rho}
+(paper, Fig. 2). For a query point x with closest mesh point p:
+
+* the physical contact is ``contact = p``;
+* the outward normal is n̂ = (x − p)/‖x − p‖ outside the object and −(x − p)/‖x − p‖ inside
+  it (x − p then points inwards); on the mesh itself (‖x − p‖ ≈ 0) it is the
+  angle-weighted pseudonormal of the feature holding p;
+* the closest point of S_rho is ``point = p + rho n̂`` and the signed distance is
+  ``distance = ±‖x − p‖ − rho`` (+ outside, − inside);
+* curvature depends on the mesh feature (face, edge or vertex) whose interior holds p.
+  S_rho over a face is a plane (K = 0), over a convex edge a cylinder of radius rho about
+  the edge (1/rho across it, 0 along it: K = (1/rho)(I₂ − ẽẽᵀ) with ẽ the edge direction in
+  (t₁, t₂)), over a convex vertex a sphere of radius rho (K = I/rho). The normal n̂ is
+  continuous on S_rho even though the mesh is faceted.
+
+Concave (reflex) features. Seen from outside, a reflex edge is never the unique closest
+feature: the points closest to it are the ties between its two faces, where S_rho has a
+concave crease and no curvature. We report K = 0 there (the one-sided curvature of both
+planar sheets meeting at the crease). The same holds for a vertex whose outer normal cone
+{d : d·(w − v) ≤ 0 for every neighbour w} has an empty interior (saddle or dented
+vertices): K = 0. A vertex with a reflex incident edge whose normal cone still has an
+interior (tested with its pseudonormal) keeps K = I/rho: S_rho there really is a sphere.
+Flat edges and vertices (coplanar faces, like a box face's diagonal or a cylinder cap's
+centre) give K = 0; a vertex in the middle of a straight convex crease gives the crease's
+cylinder. A feature counts as flat below ``FLAT_ANGLE`` radians between normals.
+
+Inside/outside. python-fcl returns *unsigned* distances (inside points get a positive
+distance to the nearest triangle). The sign is taken from the angle-weighted pseudonormal
+of the closest feature (Bærentzen and Aanæs, IEEE TVCG 2005): x is inside iff
+(x − p)·ñ < 0. That is exact for a closed, consistently outward-wound mesh; for an open
+mesh "inside" means "behind the nearest face" (a warning says so at construction).
+
+How queries are answered (speed matters: every control step queries every contact):
+
+1. Warm start (convex meshes only, when ``hint`` holds the triangle of the previous query):
+   a Voronoi walk. Take the closest point p of the hinted triangle and test whether
+   x − p lies in the normal cone of the feature holding p (face: d·n̂_f ≥ 0; edge: d·u_g ≤ 0
+   with u_g the in-plane direction into the face g across the edge; vertex: d·(w − v) ≤ 0
+   for every neighbour w). For a convex polytope that is an exact certificate that p is the
+   global closest point. If a test fails, the failing direction points into a neighbouring
+   triangle whose closest point is strictly nearer; move there and repeat (at most
+   ``max_walk`` moves). Distance strictly decreases, so the walk cannot cycle.
+2. Otherwise (cold queries, non-convex meshes, inside points, walks that ran out): FCL's
+   BVH distance to a zero-radius sphere gives the closest triangle (a fresh
+   ``DistanceResult`` per call: a reused one keeps stale witness points). Its answer is
+   re-checked against our own exact point-triangle distance.
+
+For a non-convex mesh there is no cheap certificate at fingertip-sized distances (another
+part of the object may be nearer than the local minimum the walk finds), so the hint is
+not used and every query goes through the BVH; warm and cold answers are the same.
+
+Each point is handled by plain-Python float arithmetic: the control loop queries 2-3
+points per step, where numpy's per-call overhead (about 1 µs per operation, tens of
+operations) would cost several times the geometry itself. Measured in
+``benchmarks/perf_offset.py``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._linalg import cross, dot, norm
+from .._validate import as_positive
+from ..errors import GraspQPWarning, InvalidInputError, MeshError
+from .base import Surface, SurfacePoint
+
+__all__ = ["OffsetSurface"]
+
+# Normals closer than this angle (radians) count as parallel: the edge or vertex is flat.
+FLAT_ANGLE = 1e-6
+
+# Feature kinds: how S_rho curves over the feature (see the module docstring).
+_KIND_FLAT = 0  # K = 0
+_KIND_LINE = 1  # K = (1/rho)(I - e eᵀ) in the tangent plane: a cylinder about axis e
+_KIND_SPHERE = 2  # K = I / rho
+
+# Regions of a triangle (v0, v1, v2) holding its closest point: 0 = face interior,
+# 1..3 = edges (v0 v1), (v1 v2), (v2 v0), 4..6 = vertices v0, v1, v2.
+_FACE_REGION = 0
+
+
+def _closest_on_triangle(
+    x: float, y: float, z: float, row: list[float]
+) -> tuple[float, float, float, int]:
+    """Closest point of one triangle to (x, y, z) and the region holding it.
+
+    ``row`` = (a, b − a, c − a, |b − a|², (b − a)·(c − a), |c − a|², ...) of the triangle.
+    Ericson, Real-Time Collision Detection, 5.1.5, with d3..d6 expressed through the
+    precomputed dot products.
+    """
+    ax, ay, az, bx, by, bz, cx, cy, cz, bb, bc, cc = row[:12]
+    px, py, pz = x - ax, y - ay, z - az
+    d1 = bx * px + by * py + bz * pz
+    d2 = cx * px + cy * py + cz * pz
+    if d1 <= 0.0 and d2 <= 0.0:
+        return ax, ay, az, 4
+    d3 = d1 - bb
+    d4 = d2 - bc
+    if d3 >= 0.0 and d4 <= d3:
+        return ax + bx, ay + by, az + bz, 5
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        s = d1 / (d1 - d3)
+        return ax + s * bx, ay + s * by, az + s * bz, 1
+    d5 = d1 - bc
+    d6 = d2 - cc
+    if d6 >= 0.0 and d5 <= d6:
+        return ax + cx, ay + cy, az + cz, 6
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        t = d2 / (d2 - d6)
+        return ax + t * cx, ay + t * cy, az + t * cz, 3
+    va = d3 * d6 - d5 * d4
+    if va <= 0.0 and d4 >= d3 and d5 >= d6:
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        s = 1.0 - t
+        return ax + s * bx + t * cx, ay + s * by + t * cy, az + s * bz + t * cz, 2
+    inverse = 1.0 / (va + vb + vc)
+    s = vb * inverse
+    t = vc * inverse
+    return ax + s * bx + t * cx, ay + s * by + t * cy, az + s * bz + t * cz, _FACE_REGION
+
+
+def _unit_rows(vectors: NDArray[np.float64], fallback: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Normalize rows, replacing (near) zero rows by the matching ``fallback`` rows."""
+    length = norm(vectors)
+    small = length < 1e-300
+    safe = np.where(small, 1.0, length)
+    return np.where(small[:, None], fallback, vectors / safe[:, None])
+
+
+class OffsetSurface(Surface):
+    """The offset surface S_rho of a triangle mesh, rho = ``radius`` (the fingertip radius).
+
+    Args:
+        mesh: a ``trimesh.Trimesh`` in metres with outward winding (use
+            :func:`graspqp.objects.repair_mesh` on scans first).
+        radius: fingertip radius rho > 0, in metres.
+        max_walk: the most triangle-to-triangle moves a warm-started query makes before it
+            falls back to the BVH (convex meshes only).
+
+    Attributes:
+        mesh: the mesh (not copied: do not modify it afterwards).
+        fingertip_radius: rho.
+        is_convex: ``mesh.is_convex``; warm starts are used only when it is True.
+        is_watertight: whether inside/outside (the sign of ``distance``) is well defined.
+        stats: counters since construction: ``queries`` (points), ``warm`` (points
+            answered by the warm-start walk), ``walk_moves`` and ``bvh`` (points sent to
+            FCL), ``fallback`` (FCL answers that failed our re-check and were recomputed).
+
+    Raises:
+        InvalidInputError: ``radius`` is not a finite number > 0, or ``mesh`` is not a
+            ``trimesh.Trimesh``.
+        MeshError: the mesh is empty, has non-finite vertices or zero-area faces, or is
+            closed but wound inside out.
+
+    Not thread-safe: queries reuse one FCL query object.
+    """
+
+    def __init__(self, mesh: Any, radius: float, *, max_walk: int = 16) -> None:
+        import trimesh
+
+        if isinstance(mesh, trimesh.Scene):
+            raise MeshError(
+                "OffsetSurface needs one trimesh.Trimesh, got a trimesh.Scene; "
+                "load it with graspqp.objects.load_mesh, which concatenates the scene",
+                None,
+            )
+        if not isinstance(mesh, trimesh.Trimesh):
+            raise InvalidInputError(
+                f"mesh must be a trimesh.Trimesh, got {type(mesh).__name__}; for a file or a "
+                "spec string use graspqp.objects.load_surface",
+                "mesh",
+            )
+        self.fingertip_radius = as_positive(radius, "radius")
+        if int(max_walk) != max_walk or max_walk < 0:
+            raise InvalidInputError(f"max_walk must be a non-negative integer, got {max_walk!r}", "max_walk")
+        self.max_walk = int(max_walk)
+        vertices = np.array(mesh.vertices, dtype=np.float64)
+        faces = np.array(mesh.faces, dtype=np.int64).reshape(-1, 3)
+        name = mesh.metadata.get("file_name") if isinstance(mesh.metadata, dict) else None
+        if faces.shape[0] == 0 or vertices.shape[0] < 3:
+            raise MeshError("the mesh is empty (no triangles); check the file or the mesh you built", name)
+        if not np.all(np.isfinite(vertices)):
+            raise MeshError("the mesh has NaN or infinite vertex coordinates", name)
+        if faces.min() < 0 or faces.max() >= vertices.shape[0]:
+            raise MeshError("the mesh's faces refer to vertices that do not exist", name)
+        self.mesh = mesh
+        self.is_watertight = bool(mesh.is_watertight)
+        self.is_convex = bool(mesh.is_convex)
+        self._build_tables(vertices, faces, name)
+        if self.is_watertight and float(mesh.volume) < 0.0:
+            raise MeshError(
+                "the mesh is closed but wound inside out (negative volume), so its normals point "
+                "inwards; fix it with graspqp.objects.repair_mesh(mesh)",
+                name,
+            )
+        if not self.is_watertight:
+            warnings.warn(
+                "OffsetSurface of a mesh that is not watertight: inside/outside (the sign of "
+                "distance) only means 'behind / in front of the nearest face'; "
+                "graspqp.objects.repair_mesh can often close it",
+                GraspQPWarning,
+                stacklevel=2,
+            )
+        self._build_bvh(vertices, faces)
+        self.stats = {"queries": 0, "warm": 0, "walk_moves": 0, "bvh": 0, "fallback": 0}
+
+    # ------------------------------------------------------------------ set-up
+
+    def _build_tables(self, vertices: NDArray[np.float64], faces: NDArray[np.int64], name: str | None) -> None:
+        """Per-face, per-edge and per-vertex tables the scalar query reads row by row."""
+        face_count = faces.shape[0]
+        vertex_count = vertices.shape[0]
+        a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
+        ab, ac = b - a, c - a
+        area_normal = cross(ab, ac)
+        double_area = norm(area_normal)
+        scale = float(np.max(np.ptp(vertices, axis=0)))
+        if scale <= 0.0:
+            raise MeshError("the mesh has zero size (all vertices coincide)", name)
+        self._scale = scale
+        degenerate = double_area <= 1e-12 * scale * scale
+        if np.any(degenerate):
+            raise MeshError(
+                f"the mesh has {int(degenerate.sum())} zero-area (degenerate) triangles, e.g. face "
+                f"{int(np.argmax(degenerate))}; remove them with graspqp.objects.repair_mesh(mesh)",
+                name,
+            )
+        normals = area_normal / double_area[:, None]
+        self._face_normals = normals
+
+        # Edges: slot (f, k) is the directed edge (v_k, v_{k+1}) of face f.
+        directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)
+        edges, edge_of_slot, edge_use = np.unique(
+            np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True
+        )
+        edge_of_slot = edge_of_slot.reshape(-1)
+        edge_count = edges.shape[0]
+        slot_face = np.repeat(np.arange(face_count), 3)
+        slot_k = np.tile(np.arange(3), face_count)
+        # The face across each slot's edge: -1 on a boundary edge, -2 on a non-manifold one.
+        order = np.argsort(edge_of_slot, kind="stable")
+        first_slot = np.zeros(edge_count, dtype=np.int64)
+        np.cumsum(edge_use[:-1], out=first_slot[1:])
+        across = np.full(3 * face_count, -1, dtype=np.int64)
+        manifold = edge_use == 2
+        s0 = order[first_slot[manifold]]
+        s1 = order[first_slot[manifold] + 1]
+        across[s0] = slot_face[s1]
+        across[s1] = slot_face[s0]
+        across[edge_use[edge_of_slot] > 2] = -2
+
+        # Edge directions, pseudonormals and convexity.
+        edge_vector = vertices[edges[:, 1]] - vertices[edges[:, 0]]
+        edge_dir = edge_vector / norm(edge_vector)[:, None]
+        normal_sum = np.zeros((edge_count, 3))
+        np.add.at(normal_sum, edge_of_slot, normals[slot_face])
+        first_face = slot_face[order[first_slot]]
+        edge_pseudonormal = _unit_rows(normal_sum, normals[first_face])
+        # For manifold edges: angle between the two normals, and reflex test with the
+        # opposite vertex of the neighbour (above the face's plane = reflex).
+        f0, f1 = slot_face[s0], slot_face[s1]
+        n0, n1 = normals[f0], normals[f1]
+        angle = np.arctan2(norm(cross(n0, n1)), dot(n0, n1))
+        opposite1 = vertices[faces[f1, (slot_k[s1] + 2) % 3]]
+        height = dot(n0, opposite1 - vertices[faces[f0, slot_k[s0]]])
+        flat = angle < FLAT_ANGLE
+        reflex = ~flat & (height > 0.0)
+        edge_kind = np.full(edge_count, _KIND_LINE, dtype=np.int64)  # boundary edges: half-cylinders
+        manifold_ids = np.flatnonzero(manifold)
+        edge_kind[manifold_ids[flat | reflex]] = _KIND_FLAT
+        edge_kind[edge_use > 2] = _KIND_FLAT
+        edge_reflex = np.zeros(edge_count, dtype=bool)
+        edge_reflex[manifold_ids[reflex]] = True
+        edge_reflex[edge_use > 2] = True
+        self._reflex_edge_count = int(edge_reflex.sum())
+
+        # Vertices: angle-weighted pseudonormals, rank of the incident normals, convexity.
+        corner_angle = np.empty((face_count, 3))
+        for k in range(3):
+            e1 = vertices[faces[:, (k + 1) % 3]] - vertices[faces[:, k]]
+            e2 = vertices[faces[:, (k + 2) % 3]] - vertices[faces[:, k]]
+            corner_angle[:, k] = np.arctan2(norm(cross(e1, e2)), dot(e1, e2))
+        weighted = np.zeros((vertex_count, 3))
+        outer = np.zeros((vertex_count, 3, 3))
+        for k in range(3):
+            np.add.at(weighted, faces[:, k], corner_angle[:, k, None] * normals)
+            np.add.at(outer, faces[:, k], normals[:, :, None] * normals[:, None, :])
+        used = np.zeros(vertex_count, dtype=bool)
+        used[faces.reshape(-1)] = True
+        vertex_pseudonormal = _unit_rows(weighted, np.tile([0.0, 0.0, 1.0], (vertex_count, 1)))
+        eigenvalues, eigenvectors = np.linalg.eigh(outer)
+        top = np.maximum(eigenvalues[:, 2], 1e-300)
+        rank = 1 + (eigenvalues[:, 1] > FLAT_ANGLE**2 * top) + (eigenvalues[:, 0] > FLAT_ANGLE**2 * top)
+        vertex_reflex = np.zeros(vertex_count, dtype=bool)
+        vertex_reflex[edges[edge_reflex].reshape(-1)] = True
+        # Interior test of the outer normal cone for non-convex vertices: ñ·(w − v) < 0 for
+        # every neighbour w.
+        both = np.concatenate([edges, edges[:, ::-1]])
+        toward = vertices[both[:, 1]] - vertices[both[:, 0]]
+        along = dot(vertex_pseudonormal[both[:, 0]], toward) / norm(toward)
+        cone_blocked = np.zeros(vertex_count, dtype=bool)
+        cone_blocked[both[along >= -FLAT_ANGLE, 0]] = True
+        vertex_kind = np.where(rank == 3, _KIND_SPHERE, np.where(rank == 2, _KIND_LINE, _KIND_FLAT))
+        vertex_kind = np.where(vertex_reflex, np.where(cone_blocked, _KIND_FLAT, _KIND_SPHERE), vertex_kind)
+        vertex_kind[~used] = _KIND_FLAT
+        vertex_axis = eigenvectors[:, :, 0]  # null direction of the normals, for rank 2
+
+        # Feature table: faces, then edges, then vertices; row = (pseudonormal, kind, axis).
+        feature_table = np.zeros((face_count + edge_count + vertex_count, 7))
+        feature_table[:face_count, :3] = normals
+        feature_table[face_count : face_count + edge_count, :3] = edge_pseudonormal
+        feature_table[face_count : face_count + edge_count, 3] = edge_kind
+        feature_table[face_count : face_count + edge_count, 4:] = edge_dir
+        feature_table[face_count + edge_count :, :3] = vertex_pseudonormal
+        feature_table[face_count + edge_count :, 3] = vertex_kind
+        feature_table[face_count + edge_count :, 4:] = vertex_axis
+        self._feature_table = feature_table
+        self._edge_base = face_count
+        self._vertex_base = face_count + edge_count
+
+        # Per-face rows: geometry for the point-triangle kernel, then the walk's edge
+        # directions u (into the neighbour across each edge, in its plane).
+        face_table = np.zeros((face_count, 24))
+        face_table[:, 0:3] = a
+        face_table[:, 3:6] = ab
+        face_table[:, 6:9] = ac
+        face_table[:, 9] = dot(ab, ab)
+        face_table[:, 10] = dot(ab, ac)
+        face_table[:, 11] = dot(ac, ac)
+        face_table[:, 12:15] = normals
+        neighbour = across.clip(min=0)
+        slot_dir = vertices[directed[:, 1]] - vertices[directed[:, 0]]
+        into = cross(normals[neighbour], slot_dir)
+        opposite = vertices[faces[neighbour]]  # (S, 3, 3): the neighbour's three vertices
+        # The neighbour's vertex not on this edge decides the sign of u.
+        lone = np.where(
+            (faces[neighbour] != directed[:, :1]) & (faces[neighbour] != directed[:, 1:]), True, False
+        )
+        lone_vertex = opposite[np.arange(3 * face_count), np.argmax(lone, axis=1)]
+        sign = np.sign(dot(into, lone_vertex - vertices[directed[:, 0]]))
+        into = into * np.where(sign == 0, 1.0, sign)[:, None]
+        into = _unit_rows(into, np.zeros((3 * face_count, 3)))
+        face_table[:, 15:24] = into.reshape(face_count, 9)
+        self._face_table = face_table
+
+        # Per-face integer rows: feature ids of edges 0..2 and vertices 0..2, then the faces
+        # across edges 0..2, then the vertex ids.
+        index_table = np.zeros((face_count, 12), dtype=np.int64)
+        index_table[:, 0:3] = face_count + edge_of_slot.reshape(face_count, 3)
+        index_table[:, 3:6] = face_count + edge_count + faces
+        index_table[:, 6:9] = across.reshape(face_count, 3)
+        index_table[:, 9:12] = faces
+        self._index_table = index_table
+
+        # Vertex neighbours for the walk (convex meshes only): unit directions to each
+        # neighbour, padded with zeros, and a face holding each of those edges.
+        self._vertex_dirs: NDArray[np.float64] | None = None
+        self._vertex_faces: NDArray[np.int64] | None = None
+        if self.is_convex:
+            source = both[:, 0]
+            order_v = np.argsort(source, kind="stable")
+            degree = np.bincount(source, minlength=vertex_count)
+            width = int(degree.max())
+            if vertex_count * width <= 20_000_000:
+                start = np.zeros(vertex_count, dtype=np.int64)
+                np.cumsum(degree[:-1], out=start[1:])
+                sorted_source = source[order_v]
+                column = np.arange(order_v.size) - start[sorted_source]
+                dirs = np.zeros((vertex_count, width, 3))
+                dirs[sorted_source, column] = (toward / norm(toward)[:, None])[order_v]
+                edge_face = np.concatenate([first_face, first_face])[order_v]
+                holders = np.zeros((vertex_count, width), dtype=np.int64)
+                holders[sorted_source, column] = edge_face
+                self._vertex_dirs = dirs.reshape(vertex_count, 3 * width)
+                self._vertex_faces = holders
+
+    def _build_bvh(self, vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> None:
+        import fcl
+
+        self._fcl = fcl
+        model = fcl.BVHModel()
+        model.beginModel(vertices.shape[0], faces.shape[0])
+        model.addSubModel(vertices, faces)
+        model.endModel()
+        self._bvh_object = fcl.CollisionObject(model, fcl.Transform())
+        self._probe = fcl.CollisionObject(fcl.Sphere(0.0), fcl.Transform())
+        self._request = fcl.DistanceRequest()
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # FCL objects do not pickle; rebuild from the mesh.
+        return (type(self), (self.mesh, self.fingertip_radius), {"max_walk": self.max_walk})
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.max_walk = state["max_walk"]
+
+    # ------------------------------------------------------------------ queries
+
+    def _walk(self, x: float, y: float, z: float, face: int) -> tuple[int, float, float, float, int, int] | None:
+        """Warm-start Voronoi walk from ``face`` (convex meshes). None when it gives up."""
+        face_table, index_table = self._face_table, self._index_table
+        vertex_dirs, vertex_faces = self._vertex_dirs, self._vertex_faces
+        for moves in range(self.max_walk + 1):
+            row = face_table[face].tolist()
+            px, py, pz, region = _closest_on_triangle(x, y, z, row)
+            dx, dy, dz = x - px, y - py, z - pz
+            if region == _FACE_REGION:
+                if dx * row[12] + dy * row[13] + dz * row[14] >= 0.0:
+                    return face, px, py, pz, region, moves
+                return None  # inside: the BVH decides
+            if region <= 3:
+                k = region - 1
+                neighbour = int(index_table[face, 6 + k])
+                if neighbour < 0:
+                    return None
+                ux, uy, uz = row[15 + 3 * k : 18 + 3 * k]
+                if dx * ux + dy * uy + dz * uz <= 0.0:
+                    return face, px, py, pz, region, moves
+                face = neighbour
+                continue
+            if vertex_dirs is None or vertex_faces is None:
+                return None
+            vertex = int(index_table[face, 9 + region - 4])
+            dirs = vertex_dirs[vertex].tolist()
+            best, best_slot = 0.0, -1
+            for slot in range(0, len(dirs), 3):
+                along = dx * dirs[slot] + dy * dirs[slot + 1] + dz * dirs[slot + 2]
+                if along > best:
+                    best, best_slot = along, slot
+            if best_slot < 0:
+                return face, px, py, pz, region, moves
+            face = int(vertex_faces[vertex, best_slot // 3])
+        return None
+
+    def _bvh_closest(self, x: float, y: float, z: float, point: NDArray[np.float64]) -> tuple[int, float, float, float, int]:
+        """Closest triangle by FCL's BVH, re-checked with our own point-triangle distance."""
+        fcl = self._fcl
+        self._probe.setTranslation(point)
+        result = fcl.DistanceResult()  # fresh each call: a reused result keeps stale witnesses
+        reported = fcl.distance(self._bvh_object, self._probe, self._request, result)
+        face = int(result.b1)
+        face_count = self._face_table.shape[0]
+        if 0 <= face < face_count:
+            px, py, pz, region = _closest_on_triangle(x, y, z, self._face_table[face].tolist())
+            found = math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2)
+            if abs(found - max(reported, 0.0)) <= 1e-9 * self._scale:
+                return face, px, py, pz, region
+        self.stats["fallback"] += 1
+        return self._exhaustive_closest(x, y, z)
+
+    def _exhaustive_closest(self, x: float, y: float, z: float) -> tuple[int, float, float, float, int]:
+        """Closest triangle over a candidate set that provably holds it (slow, rare)."""
+        vertices = self._face_table[:, 0:3]
+        # Every triangle within the nearest vertex's distance is a candidate: test all
+        # triangles whose bounding sphere about the first vertex reaches that far.
+        query = np.array([x, y, z])
+        reach = np.sqrt(np.max(np.stack([
+            dot(self._face_table[:, 3:6], self._face_table[:, 3:6]),
+            dot(self._face_table[:, 6:9], self._face_table[:, 6:9]),
+        ]), axis=0))
+        corner_gap = norm(vertices - query)
+        bound = float(np.min(corner_gap))
+        candidates = np.flatnonzero(corner_gap - reach <= bound + 1e-12 * self._scale)
+        best: tuple[int, float, float, float, int] | None = None
+        best_distance = math.inf
+        for face in candidates.tolist():
+            px, py, pz, region = _closest_on_triangle(x, y, z, self._face_table[face].tolist())
+            gap = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
+            if gap < best_distance:
+                best_distance, best = gap, (face, px, py, pz, region)
+        assert best is not None  # the nearest vertex's own triangles are always candidates
+        return best
+
+    def _query(self, points: NDArray[np.float64], hint: NDArray[np.int64] | None) -> SurfacePoint:
+        rho = self.fingertip_radius
+        inverse_rho = 1.0 / rho
+        on_surface = 1e-12 * self._scale
+        face_count = self._face_table.shape[0]
+        feature_table, index_table = self._feature_table, self._index_table
+        use_hint = hint is not None and self.is_convex
+        hints = hint.tolist() if use_hint and hint is not None else None
+        stats = self.stats
+        rows: list[list[float]] = []
+        for i, (x, y, z) in enumerate(points.tolist()):
+            found = None
+            if hints is not None and 0 <= hints[i] < face_count:
+                found = self._walk(x, y, z, hints[i])
+            if found is not None:
+                face, px, py, pz, region, moves = found
+                stats["warm"] += 1
+                stats["walk_moves"] += moves
+            else:
+                stats["bvh"] += 1
+                face, px, py, pz, region = self._bvh_closest(x, y, z, points[i])
+            feature = face if region == _FACE_REGION else int(index_table[face, region - 1])
+            qx, qy, qz, kind, ex, ey, ez = feature_table[feature].tolist()
+            dx, dy, dz = x - px, y - py, z - pz
+            gap = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if gap > on_surface:
+                side = 1.0 if dx * qx + dy * qy + dz * qz >= 0.0 else -1.0
+                scale = side / gap
+                nx, ny, nz = dx * scale, dy * scale, dz * scale
+                distance = side * gap - rho
+            else:
+                nx, ny, nz = qx, qy, qz
+                distance = -rho
+            # Tangent t1 = e × n̂ for the axis e least aligned with n̂ (as tangent_frame does).
+            ax_, ay_, az_ = abs(nx), abs(ny), abs(nz)
+            if ax_ <= ay_ and ax_ <= az_:
+                t1x, t1y, t1z = 0.0, -nz, ny
+            elif ay_ <= az_:
+                t1x, t1y, t1z = nz, 0.0, -nx
+            else:
+                t1x, t1y, t1z = -ny, nx, 0.0
+            length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+            t1x, t1y, t1z = t1x / length, t1y / length, t1z / length
+            t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
+            if kind == _KIND_FLAT:
+                k11 = k12 = k22 = 0.0
+            elif kind == _KIND_SPHERE:
+                k11, k12, k22 = inverse_rho, 0.0, inverse_rho
+            else:
+                e1 = ex * t1x + ey * t1y + ez * t1z
+                e2 = ex * t2x + ey * t2y + ez * t2z
+                k11, k12, k22 = (1.0 - e1 * e1) * inverse_rho, -e1 * e2 * inverse_rho, (1.0 - e2 * e2) * inverse_rho
+            rows.append([
+                px + rho * nx, py + rho * ny, pz + rho * nz, px, py, pz, nx, ny, nz,
+                t1x, t1y, t1z, t2x, t2y, t2z, k11, k12, k12, k22, distance, face,
+            ])  # fmt: skip
+        stats["queries"] += len(rows)
+        table = np.array(rows)
+        return SurfacePoint(
+            point=table[:, 0:3],
+            contact=table[:, 3:6],
+            normal=table[:, 6:9],
+            tangent1=table[:, 9:12],
+            tangent2=table[:, 12:15],
+            curvature=table[:, 15:19].reshape(-1, 2, 2),
+            distance=table[:, 19],
+            feature=table[:, 20].astype(np.int64),
+        )
+
+    # ------------------------------------------------------------------ geometry
+
+    @property
+    def centroid(self) -> NDArray[np.float64]:
+        """Volume centroid for a closed mesh; area centroid of the triangles otherwise."""
+        if self.is_watertight:
+            return np.array(self.mesh.center_mass, dtype=np.float64)
+        return np.array(self.mesh.centroid, dtype=np.float64)
+
+    @property
+    def characteristic_length(self) -> float:
+        """Largest distance from the centroid to a mesh vertex, in metres."""
+        return float(np.max(norm(np.asarray(self.mesh.vertices) - self.centroid)))
+
+    @property
+    def bounds(self) -> NDArray[np.float64]:
+        """Mesh bounds grown by rho: exactly the axis-aligned bounds of S_rho."""
+        bounds = np.array(self.mesh.bounds, dtype=np.float64)
+        return bounds + np.array([[-1.0], [1.0]]) * self.fingertip_radius
+
+    def sample(self, count: int, rng: np.random.Generator | int | None = None) -> NDArray[np.float64]:
+        """(count, 3) points on S_rho, uniform by area over the parts of S_rho above faces.
+
+        A point p drawn uniformly on the mesh's triangles is lifted to p + rho n̂_f. On a
+        convex mesh that always lies on S_rho; on a non-convex one another part of the
+        object may be nearer than rho (inside a mug's handle, say): such points are
+        rejected and redrawn, so every returned point satisfies |query(x).distance| ≈ 0.
+        The cylindrical and spherical strips over edges and vertices are not sampled.
+        """
+        if int(count) != count or count < 0:
+            raise InvalidInputError(f"count must be a non-negative integer, got {count!r}", "count")
+        count = int(count)
+        generator = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        table = self._face_table
+        areas = norm(cross(table[:, 3:6], table[:, 6:9]))
+        probability = areas / areas.sum()
+        kept: list[NDArray[np.float64]] = []
+        total = 0
+        tolerance = 1e-9 * self._scale
+        for _ in range(1000):
+            if total >= count:
+                break
+            batch = max(count - total, 1) + 8
+            face = generator.choice(table.shape[0], size=batch, p=probability)
+            u, v = generator.random(batch), generator.random(batch)
+            flip = u + v > 1.0
+            u, v = np.where(flip, 1.0 - u, u), np.where(flip, 1.0 - v, v)
+            surface = table[face, 0:3] + u[:, None] * table[face, 3:6] + v[:, None] * table[face, 6:9]
+            lifted = surface + self.fingertip_radius * table[face, 12:15]
+            if not self.is_convex:
+                lifted = lifted[np.abs(self.query(lifted).distance) <= tolerance]
+            kept.append(lifted)
+            total += lifted.shape[0]
+        else:  # pragma: no cover - needs a mesh with almost no free face area
+            raise MeshError("could not sample points on the offset surface: rho is larger than the object's free faces allow")
+        return np.concatenate(kept)[:count] if kept else np.zeros((0, 3))
+
+    def to_mesh(self):
+        """The underlying mesh (not a copy)."""
+        return self.mesh
+
+    def describe(self) -> str:
+        return (
+            f"OffsetSurface(faces={self._face_table.shape[0]}, rho={self.fingertip_radius:g}, "
+            f"convex={self.is_convex}, watertight={self.is_watertight})"
+        )
+
