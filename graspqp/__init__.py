@@ -10,8 +10,17 @@ Quick start::
     surface = gq.Ellipsoid([1.0, 2.0, 3.0])
     result = gq.refine(surface, initial=surface.sample(2, rng=0), law="exact")
     result.converged, result.points, result.history[-1]
+    result.closure.is_force_closure, result.quality.epsilon   # soft contacts, μ = 0.5
 """
 
+from .closure import (
+    ForceClosureResult,
+    QualityResult,
+    ferrari_canny,
+    ferrari_canny_batch,
+    force_closure,
+    force_closure_batch,
+)
 from .errors import (
     GraspQPError,
     InvalidInputError,
@@ -21,7 +30,7 @@ from .errors import (
     UnknownNameError,
 )
 from .laws import LAWS, ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching, get_law
-from .refine import RefineResult, refine, refine_batch
+from .refine import ClosureSettings, RefineResult, refine, refine_batch
 from .residuals import Residuals, compute_residuals, force_residual, moment_residual
 from .surfaces import Box, Cylinder, Ellipsoid, Sphere, Surface, SurfacePoint
 
@@ -29,6 +38,13 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ApproximateNullSpace",
+    "ClosureSettings",
+    "ForceClosureResult",
+    "QualityResult",
+    "ferrari_canny",
+    "ferrari_canny_batch",
+    "force_closure",
+    "force_closure_batch",
     "Box",
     "Cylinder",
     "Ellipsoid",

@@ -21,6 +21,10 @@ object converges without tuning, see ``benchmarks/paper_experiment1.py``):
   ``max_move`` · L = 0.05 · L.
 * ``tol`` = 1e-4: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
 * ``max_steps`` = 2000.
+* ``closure`` = :class:`ClosureSettings` (μ = 0.5, soft contacts, 8 cone edges): every
+  result carries its final grasp's force-closure verdict and Ferrari–Canny ε, computed at
+  the physical contacts with torques about the object's centroid over its
+  characteristic length. Pass ``closure=None`` to skip.
 """
 
 from __future__ import annotations
@@ -39,7 +43,16 @@ from .laws import Law, LawLike, get_law
 from .residuals import Residuals, residuals_from_surface
 from .surfaces.base import Surface
 
-__all__ = ["RefineResult", "Stepper", "FreeContactStepper", "refine", "refine_batch", "run_refinement"]
+__all__ = [
+    "ClosureSettings",
+    "FreeContactStepper",
+    "RefineResult",
+    "Stepper",
+    "evaluate_closure",
+    "refine",
+    "refine_batch",
+    "run_refinement",
+]
 
 DEFAULT_STEP = 0.05
 DEFAULT_MAX_MOVE = 0.05
@@ -47,6 +60,23 @@ DEFAULT_TOL = 1e-4
 DEFAULT_MAX_STEPS = 2000
 #: Initial contacts farther than this (times L) from the surface are refused as "off the surface".
 MAX_INITIAL_OFFSET = 0.1
+
+
+@dataclass(frozen=True)
+class ClosureSettings:
+    """The friction model a refined grasp is judged with (see :mod:`graspqp.closure`).
+
+    Attributes:
+        mu: Coulomb friction coefficient μ ≥ 0.
+        contact: "soft" (torsional friction too; two-finger closure needs it, Lemma 1) or "hard".
+        edges: friction-cone edges.
+        torsion: soft-contact torsion coefficient in metres (None: the closure module's default).
+    """
+
+    mu: float = 0.5
+    contact: str = "soft"
+    edges: int = 8
+    torsion: float | None = None
 
 
 @dataclass
@@ -265,6 +295,27 @@ def run_refinement(
     return results
 
 
+def evaluate_closure(surface: Surface, results: list[RefineResult], settings: ClosureSettings) -> None:
+    """Fill ``closure`` and ``quality`` of each result in place, in one batched call each."""
+    from .closure import ferrari_canny_batch, force_closure_batch
+
+    points = np.stack([result.contacts for result in results])
+    normals = np.stack([result.normals for result in results])
+    options = dict(
+        mu=settings.mu,
+        contact=settings.contact,
+        edges=settings.edges,
+        torsion=settings.torsion,
+        center=surface.centroid,
+        characteristic_length=surface.characteristic_length,
+    )
+    verdicts = force_closure_batch(points, normals, **options)
+    qualities = ferrari_canny_batch(points, normals, **options)
+    for index, result in enumerate(results):
+        result.closure = verdicts[index]
+        result.quality = qualities[index]
+
+
 def _check_settings(step: float, max_move: float, tol: float, max_steps: int) -> int:
     as_positive(step, "step")
     as_positive(max_move, "max_move")
@@ -284,6 +335,7 @@ def refine_batch(
     tol: float = DEFAULT_TOL,
     max_steps: int = DEFAULT_MAX_STEPS,
     length_scale: float | None = None,
+    closure: ClosureSettings | None = ClosureSettings(),
 ) -> list[RefineResult]:
     """Refine a batch of free-floating contact sets, (B, k, 3), in one vectorized loop.
 
@@ -304,7 +356,7 @@ def refine_batch(
             "initial",
         )
     stepper = FreeContactStepper(points.shape[1])
-    return run_refinement(
+    results = run_refinement(
         surface,
         stepper,
         stepper.initial_state(points),
@@ -315,6 +367,9 @@ def refine_batch(
         max_steps=max_steps,
         length_scale=scale,
     )
+    if closure is not None:
+        evaluate_closure(surface, results, closure)
+    return results
 
 
 def refine(
@@ -327,6 +382,7 @@ def refine(
     tol: float = DEFAULT_TOL,
     max_steps: int = DEFAULT_MAX_STEPS,
     length_scale: float | None = None,
+    closure: ClosureSettings | None = ClosureSettings(),
 ) -> RefineResult:
     """Refine one grasp of free-floating contacts on ``surface``.
 
@@ -341,10 +397,13 @@ def refine(
         tol: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
         max_steps: iteration budget.
         length_scale: L in metres (default: ``surface.characteristic_length``).
+        closure: friction model for the final grasp's force-closure verdict and ε
+            (default μ = 0.5, soft contacts, 8 edges); None skips it.
 
     Returns:
-        :class:`RefineResult` with ``converged``, ``points``, ``normals``, ``steps`` and
-        ``history`` (per iteration ‖f‖ and ‖m‖/L).
+        :class:`RefineResult` with ``converged``, ``points``, ``normals``, ``steps``,
+        ``history`` (per iteration ‖f‖ and ‖m‖/L), ``closure`` (``is_force_closure``,
+        ``margin``, ``rank``) and ``quality`` (``epsilon``, ``status``).
 
     Raises:
         InvalidInputError: bad shapes, NaN, fewer than two contacts, contacts off the
@@ -363,4 +422,5 @@ def refine(
         tol=tol,
         max_steps=max_steps,
         length_scale=length_scale,
+        closure=closure,
     )[0]

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import graspqp as gq
+from graspqp.refine import ClosureSettings
 from graspqp.residuals import residuals_from_surface
 
 ELLIPSOID = gq.Ellipsoid([1.0, 2.0, 3.0])
@@ -116,3 +117,30 @@ def test_initial_points_near_the_surface_are_put_on_it() -> None:
 def test_bad_input_raises_package_errors(initial, kwargs, error, fragment) -> None:
     with pytest.raises(error, match=fragment):
         gq.refine(ELLIPSOID, initial, **kwargs)
+
+
+@pytest.mark.parametrize("mu", [0.05, 0.2, 0.5])
+def test_every_converged_experiment1_grasp_is_force_closure_with_soft_contacts(mu: float) -> None:
+    """Lemma 1, checked numerically: unit frictionless equilibrium is force closure for any μ > 0."""
+    settings = ClosureSettings(mu=mu, contact="soft")
+    for law in ("exact", "approximate", "switching"):
+        results = gq.refine_batch(ELLIPSOID, STARTS, law, closure=settings)
+        assert all(result.converged for result in results)
+        assert all(result.closure.is_force_closure and result.closure.rank == 6 for result in results)
+        assert all(result.quality.epsilon > 0 and result.quality.status == "ok" for result in results)
+    # Not vacuous: the random starts themselves mostly are not force closure at small μ.
+    starts = gq.refine_batch(ELLIPSOID, STARTS, "exact", max_steps=0, closure=settings)
+    if mu <= 0.2:
+        assert np.mean([result.closure.is_force_closure for result in starts]) < 0.5
+
+
+def test_hard_two_finger_grasps_are_never_force_closure_even_at_equilibrium() -> None:
+    results = gq.refine_batch(ELLIPSOID, STARTS[:5], "exact", closure=ClosureSettings(mu=0.5, contact="hard"))
+    assert all(result.converged for result in results)
+    assert not any(result.closure.is_force_closure for result in results)
+    assert all(result.closure.rank == 5 for result in results)
+
+
+def test_closure_can_be_skipped() -> None:
+    result = gq.refine(ELLIPSOID, STARTS[0], "exact", closure=None)
+    assert result.closure is None and result.quality is None
