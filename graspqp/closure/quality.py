@@ -21,7 +21,7 @@ from scipy.spatial import ConvexHull, QhullError
 from ..errors import InvalidInputError
 from ._inputs import validate_grasps
 from .contacts import DEFAULT_EDGES, ContactModel, contact_model
-from .force_closure import as_wrench_stack
+from .force_closure import MARGIN_TOL, as_wrench_stack
 from .lp import RANK_RTOL, wrench_ranks
 from .results import QUALITY_STATUSES, QualityBatch, QualityResult
 from .wrench import wrench_matrix
@@ -34,8 +34,12 @@ __all__ = [
     "ferrari_canny_from_wrenches",
 ]
 
-QUALITY_TOL = 1e-9
-"""The origin counts as inside conv W only if it is farther than this from every facet."""
+QUALITY_TOL = MARGIN_TOL
+"""The origin counts as inside conv W only if it is farther than this from every facet.
+
+The same number as the LP's margin tolerance: near the boundary ε and t* are of the same
+order (for the tilted two-finger grasps of the tests ε ≈ 0.9 t*), so the two verdicts
+switch together; a grasp with ε below 1e-7 is numerically on the boundary anyway."""
 
 _FAST_OPTIONS = "Q0"
 
