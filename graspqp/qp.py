@@ -75,6 +75,7 @@ __all__ = [
 ]
 
 _add_reduce = np.add.reduce
+_HUGE = 1e300  # stands for an infinite slack where 0 · inf would be NaN
 _isfinite = math.isfinite
 
 
@@ -310,14 +311,19 @@ class QPProblem:
             lows.append(b)
             ups.append(b)
         M = np.concatenate(blocks)
-        lo = np.concatenate(lows) if lows else _constant(0.0, 0)
-        up = np.concatenate(ups) if ups else _constant(0.0, 0)
+        lo = np.concatenate(lows) if lows else np.empty(0)
+        up = np.concatenate(ups) if ups else np.empty(0)
 
         # Two reductions validate everything: [P; q; G; A] must be finite, and
         # min(up - lo) >= 0 fails (is NaN or negative) exactly when a bound is NaN, b is
         # infinite, h or ub holds -inf, lb holds +inf, or lb > ub. Only then do we pay
         # for finding which argument it was.
-        if not (_isfinite(float(_add_reduce(M, axis=None))) and (not lo.size or float((up - lo).min()) >= 0.0)):
+        if lo.size:
+            with np.errstate(invalid="ignore"):  # inf - inf only for invalid input, reported below
+                bounds_ok = float((up - lo).min()) >= 0.0
+        else:
+            bounds_ok = True
+        if not (bounds_ok and _isfinite(float(_add_reduce(M, axis=None)))):
             _raise_first_bad(P, q, G, h, A, b, lb, ub)
         if (P != P.T).any():
             asymmetry = float(np.max(np.abs(P - P.T)))
@@ -474,17 +480,15 @@ class QPProblem:
         if r.size:
             worst_up, worst_lo = float(slack_up.min()), float(slack_lo.min())  # NaN if x is not finite
             violation = max(0.0, -min(worst_up, worst_lo)) if worst_up == worst_up and worst_lo == worst_lo else math.nan
-            threshold = tol.active * scale
-            at_up = slack_up <= threshold
-            at_lo = slack_lo <= threshold
         else:
             violation = 0.0 if _isfinite(float(_add_reduce(v))) else math.nan
-            at_up = at_lo = _constant(0.0, 0).astype(bool)
         if not _isfinite(violation):
             return QPCheck.failure(self, "the point is not finite or is infinitely far outside the constraints", tol)
         gradient = Px + self.q
         stationary_scale = max(float(np.abs(Px).max()), self.q_max)
         allowed_residual = tol.optimality * stationary_scale + self.p_max * tol.primal * scale
+        # Complementarity allowance per row, in objective units: |y_i|·slack_i ≤ this.
+        allowed_gap = tol.optimality * stationary_scale * max(float(np.abs(x).max()), tol.primal * scale)
 
         ok = False
         stationarity = math.inf
@@ -492,13 +496,19 @@ class QPProblem:
         method = "active-set"
         if duals is not None and duals.y.shape == r.shape:
             raw = duals.y
-            y = raw * np.where(raw > 0, at_up, at_lo)  # KKT signs and complementarity
+            pushes_up = raw > 0
+            # The slack of the side each multiplier pushes on (huge, not inf, for an absent
+            # side, so that 0 · slack stays 0); keep the multiplier only where
+            # |y|·slack is within the allowance: KKT signs and complementarity in one test.
+            side_slack = np.minimum(np.where(pushes_up, slack_up, slack_lo), _HUGE)
+            y = raw * (np.abs(raw) * side_slack <= allowed_gap)
             residual = float(np.abs(gradient + y @ st.C).max()) if r.size else float(np.abs(gradient).max())
             ok = residual <= allowed_residual
             stationarity = _relative(residual, stationary_scale)
             method = "duals"
         if not ok:
-            y_nnls = _best_multipliers(st.C, gradient, at_up, at_lo)
+            threshold = tol.active * scale
+            y_nnls = _best_multipliers(st.C, gradient, slack_up <= threshold, slack_lo <= threshold)
             residual = float(np.abs(gradient + y_nnls @ st.C).max()) if r.size else float(np.abs(gradient).max())
             relative = _relative(residual, stationary_scale)
             if y is None or relative < stationarity:
@@ -521,7 +531,7 @@ class QPProblem:
                 )
             reason = "; ".join(reasons)
         return QPCheck(
-            problem=self, x=x, Px=Px, qx=float(v[n]), slack_up=slack_up, slack_lo=slack_lo, at_up=at_up, at_lo=at_lo,
+            problem=self, x=x, Px=Px, qx=float(v[n]), slack_up=slack_up, slack_lo=slack_lo,
             passed=not reason, reason=reason, primal_residual=violation, stationarity=stationarity,
             optimality_method=method, multipliers=None if y is None else QPDuals(y, st.n_box, st.n_ineq, st.n_eq),
             tolerance=tol,
@@ -657,8 +667,6 @@ class QPCheck:
     qx: float = field(repr=False)
     slack_up: Array | None = field(repr=False)
     slack_lo: Array | None = field(repr=False)
-    at_up: NDArray[np.bool_] | None = field(repr=False)
-    at_lo: NDArray[np.bool_] | None = field(repr=False)
     passed: bool
     reason: str
     primal_residual: float
@@ -669,7 +677,7 @@ class QPCheck:
 
     @classmethod
     def failure(cls, problem: QPProblem, reason: str, tolerance: Tolerance) -> "QPCheck":
-        return cls(problem, None, None, math.nan, None, None, None, None, False, reason, math.inf, math.inf, "none", None,
+        return cls(problem, None, None, math.nan, None, None, False, reason, math.inf, math.inf, "none", None,
                    tolerance)
 
     @property
@@ -707,9 +715,10 @@ class QPCheck:
     @property
     def active(self) -> tuple[str, ...]:
         """Labels of the binding G rows and bounds (:meth:`QPProblem.active_labels`)."""
-        if self.at_up is None:
+        if self.slack_up is None:
             return ()
-        return _active_names(self.problem, self.at_up, self.at_lo)
+        threshold = self.tolerance.active * self.problem.rhs_scale
+        return _active_names(self.problem, self.slack_up <= threshold, self.slack_lo <= threshold)
 
 
 # --------------------------------------------------------------------------- solutions
