@@ -202,13 +202,6 @@ def _raise_first_bad(P: Array, q: Array, G: Array | None, h: Array | None, A: Ar
     raise InvalidInputError("the problem data failed validation", None)  # pragma: no cover - unreachable
 
 
-def _finite_max_abs(array: Array | None) -> float:
-    if array is None or array.size == 0:
-        return 0.0
-    values = np.abs(array[np.isfinite(array)])
-    return float(values.max()) if values.size else 0.0
-
-
 # --------------------------------------------------------------------------- the problem
 
 
@@ -375,19 +368,33 @@ class QPProblem:
         return box + self.labels + tuple(f"A[{k}]" for k in range(self.n_eq))
 
     @cached_property
+    def _scales(self) -> tuple[float, float, float]:
+        # (rhs scale s, max |P_ij|, max |q_i|) in a few numpy calls: the re-check needs
+        # them once for every new problem, i.e. every control step. For a PSD matrix
+        # max |P_ij| is its largest diagonal entry. The lower sides of the G rows are
+        # always -inf and left out; b appears among the upper sides.
+        st = self.stacked
+        bounds = np.abs(np.concatenate((st.lo[: st.n_box], st.up)))
+        finite_max = float(bounds.max()) if bounds.size else 0.0
+        if not _isfinite(finite_max):
+            finite = bounds[bounds < math.inf]
+            finite_max = float(finite.max()) if finite.size else 0.0
+        return max(1.0, finite_max), max(0.0, float(self.P.diagonal().max())), float(np.abs(self.q).max())
+
+    @property
     def rhs_scale(self) -> float:
         """s = max(1, largest finite |entry| of h, b, lb, ub): the scale of every tolerance."""
-        return max(1.0, _finite_max_abs(self.stacked.lo), _finite_max_abs(self.stacked.up))
+        return self._scales[0]
 
-    @cached_property
+    @property
     def p_max(self) -> float:
-        """max |P_ij|."""
-        return float(np.max(np.abs(self.P)))
+        """max |P_ij| (the largest diagonal entry, as P is positive semidefinite)."""
+        return self._scales[1]
 
-    @cached_property
+    @property
     def q_max(self) -> float:
         """max |q_i|."""
-        return float(np.max(np.abs(self.q)))
+        return self._scales[2]
 
     def replace(self, **changes: Any) -> "QPProblem":
         """A validated copy with some fields changed (``problem.replace(q=new_q)``)."""
@@ -471,8 +478,9 @@ class QPProblem:
         n = self.P.shape[0]
         if x.shape != (n,):
             return QPCheck.failure(self, f"the point has shape {x.shape}, expected ({n},)", tol)
+        if not _isfinite(float(_add_reduce(x))):
+            return QPCheck.failure(self, "the point contains NaN or inf", tol)
         st = self.stacked
-        scale = self.rhs_scale
         v = st.M @ x  # (P x, qᵀx, C x) in one product
         Px, r = v[:n], v[n + 1 :]
         slack_up = st.up - r
@@ -481,14 +489,17 @@ class QPProblem:
             worst_up, worst_lo = float(slack_up.min()), float(slack_lo.min())  # NaN if x is not finite
             violation = max(0.0, -min(worst_up, worst_lo)) if worst_up == worst_up and worst_lo == worst_lo else math.nan
         else:
-            violation = 0.0 if _isfinite(float(_add_reduce(v))) else math.nan
-        if not _isfinite(violation):
-            return QPCheck.failure(self, "the point is not finite or is infinitely far outside the constraints", tol)
+            violation = 0.0
+        if not _isfinite(violation):  # overflow: x is finite but astronomically far out
+            return QPCheck.failure(self, "the point is infinitely far outside the constraints", tol)
         gradient = Px + self.q
-        stationary_scale = max(float(np.abs(Px).max()), self.q_max)
-        allowed_residual = tol.optimality * stationary_scale + self.p_max * tol.primal * scale
-        # Complementarity allowance per row, in objective units: |y_i|·slack_i ≤ this.
-        allowed_gap = tol.optimality * stationary_scale * max(float(np.abs(x).max()), tol.primal * scale)
+        scale, p_max, q_max = self._scales
+        stationary_scale = max(float(np.abs(Px).max()), q_max)
+        allowed_residual = tol.optimality * stationary_scale + p_max * tol.primal * scale
+        # Complementarity allowance per row, in objective units (|y_i|·slack_i ≤ it): the
+        # optimality tolerance times the size of the objective's terms |xᵀPx| + |qᵀx|.
+        xPx, qx = float(x @ Px), float(v[n])
+        allowed_gap = tol.optimality * (abs(xPx) + abs(qx)) + p_max * (tol.primal * scale) ** 2
 
         ok = False
         stationarity = math.inf
@@ -531,7 +542,7 @@ class QPProblem:
                 )
             reason = "; ".join(reasons)
         return QPCheck(
-            problem=self, x=x, Px=Px, qx=float(v[n]), slack_up=slack_up, slack_lo=slack_lo,
+            problem=self, x=x, Px=Px, qx=qx, xPx=xPx, slack_up=slack_up, slack_lo=slack_lo,
             passed=not reason, reason=reason, primal_residual=violation, stationarity=stationarity,
             optimality_method=method, multipliers=None if y is None else QPDuals(y, st.n_box, st.n_ineq, st.n_eq),
             tolerance=tol,
@@ -665,6 +676,7 @@ class QPCheck:
     x: Array | None = field(repr=False)
     Px: Array | None = field(repr=False)
     qx: float = field(repr=False)
+    xPx: float = field(repr=False)
     slack_up: Array | None = field(repr=False)
     slack_lo: Array | None = field(repr=False)
     passed: bool
@@ -677,7 +689,7 @@ class QPCheck:
 
     @classmethod
     def failure(cls, problem: QPProblem, reason: str, tolerance: Tolerance) -> "QPCheck":
-        return cls(problem, None, None, math.nan, None, None, False, reason, math.inf, math.inf, "none", None,
+        return cls(problem, None, None, math.nan, math.nan, None, None, False, reason, math.inf, math.inf, "none", None,
                    tolerance)
 
     @property
@@ -685,7 +697,7 @@ class QPCheck:
         """½ xᵀPx + qᵀx at x (NaN if there was no usable point)."""
         if self.x is None:
             return math.nan
-        return float(0.5 * (self.x @ self.Px) + self.qx)
+        return 0.5 * self.xPx + self.qx
 
     def _group_violation(self, start: int, stop: int) -> float:
         if self.x is None:
