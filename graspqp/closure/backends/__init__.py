@@ -1,18 +1,21 @@
 """Registry of force-closure LP backends, by name.
 
-============  ==============================================  =====================
-name          solver                                          module
-============  ==============================================  =====================
-``daqp``      DAQP dual active set, ``daqp.solve`` LP mode     ``daqp_backend``
-``highspy``   HiGHS dual simplex via highspy, reused object    ``highspy_backend``
-``clarabel``  Clarabel interior point, set up once per size    ``clarabel_backend``
-``scipy``     HiGHS via ``scipy.optimize.linprog``             ``scipy_backend``
-``cvxpy``     cvxpy (DPP parameter W; its own LP solver)       ``cvxpy_backend``
-============  ==============================================  =====================
+============  ===============================================  ===================  ==========
+name          solver                                           module               µs / LP
+============  ===============================================  ===================  ==========
+``daqp``      DAQP dual active set, ``daqp.solve`` LP mode      ``daqp_backend``     40–65
+``clarabel``  Clarabel interior point, set up once per size     ``clarabel_backend`` 250–320
+``highspy``   HiGHS primal simplex via highspy, reused object   ``highspy_backend``  320–400
+``cvxpy``     cvxpy (DPP parameter W; its own LP solver)        ``cvxpy_backend``    2,500–3,000
+``scipy``     HiGHS via ``scipy.optimize.linprog``              ``scipy_backend``    3,400–3,800
+============  ===============================================  ===================  ==========
 
-:data:`FALLBACK_ORDER` is also the preference order: fastest first, as measured by
-``benchmarks/perf_closure.py`` (see ``benchmarks/results/perf_closure.md``). When a
-backend's answer fails the re-check, the next installed one in this order is tried.
+(solver-only medians for 2-contact soft and 3-contact hard LPs, 8 edges, on the 2-core
+development machine; ``benchmarks/perf_closure.py`` measures them and the whole check.)
+:data:`FALLBACK_ORDER` is also the preference order: fastest first. No backend had an
+answer rejected by the re-check on the benchmark grasps, so the default is the fastest,
+daqp. When a backend's answer fails the re-check, the next installed one in this order
+is tried.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ _REGISTRY: dict[str, type[ClosureBackend]] = {}
 _INSTANCES: dict[str, ClosureBackend] = {}
 _AVAILABLE: dict[str, bool] = {}  # find_spec costs ~50 µs: ask once per backend
 
-FALLBACK_ORDER: list[str] = ["daqp", "highspy", "clarabel", "scipy", "cvxpy"]
+FALLBACK_ORDER: list[str] = ["daqp", "clarabel", "highspy", "cvxpy", "scipy"]
 """Preference and fallback order (fastest first on the benchmark)."""
 
 
@@ -60,7 +63,7 @@ def _available(name: str) -> bool:
     return _AVAILABLE[name]
 
 
-for _cls in (DaqpBackend, HighspyBackend, ClarabelBackend, ScipyHighsBackend, CvxpyBackend):
+for _cls in (DaqpBackend, ClarabelBackend, HighspyBackend, CvxpyBackend, ScipyHighsBackend):
     register_backend(_cls)
 
 

@@ -1,11 +1,14 @@
-"""HiGHS through highspy directly (dual simplex), one solver object reused for every LP.
+"""HiGHS through highspy directly (primal simplex), one solver object reused for every LP.
 
 The constraint matrix [A_eq; A_ub] is passed column-wise with a fixed sparsity pattern
 per problem size (W's block stored dense, explicit zeros included), so each solve only
-refills the values. Options that matter for speed on LPs this small (measured here):
-``threads = 1`` (HiGHS's thread pool cost ~1 ms a solve on this 2-core machine) and
-``presolve = "off"``. The raw ``highspy._core._Highs`` is used when present because the
-``highspy.Highs`` wrapper prints a banner when constructed.
+refills the values. Options that matter for speed on LPs this small (measured here on
+random 3-contact LPs, 25 variables and 31 rows): ``presolve = "off"`` (1.2 ms → 0.55 ms
+a solve) and ``simplex_strategy = 4``, primal simplex (→ 0.35 ms); ``threads = 1`` is set
+before the first run (changing it on an instance that has already run made every later
+``run()`` return without solving, status "Not Set": the re-check would reject those).
+The raw ``highspy._core._Highs`` is used when present because the ``highspy.Highs``
+wrapper prints a banner when constructed.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ class HighspyBackend(ClosureBackend):
             ("output_flag", False),
             ("threads", 1),
             ("presolve", "off"),
+            ("simplex_strategy", 4),
             ("primal_feasibility_tolerance", SOLVER_TOL),
             ("dual_feasibility_tolerance", SOLVER_TOL),
         ):

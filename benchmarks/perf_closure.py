@@ -1,0 +1,216 @@
+"""Speed of the force-closure test and of Ferrari–Canny ε, per LP backend.
+
+Measures, on this machine, medians of:
+
+1. force-closure checks per second for 2 contacts (soft) and 3 contacts (hard), 8 cone
+   edges, per installed LP backend: batched (``force_closure_batch`` on a batch of grasps,
+   time per grasp) and single (one ``force_closure`` call per grasp), plus the backend's
+   own ``solve`` on a prebuilt LP (what the wrapper adds is the difference);
+2. how many answers each backend had rejected by graspqp's re-check on the benchmark
+   grasps (a backend with rejections is not eligible as the default);
+3. ε per grasp (``ferrari_canny_batch`` and single ``ferrari_canny``).
+
+Grasps: contacts uniformly random on the unit sphere (2-contact ones near-antipodal),
+outward normals perturbed by Gaussian noise (σ = 0.3), μ = 0.5, fixed seed. About a fifth
+are force closure.
+
+Writes ``benchmarks/results/perf_closure.json`` and ``.md``.
+Run: ``python benchmarks/perf_closure.py`` (about two minutes; ``--quick`` for a smoke run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
+
+from graspqp.closure import (  # noqa: E402
+    closure_backends,
+    default_closure_backend,
+    ferrari_canny,
+    ferrari_canny_batch,
+    force_closure,
+    force_closure_batch,
+    primitive_wrench_matrix_batch,
+)
+from graspqp.closure.backends import FALLBACK_ORDER, get_backend  # noqa: E402
+from graspqp.closure.lp import build_closure_lp  # noqa: E402
+
+CONFIGS = (("2 contacts, soft", 2, "soft"), ("3 contacts, hard", 3, "hard"))
+TARGET_CHECKS_PER_SECOND = 10_000
+TARGET_EPSILON_MS = 1.0
+# Slow backends get smaller batches so the run stays short; medians still over repeats.
+BATCH = {"scipy": 60, "cvxpy": 40}
+DEFAULT_BATCH = 400
+
+
+def grasps(count: int, contacts: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(count, contacts, 3))
+    if contacts == 2:
+        points[:, 1] = -points[:, 0] + 0.3 * rng.normal(size=(count, 3))
+    points /= np.linalg.norm(points, axis=-1, keepdims=True)
+    normals = points + 0.3 * rng.normal(size=points.shape)
+    return points, normals
+
+
+def median(samples: list[float]) -> float:
+    return float(np.median(samples))
+
+
+def time_backend(name: str, points, normals, contact: str, repeats: int, quick: bool) -> dict[str, Any]:
+    batch = BATCH.get(name, DEFAULT_BATCH) // (4 if quick else 1)
+    rejected = 0
+    batched = []
+    for r in range(repeats):
+        start = r * batch % (len(points) - batch + 1)
+        p, n = points[start : start + batch], normals[start : start + batch]
+        t0 = time.perf_counter()
+        result = force_closure_batch(p, n, mu=0.5, contact=contact, backend=name)
+        batched.append((time.perf_counter() - t0) / batch)
+        rejected += sum(solver not in (name, None) for solver in result.solver)
+    single = []
+    for i in range(batch):
+        t0 = time.perf_counter()
+        force_closure(points[i], normals[i], mu=0.5, contact=contact, backend=name)
+        single.append(time.perf_counter() - t0)
+    # The backend alone, on prebuilt LPs (no validation, W, rank or re-check).
+    w = primitive_wrench_matrix_batch(points[:batch], normals[:batch], mu=0.5, contact=contact)
+    lps = [build_closure_lp(matrix) for matrix in w]
+    backend = get_backend(name)
+    raw = []
+    for lp in lps:
+        t0 = time.perf_counter()
+        backend.solve(lp)
+        raw.append(time.perf_counter() - t0)
+    return {
+        "batch_size": batch,
+        "batched_us_per_check": 1e6 * median(batched),
+        "batched_checks_per_s": 1.0 / median(batched),
+        "single_us_per_check": 1e6 * median(single),
+        "single_checks_per_s": 1.0 / median(single),
+        "solver_only_us": 1e6 * median(raw),
+        "rejected_answers": int(rejected),
+        "checked": int(batch * repeats),
+    }
+
+
+def time_epsilon(points, normals, contact: str, count: int) -> dict[str, Any]:
+    batched = []
+    for start in range(0, count, 50):
+        t0 = time.perf_counter()
+        ferrari_canny_batch(points[start : start + 50], normals[start : start + 50], mu=0.5, contact=contact)
+        batched.append((time.perf_counter() - t0) / 50)
+    single = []
+    statuses: dict[str, int] = {}
+    for i in range(count):
+        t0 = time.perf_counter()
+        q = ferrari_canny(points[i], normals[i], mu=0.5, contact=contact)
+        single.append(time.perf_counter() - t0)
+        statuses[q.status] = statuses.get(q.status, 0) + 1
+    return {
+        "batched_ms_per_grasp": 1e3 * median(batched),
+        "single_ms_per_grasp": 1e3 * median(single),
+        "single_ms_p90": 1e3 * float(np.percentile(single, 90)),
+        "statuses": statuses,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small batches (smoke run)")
+    args = parser.parse_args()
+    repeats = 3 if args.quick else 9
+    installed = closure_backends()
+    results: dict[str, Any] = {"configs": {}, "backends": list(installed)}
+    for label, contacts, contact in CONFIGS:
+        points, normals = grasps(4000, contacts, seed=contacts)
+        fraction = force_closure_batch(points[:1000], normals[:1000], mu=0.5, contact=contact).fraction
+        entry: dict[str, Any] = {"force_closure_fraction": fraction, "backends": {}}
+        for name in installed:
+            get_backend(name)  # import and set-up cost kept out of the timings
+            force_closure_batch(points[:5], normals[:5], mu=0.5, contact=contact, backend=name)
+            entry["backends"][name] = time_backend(name, points, normals, contact, repeats, args.quick)
+            row = entry["backends"][name]
+            print(f"{label:18s} {name:9s} batched {row['batched_checks_per_s']:9.0f}/s "
+                  f"single {row['single_checks_per_s']:8.0f}/s solver {row['solver_only_us']:7.1f} µs "
+                  f"rejected {row['rejected_answers']}", flush=True)
+        entry["epsilon"] = time_epsilon(points, normals, contact, 100 if args.quick else 400)
+        print(f"{label:18s} epsilon batched {entry['epsilon']['batched_ms_per_grasp']:.3f} ms, "
+              f"single {entry['epsilon']['single_ms_per_grasp']:.3f} ms", flush=True)
+        results["configs"][label] = entry
+
+    eligible = [
+        name for name in installed
+        if all(results["configs"][label]["backends"][name]["rejected_answers"] == 0 for label, _, _ in CONFIGS)
+    ]
+    slowest_batched = {
+        name: max(results["configs"][label]["backends"][name]["batched_us_per_check"] for label, _, _ in CONFIGS)
+        for name in eligible
+    }
+    fastest = min(slowest_batched, key=slowest_batched.get) if slowest_batched else None
+    results["fastest_passing_backend"] = fastest
+    results["default_backend"] = default_closure_backend()
+    results["fallback_order"] = list(FALLBACK_ORDER)
+    results["default_is_fastest"] = fastest == results["default_backend"]
+
+    lines = [
+        "# Force-closure and ε speed",
+        "",
+        "Medians on this machine (2 cores shared with other jobs: timings are noisy). "
+        "Grasps: random contacts on the unit sphere (2-contact ones near-antipodal), outward "
+        "normals with Gaussian noise σ = 0.3, μ = 0.5, 8 cone edges. *Batched* = "
+        "`force_closure_batch` time per grasp (validation, W, ranks, LPs, re-check); *single* "
+        "= one `force_closure` call; *solver only* = the backend's `solve` on a prebuilt LP. "
+        "*Rejected* = answers that failed graspqp's re-check (the grasp then went to the next "
+        "backend).",
+        "",
+    ]
+    for label, _, _ in CONFIGS:
+        entry = results["configs"][label]
+        lines += [
+            f"## {label} ({100 * entry['force_closure_fraction']:.0f}% force closure)",
+            "",
+            "| backend | batched checks/s | batched µs/check | single checks/s | solver only µs | rejected / checked |",
+            "|---|---:|---:|---:|---:|---:|",
+        ]
+        for name, row in entry["backends"].items():
+            lines.append(
+                f"| {name} | {row['batched_checks_per_s']:,.0f} | {row['batched_us_per_check']:.1f} | "
+                f"{row['single_checks_per_s']:,.0f} | {row['solver_only_us']:.1f} | "
+                f"{row['rejected_answers']} / {row['checked']} |"
+            )
+        eps = entry["epsilon"]
+        lines += [
+            "",
+            f"ε (qhull): batched {eps['batched_ms_per_grasp']:.3f} ms/grasp, single "
+            f"{eps['single_ms_per_grasp']:.3f} ms (p90 {eps['single_ms_p90']:.3f} ms); statuses {eps['statuses']}.",
+            "",
+        ]
+    default = results["default_backend"]
+    default_rates = [results["configs"][label]["backends"][default]["batched_checks_per_s"] for label, _, _ in CONFIGS]
+    eps_ms = [results["configs"][label]["epsilon"]["batched_ms_per_grasp"] for label, _, _ in CONFIGS]
+    lines += [
+        "## Verdict",
+        "",
+        f"- Fastest backend with no rejected answer: **{fastest}**; coded default "
+        f"(`default_closure_backend()`): **{default}** "
+        f"({'the same' if results['default_is_fastest'] else 'DIFFERENT: update FALLBACK_ORDER'}).",
+        f"- Default backend, batched: {min(default_rates):,.0f}–{max(default_rates):,.0f} checks/s "
+        f"(target ≥ {TARGET_CHECKS_PER_SECOND:,}: {'met' if min(default_rates) >= TARGET_CHECKS_PER_SECOND else 'NOT met'}).",
+        f"- ε: {min(eps_ms):.3f}–{max(eps_ms):.3f} ms per grasp (target ≤ {TARGET_EPSILON_MS} ms: "
+        f"{'met' if max(eps_ms) <= TARGET_EPSILON_MS else 'NOT met'}).",
+    ]
+    json_path, md_path = write_results("perf_closure", results, "\n".join(lines))
+    print(f"wrote {json_path} and {md_path}")
+
+
+if __name__ == "__main__":
+    main()
