@@ -22,6 +22,7 @@ from graspqp.closure import (
 from graspqp.closure.backends import ClosureBackend, LPAnswer
 from graspqp.closure.lp import equilibrium_feasible, wrench_rank
 from graspqp.errors import InvalidInputError, NoSolutionFound, SolverNotAvailable, UnknownNameError
+from graspqp.surfaces.base import tangent_frame
 
 BACKENDS = closure_backends()
 CROSS_POLYTOPE = np.hstack([np.eye(6), -np.eye(6)])
@@ -189,7 +190,45 @@ def test_verdict_does_not_depend_on_center_or_length(seed, angle):
     assert moved.margin == pytest.approx(reference.margin, abs=1e-8)
 
 
+def _random_rotation(rng: np.random.Generator) -> np.ndarray:
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q *= np.sign(np.diag(r))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([(2, "soft"), (3, "hard"), (4, "hard")]))
+def test_verdict_and_margin_invariant_under_rigid_motion(seed, shape):
+    contacts, contact = shape
+    rng = np.random.default_rng(seed)
+    points, normals = random_sphere_grasps(1, contacts, 0.3, seed)
+    rotation, shift = _random_rotation(rng), rng.normal(size=3)
+    # The default tangent frames are tied to the coordinate axes, so rotate them along
+    # (otherwise the cone phase changes and so, slightly, does the linearised cone).
+    tangents = tangent_frame(unit(normals[0]))[0]
+    reference = force_closure(points[0], normals[0], mu=0.5, contact=contact, tangent1=tangents)
+    moved = force_closure(points[0] @ rotation.T + shift, normals[0] @ rotation.T, mu=0.5,
+                          contact=contact, tangent1=tangents @ rotation.T)
+    assert moved.rank == reference.rank
+    assert moved.margin == pytest.approx(reference.margin, abs=1e-8)
+    if abs(reference.margin) > 1e-6:
+        assert moved.is_force_closure == reference.is_force_closure
+
+
+def test_single_calls_equal_the_batch():
+    points, normals = random_sphere_grasps(20, 3, 0.3, seed=4)
+    batch = force_closure_batch(points, normals, mu=0.4)
+    for i in range(20):
+        single = force_closure(points[i], normals[i], mu=0.4)
+        assert single == batch[i]
+    assert batch.fraction == pytest.approx(np.mean([batch[i].is_force_closure for i in range(20)]))
+
+
 # --------------------------------------------------------------------------- backends
+
+
+def test_runtime_dependency_backends_are_listed():
+    assert {"daqp", "clarabel", "highspy", "scipy"} <= set(BACKENDS)
 
 
 def _backend_test_set():
