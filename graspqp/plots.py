@@ -1,0 +1,372 @@
+"""Figures of refined grasps: residual curves and a 3-D view of the object and its contacts.
+
+* :func:`plot_refinement` — one PNG: on the left ‖f‖ and ‖m‖/L against iteration (log
+  scale, one curve per trial, dashed where a trial did not converge, the tolerance as a
+  dotted line); on the right the object with, per trial, the initial contacts (hollow),
+  the path each contact slid along, the final contacts (filled) with their outward normals,
+  the final grasp's contact polygon, and the hand's bodies when a hand was used. A trial has
+  one colour in both panels.
+* :func:`plot_grasp` — the 3-D view alone, for one grasp (``mesh-grasp check --plot``).
+
+matplotlib is imported when a figure is drawn, through its object-oriented API with the
+Agg canvas: importing this module costs nothing, and no global backend is changed.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .surfaces.base import Surface
+
+__all__ = ["plot_refinement", "plot_grasp", "display_mesh", "MAX_DRAWN_TRIALS"]
+
+#: At most this many trials get paths and contacts in the 3-D view (all get residual curves).
+MAX_DRAWN_TRIALS = 8
+#: Meshes with more triangles than this are decimated (vertex clustering) for display only.
+MAX_DRAWN_FACES = 6000
+#: Points per drawn contact path (trajectories are subsampled to this).
+PATH_SAMPLES = 200
+
+_OBJECT_COLOR = np.array([0.72, 0.76, 0.82])
+_LIGHT = np.array([0.4, -0.5, 0.77]) / np.linalg.norm([0.4, -0.5, 0.77])
+
+
+def _trial_colors(count: int) -> list[Any]:
+    from matplotlib import colormaps
+
+    if count <= 10:
+        return [colormaps["tab10"](index) for index in range(count)]
+    return [colormaps["viridis"](value) for value in np.linspace(0.0, 0.95, count)]
+
+
+# --------------------------------------------------------------------------- the object
+
+
+def display_mesh(surface: Surface, max_faces: int = MAX_DRAWN_FACES) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """(vertices, faces) of the object for drawing: its mesh, decimated if it is large.
+
+    Analytic surfaces give their ``to_mesh()`` (the object itself, not the offset
+    surface); an :class:`~graspqp.surfaces.offset.OffsetSurface` gives the mesh it offsets.
+    A mesh with more than ``max_faces`` triangles is simplified by vertex clustering on a
+    grid (display only: the computation always uses the full mesh).
+    """
+    mesh = surface.to_mesh()  # type: ignore[attr-defined]
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if faces.shape[0] <= max_faces:
+        return vertices, faces
+    extent = float(np.max(vertices.max(axis=0) - vertices.min(axis=0)))
+    # A triangle count scales with (extent / cell)^2; start from that guess and refine.
+    cell = extent * np.sqrt(2.0 * faces.shape[0] / max_faces) / np.sqrt(faces.shape[0])
+    for _ in range(12):
+        keys = np.floor((vertices - vertices.min(axis=0)) / cell).astype(np.int64)
+        _, cluster, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+        cluster = cluster.reshape(-1)
+        merged = np.zeros((counts.shape[0], 3))
+        np.add.at(merged, cluster, vertices)
+        merged /= counts[:, None]
+        remapped = cluster[faces]
+        keep = (remapped[:, 0] != remapped[:, 1]) & (remapped[:, 1] != remapped[:, 2]) & (remapped[:, 0] != remapped[:, 2])
+        simplified = np.unique(np.sort(remapped[keep], axis=1), axis=0, return_index=True)[1]
+        result = remapped[keep][np.sort(simplified)]
+        if result.shape[0] <= max_faces:
+            return merged, result
+        cell *= 1.25
+    return merged, result
+
+
+def _draw_object(ax: Any, surface: Surface) -> None:
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    vertices, faces = display_mesh(surface)
+    triangles = vertices[faces]
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    lengths = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = normals / np.where(lengths > 0, lengths, 1.0)
+    # Two-sided Lambert shading with a floor, so the far side is not black.
+    shade = 0.55 + 0.45 * np.abs(normals @ _LIGHT)
+    colors = np.clip(shade[:, None] * _OBJECT_COLOR, 0.0, 1.0)
+    collection = Poly3DCollection(triangles, facecolors=colors, edgecolors="none", alpha=0.35, zorder=0)
+    ax.add_collection3d(collection)
+
+
+def _set_limits(ax: Any, lower: NDArray[np.float64], upper: NDArray[np.float64]) -> None:
+    centre = (lower + upper) / 2.0
+    half = np.maximum((upper - lower) / 2.0, 1e-9)
+    # Equal scale on every axis: a cube around the scene would waste space on long objects,
+    # so keep each axis's own range and tell matplotlib the true aspect.
+    ax.set_xlim(centre[0] - half[0], centre[0] + half[0])
+    ax.set_ylim(centre[1] - half[1], centre[1] + half[1])
+    ax.set_zlim(centre[2] - half[2], centre[2] + half[2])
+    ax.set_box_aspect(tuple(half / half.max()))
+    ax.set_xlabel("x (m)", labelpad=6)
+    ax.set_ylabel("y (m)", labelpad=6)
+    ax.set_zlabel("z (m)", labelpad=6)
+    ax.tick_params(labelsize=7)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.pane.set_alpha(0.15)
+
+
+# --------------------------------------------------------------------------- hands
+
+
+def _box_faces(corners: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    # Corners come ordered by signs (x, y, z) in {-1, 1}^3, z fastest (see hands.base.Body).
+    quads = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
+    return [corners[list(quad)] for quad in quads]
+
+
+def _draw_hand(ax: Any, bodies: Sequence[Any], color: Any, alpha: float) -> list[NDArray[np.float64]]:
+    """Draw a hand's bodies (boxes as faces, spheres as wireframes); return their points for limits."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    points = []
+    for body in bodies:
+        if body.shape == "box":
+            corners = body.vertices()
+            ax.add_collection3d(
+                Poly3DCollection(_box_faces(corners), facecolors=color, edgecolors="0.25", linewidths=0.5, alpha=alpha)
+            )
+            points.append(corners)
+        else:
+            radius = float(body.size[0])
+            u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 16), np.linspace(0, np.pi, 9))
+            sphere = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1) * radius + body.translation
+            ax.plot_wireframe(sphere[..., 0], sphere[..., 1], sphere[..., 2], color=color, linewidth=0.4, alpha=min(1.0, 2 * alpha))
+            points.append(body.translation + np.array([[-radius] * 3, [radius] * 3]))
+    return points
+
+
+# --------------------------------------------------------------------------- the 3-D view
+
+
+def _subsample(path: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
+    if path.shape[0] <= samples:
+        return path
+    index = np.unique(np.linspace(0, path.shape[0] - 1, samples).round().astype(int))
+    return path[index]
+
+
+def _draw_grasp_3d(
+    ax: Any,
+    surface: Surface,
+    grasps: Sequence[dict[str, Any]],
+    colors: Sequence[Any],
+    hand: Any = None,
+) -> None:
+    """Object, and per grasp: start (hollow), path, end (filled) with normals, contact polygon.
+
+    Each grasp dict has ``final_contacts``, ``final_normals`` and optionally
+    ``initial_contacts``, ``initial_normals``, ``paths`` ((k, T, 3) contact paths) and
+    ``configurations`` ((initial, final) hand configurations).
+    """
+    _draw_object(ax, surface)
+    length = surface.characteristic_length
+    arrow = 0.3 * length
+    extents: list[NDArray[np.float64]] = [surface.bounds]
+    for grasp, color in zip(grasps, colors):
+        final = np.asarray(grasp["final_contacts"])
+        normals = np.asarray(grasp["final_normals"])
+        for path in grasp.get("paths", ()):
+            ax.plot(path[:, 0], path[:, 1], path[:, 2], color=color, linewidth=1.4, alpha=0.9, zorder=3)
+        if "initial_contacts" in grasp:
+            start = np.asarray(grasp["initial_contacts"])
+            ax.scatter(start[:, 0], start[:, 1], start[:, 2], s=36, facecolors="white", edgecolors=[color], linewidths=1.5, depthshade=False, zorder=4)
+        polygon = np.vstack([final, final[:1]])
+        ax.plot(polygon[:, 0], polygon[:, 1], polygon[:, 2], color=color, linewidth=0.8, linestyle=":", zorder=3)
+        ax.scatter(final[:, 0], final[:, 1], final[:, 2], s=55, color=[color], edgecolors="black", linewidths=0.8, depthshade=False, zorder=5)
+        ax.quiver(
+            final[:, 0], final[:, 1], final[:, 2], normals[:, 0], normals[:, 1], normals[:, 2],
+            length=arrow, color=color, linewidth=1.6, arrow_length_ratio=0.25, zorder=5,
+        )
+        extents.append(final + arrow * normals)
+        if hand is not None and "configurations" in grasp:
+            initial_q, final_q = grasp["configurations"]
+            extents += _draw_hand(ax, hand.bodies(initial_q, include_fingertips=True), color, 0.06)
+            extents += _draw_hand(ax, hand.bodies(final_q, include_fingertips=True), color, 0.25)
+    stacked = np.vstack(extents)
+    margin = 0.05 * length
+    _set_limits(ax, stacked.min(axis=0) - margin, stacked.max(axis=0) + margin)
+    ax.view_init(elev=22, azim=-58)
+
+
+def _grasp_legend(ax: Any) -> None:
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], marker="o", linestyle="none", markerfacecolor="white", markeredgecolor="0.2", label="start"),
+        Line2D([], [], color="0.2", linewidth=1.4, label="contact path"),
+        Line2D([], [], marker="o", linestyle="none", markerfacecolor="0.2", markeredgecolor="black", label="end"),
+        Line2D([], [], color="0.2", linewidth=1.6, marker=">", markersize=5, label="outward normal n̂"),
+    ]
+    ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.8)
+
+
+def _contact_paths(surface: Surface, trajectory: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(k, T', 3) physical contact points along a (T, k, 3) fingertip-centre trajectory."""
+    sampled = _subsample(trajectory, PATH_SAMPLES)
+    contacts = surface.query(sampled.reshape(-1, 3)).contact.reshape(sampled.shape)
+    return np.transpose(contacts, (1, 0, 2))
+
+
+# --------------------------------------------------------------------------- figures
+
+
+def _save(figure: Any, path: str | os.PathLike[str]) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(figure)
+    figure.savefig(path, format="png", dpi=110)
+
+
+def _residual_panel(
+    ax: Any,
+    histories: Sequence[NDArray[np.float64]],
+    converged: Sequence[bool],
+    colors: Sequence[Any],
+    tol: float,
+    ylabel: str,
+) -> None:
+    # Residuals are often exactly 0 (‖m‖ on a sphere): draw them on a floor just above the
+    # bottom edge and say so, rather than dropping them from the log axis.
+    floor = tol * 1e-3
+    clipped = False
+    for history, done, color in zip(histories, converged, colors):
+        clipped |= bool(np.any(history < floor))
+        values = np.maximum(history, floor)
+        ax.plot(np.arange(values.shape[0]), values, color=color, linewidth=1.3, linestyle="-" if done else "--", alpha=0.9)
+    ax.axhline(tol, color="black", linestyle=":", linewidth=1.0)
+    ax.text(1.0, tol, " tol", transform=ax.get_yaxis_transform(), va="center", ha="left", fontsize=8)
+    ax.set_yscale("log")
+    top = max(float(np.nanmax(history)) for history in histories) if histories else 1.0
+    ax.set_ylim(floor / 2.0, max(top, tol) * 3.0)
+    if clipped:
+        from matplotlib.ticker import FuncFormatter, LogFormatterSciNotation
+
+        plain = LogFormatterSciNotation()
+
+        def label(value: float, position: int | None = None) -> str:
+            text = plain(value, position)
+            if text and abs(value / floor - 1.0) < 1e-6:
+                return r"$\leq$" + text
+            return text
+
+        ax.yaxis.set_major_formatter(FuncFormatter(label))
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="major", alpha=0.3)
+
+
+def _iteration_limit(ax: Any, results: Sequence[Any]) -> None:
+    """Zoom on the converged trials when unconverged ones ran far longer, and say so."""
+    done = [int(result.steps) for result in results if result.converged]
+    longest = max(int(result.steps) for result in results)
+    if not done or longest <= 3 * max(max(done), 10):
+        return
+    right = 1.5 * max(max(done), 10)
+    ax.set_xlim(-0.02 * right, right)
+    ax.text(
+        0.99, 0.5, f"dashed trials run on to {longest} steps →", transform=ax.transAxes,
+        ha="right", va="center", fontsize=8, color="0.3",
+    )
+
+
+def plot_refinement(
+    path: str | os.PathLike[str],
+    surface: Surface,
+    results: Sequence[Any],
+    *,
+    tol: float,
+    title: str = "",
+    label: str = "",
+    hand: Any = None,
+) -> None:
+    """Write the residual curves and the 3-D view of refinement ``results`` as one PNG.
+
+    Args:
+        path: PNG file to write (written as given: callers wanting atomicity pass a
+            temporary path).
+        surface: the surface the results were refined on.
+        results: :class:`~graspqp.refine.RefineResult` per trial.
+        tol: convergence tolerance (drawn as a line).
+        title: figure title.
+        label: the object's name (e.g. the bundled mesh name), shown above the 3-D view.
+        hand: the hand used (its bodies are drawn at the first and last configuration),
+            or None for free contacts.
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    count = len(results)
+    colors = _trial_colors(count)
+    # Fixed margins: constrained layout would measure the 3-D axes' ticks, doubling the time.
+    figure = Figure(figsize=(13.5, 6.6))
+    grid = figure.add_gridspec(2, 2, width_ratios=(1.0, 1.2), left=0.065, right=0.985, bottom=0.08, top=0.88, wspace=0.08, hspace=0.08)
+    force_ax = figure.add_subplot(grid[0, 0])
+    moment_ax = figure.add_subplot(grid[1, 0], sharex=force_ax)
+    view = figure.add_subplot(grid[:, 1], projection="3d")
+    converged = [bool(result.converged) for result in results]
+    _residual_panel(force_ax, [r.history[:, 0] for r in results], converged, colors, tol, "‖f‖  (force residual)")
+    _residual_panel(moment_ax, [r.history[:, 1] for r in results], converged, colors, tol, "‖m‖ / L  (moment residual)")
+    moment_ax.set_xlabel("iteration")
+    _iteration_limit(moment_ax, results)
+    force_ax.tick_params(labelbottom=False)
+    if count <= 10:
+        handles = [
+            Line2D([], [], color=color, linestyle="-" if done else "--", label=f"trial {index}" + ("" if done else " (not converged)"))
+            for index, (color, done) in enumerate(zip(colors, converged))
+        ]
+        force_ax.legend(handles=handles, fontsize=8, loc="best", ncol=2 if count > 5 else 1, framealpha=0.8)
+    else:
+        force_ax.text(0.99, 0.97, f"{count} trials; dashed: not converged", transform=force_ax.transAxes, ha="right", va="top", fontsize=8)
+    drawn = list(range(min(count, MAX_DRAWN_TRIALS)))
+    grasps = []
+    for index in drawn:
+        result = results[index]
+        start = surface.query(result.trajectory[0])
+        grasp = {
+            "initial_contacts": start.contact,
+            "final_contacts": result.contacts,
+            "final_normals": result.normals,
+            "paths": _contact_paths(surface, result.trajectory),
+        }
+        if hand is not None and result.configuration is not None:
+            grasp["configurations"] = (result.configuration[0], result.configuration[-1])
+        grasps.append(grasp)
+    _draw_grasp_3d(view, surface, grasps, colors, hand=hand)
+    _grasp_legend(view)
+    shown = f"trials 0–{drawn[-1]} of {count}" if count > len(drawn) else ("trial 0" if count == 1 else f"{count} trials")
+    name = f"{label}: {surface.describe()}" if label else surface.describe()
+    view.set_title(f"{name}\n{shown}: start → end", fontsize=10)
+    if title:
+        figure.suptitle(title, fontsize=12)
+    _save(figure, path)
+
+
+def plot_grasp(
+    path: str | os.PathLike[str],
+    surface: Surface,
+    contacts: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    *,
+    given: NDArray[np.float64] | None = None,
+    title: str = "",
+) -> None:
+    """Write a 3-D view of one grasp (contacts and outward normals; the given points, if any, hollow)."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(7.5, 6.6))
+    figure.subplots_adjust(left=0.02, right=0.95, bottom=0.04, top=0.9)
+    view = figure.add_subplot(1, 1, 1, projection="3d")
+    grasp: dict[str, Any] = {"final_contacts": contacts, "final_normals": normals}
+    if given is not None:
+        grasp["initial_contacts"] = given
+        grasp["paths"] = [np.stack([point, contact]) for point, contact in zip(given, contacts)]
+    color = _trial_colors(1)[0]
+    _draw_grasp_3d(view, surface, [grasp], [color])
+    _grasp_legend(view)
+    view.set_title(title or surface.describe(), fontsize=10)
+    _save(figure, path)
