@@ -7,10 +7,12 @@ inside the control loop.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["skew", "exp_so3", "log_so3"]
+__all__ = ["skew", "exp_so3", "log_so3", "rotation_matrix", "rotation_vector", "cross_matrix"]
 
 Array = NDArray[np.float64]
 
@@ -72,3 +74,45 @@ def log_so3(rotation: Array) -> Array:
         sign = np.where(np.sum(axis * antisymmetric, axis=-1) < 0, -1.0, 1.0)
         result = np.where(near_pi[..., None], (sign * angle)[..., None] * axis, result)
     return result
+
+
+def rotation_matrix(rotation_vector: Array) -> Array:
+    """(3, 3) exp([r]×) for one (3,) rotation vector: the scalar fast path of :func:`exp_so3`."""
+    x, y, z = float(rotation_vector[0]), float(rotation_vector[1]), float(rotation_vector[2])
+    square = x * x + y * y + z * z
+    if square < _SMALL_ANGLE * _SMALL_ANGLE:
+        first, second = 1.0 - square / 6.0, 0.5 - square / 24.0
+    else:
+        angle = math.sqrt(square)
+        first, second = math.sin(angle) / angle, (1.0 - math.cos(angle)) / square
+    xx, yy, zz, xy, xz, yz = x * x, y * y, z * z, x * y, x * z, y * z
+    # I + first [r]× + second [r]×², with [r]×² = r rᵀ − ‖r‖² I.
+    return np.array(
+        [
+            [1.0 - second * (yy + zz), second * xy - first * z, second * xz + first * y],
+            [second * xy + first * z, 1.0 - second * (xx + zz), second * yz - first * x],
+            [second * xz - first * y, second * yz + first * x, 1.0 - second * (xx + yy)],
+        ]
+    )
+
+
+def rotation_vector(rotation: Array) -> Array:
+    """(3,) log of one (3, 3) rotation: the scalar fast path of :func:`log_so3`."""
+    R = rotation
+    wx, wy, wz = float(R[2, 1] - R[1, 2]), float(R[0, 2] - R[2, 0]), float(R[1, 0] - R[0, 1])
+    cos_angle = max(-1.0, min(1.0, (float(R[0, 0] + R[1, 1] + R[2, 2]) - 1.0) / 2.0))
+    sin_angle = 0.5 * math.sqrt(wx * wx + wy * wy + wz * wz)
+    angle = math.atan2(sin_angle, cos_angle)
+    if angle < _SMALL_ANGLE:
+        scale = 0.5 + angle * angle / 12.0
+        return np.array([scale * wx, scale * wy, scale * wz])
+    if angle <= math.pi - 1e-4:
+        scale = angle / (2.0 * sin_angle)
+        return np.array([scale * wx, scale * wy, scale * wz])
+    return log_so3(R)
+
+
+def cross_matrix(vector: Array) -> Array:
+    """(3, 3) [v]× of one (3,) vector: the scalar fast path of :func:`skew`."""
+    x, y, z = float(vector[0]), float(vector[1]), float(vector[2])
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])

@@ -130,6 +130,11 @@ class Hand(ABC):
         for every j with a finite bound (other entries are 0)."""
 
     @property
+    def coordinate_kinds(self) -> tuple[str, ...]:
+        """(n,) "length" (metres) or "angle" (radians) for each entry of Δq."""
+        return ("length",) * self.dof
+
+    @property
     def step_metric(self) -> Array:
         """(n,) weights M of the step regularizer ½ λ Δqᵀ diag(M) Δq (metres² per unit²).
 
@@ -166,6 +171,10 @@ class Hand(ABC):
     def point_jacobian(self, q: ArrayLike, body: str, point: ArrayLike) -> Array:
         """(3, n) ∂p/∂Δq of the world point ``point`` moving rigidly with body ``body``."""
         raise UnknownNameError("body", body, [b.name for b in self.bodies(q, include_fingertips=True)])
+
+    def point_gradient(self, q: ArrayLike, body: str, point: ArrayLike, direction: ArrayLike) -> Array:
+        """(n,) nᵀ ∂w/∂Δq: the rate of change of n·w for a body point w (collision rows)."""
+        return np.asarray(direction, dtype=np.float64) @ self.point_jacobian(q, body, point)
 
     @property
     def body_names(self) -> tuple[str, ...]:

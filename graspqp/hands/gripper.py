@@ -45,7 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validate import as_positive, as_vector
 from ..errors import InvalidInputError, UnknownNameError
-from ._rotation import exp_so3, log_so3, skew
+from ._rotation import cross_matrix, exp_so3, log_so3, rotation_matrix, rotation_vector
 from .base import Body, Hand
 
 __all__ = ["TwoFingerGripper"]
@@ -132,12 +132,20 @@ class TwoFingerGripper(Hand):
         self._link_centre_z = -(self.finger_length + rho) / 2.0
         self._link_size = np.array([self.link_thickness, self.link_thickness, self._link_length])
         self._palm_centre = np.array([0.0, 0.0, -self.finger_length - palm[2] / 2.0])
+        self._frame_key: bytes | None = None
+        self._frame_value: tuple[Array, Array, Array] | None = None
 
     # ------------------------------------------------------------------ configuration helpers
 
-    @staticmethod
-    def _split(q: Array) -> tuple[Array, Array, Array]:
-        """(p, R, a) of a (n,) or (B, n) configuration."""
+    def _split(self, q: Array) -> tuple[Array, Array, Array]:
+        """(p, R, a) of a (n,) or (B, n) configuration (the last single one is cached:
+        limits ask for the same configuration's frame many times per step)."""
+        if q.ndim == 1:
+            key = q.tobytes()
+            if key != self._frame_key:
+                self._frame_value = (q[0:3].copy(), rotation_matrix(q[3:6]), q[6])
+                self._frame_key = key
+            return self._frame_value
         return q[..., 0:3], exp_so3(q[..., 3:6]), q[..., 6]
 
     def configuration(self, position: ArrayLike, rotation: ArrayLike, aperture: float) -> Array:
@@ -228,8 +236,9 @@ class TwoFingerGripper(Hand):
         J = np.zeros((6, 7))
         J[0:3, 0:3] = np.eye(3)
         J[3:6, 0:3] = np.eye(3)
-        J[0:3, 3:6] = skew(half)  # −[x₁ − p]× with x₁ − p = −half
-        J[3:6, 3:6] = -skew(half)
+        spin = cross_matrix(half)
+        J[0:3, 3:6] = spin  # −[x₁ − p]× with x₁ − p = −half
+        J[3:6, 3:6] = -spin
         J[0:3, 6] = -0.5 * y
         J[3:6, 6] = 0.5 * y
         return J
@@ -241,6 +250,9 @@ class TwoFingerGripper(Hand):
 
     @staticmethod
     def _integrate(q: Array, dq: Array) -> Array:
+        if q.ndim == 1 and dq.ndim == 1:
+            rotation = rotation_matrix(dq[3:6]) @ rotation_matrix(q[3:6])
+            return np.concatenate([q[0:3] + dq[0:3], rotation_vector(rotation), q[6:7] + dq[6:7]])
         rotation = exp_so3(dq[..., 3:6]) @ exp_so3(q[..., 3:6])
         return np.concatenate([q[..., 0:3] + dq[..., 0:3], log_so3(rotation), q[..., 6:7] + dq[..., 6:7]], axis=-1)
 
@@ -266,6 +278,10 @@ class TwoFingerGripper(Hand):
         values = array.copy()
         values[..., 3:6] = 0.0
         return values
+
+    @property
+    def coordinate_kinds(self) -> tuple[str, ...]:
+        return ("length",) * 3 + ("angle",) * 3 + ("length",)
 
     @property
     def step_metric(self) -> Array:
@@ -329,12 +345,32 @@ class TwoFingerGripper(Hand):
         p, R, _ = self._split(q)
         J = np.zeros((3, 7))
         J[:, 0:3] = np.eye(3)
-        J[:, 3:6] = -skew(point - p)
-        if body.endswith("1"):
-            J[:, 6] = -0.5 * R[:, 1]
-        elif body.endswith("2"):
-            J[:, 6] = 0.5 * R[:, 1]
+        J[:, 3:6] = -cross_matrix(point - p)
+        J[:, 6] = self._aperture_direction(body) * R[:, 1]
         return J
+
+    @staticmethod
+    def _aperture_direction(body: str) -> float:
+        """How a body point moves along ŷ per unit aperture: −½ finger 1, +½ finger 2, 0 palm."""
+        if body.endswith("1"):
+            return -0.5
+        if body.endswith("2"):
+            return 0.5
+        return 0.0
+
+    def point_gradient(self, q: ArrayLike, body: str, point: ArrayLike, direction: ArrayLike) -> Array:
+        """(7,) nᵀ ∂w/∂Δq = (n, (w − p) × n, n·s): the fast form of ``n @ point_jacobian``."""
+        array = np.asarray(q, dtype=np.float64)
+        p, R, _ = self._split(array)
+        n = np.asarray(direction, dtype=np.float64)
+        r = np.asarray(point, dtype=np.float64) - p
+        return np.array(
+            [
+                n[0], n[1], n[2],
+                r[1] * n[2] - r[2] * n[1], r[2] * n[0] - r[0] * n[2], r[0] * n[1] - r[1] * n[0],
+                self._aperture_direction(body) * float(R[:, 1] @ n),
+            ]
+        )
 
     def describe(self) -> str:
         low, high = self._aperture_range

@@ -1,0 +1,135 @@
+"""The limit family: each limit turns a hand configuration into linear rows on the step.
+
+A :class:`Limit` looks at a hand at configuration q and returns a :class:`Constraint`,
+the rows
+
+    G Δq ≤ h
+
+on the step Δq (tangent coordinates of the hand, see :class:`graspqp.hands.Hand`), each
+row with a label ``"<group>:<detail>"`` (``"joint:aperture:max"``, ``"collision:palm/
+object"``...) so the step QP can report which limit was binding and soften groups by name.
+
+Feasibility contract: every limit's rows are satisfied by Δq = 0 whenever the current
+configuration satisfies the limit itself (h ≥ 0 then). *Hard* limits (joint and step
+limits) go further and clip their rows so that Δq = 0 is always feasible; *soft* limits
+(``softenable``: aperture, collision) can have rows with h < 0 when the hand is already in
+violation, and only those rows can make the step QP infeasible, so only those are given a
+slack (:func:`graspqp.step.build_step`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Iterable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InvalidInputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..hands.base import Hand
+
+__all__ = ["Constraint", "Limit"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """Rows G Δq ≤ h with one label per row.
+
+    Attributes:
+        G: (m, n) row matrix.
+        h: (m,) right-hand sides.
+        labels: (m,) row names, ``"<group>:<detail>"``.
+        softenable: (m,) whether each row may be given a slack when it cannot be met.
+        info: limit-specific values behind the rows (e.g. ``{"distances": {...}}``).
+    """
+
+    G: Array
+    h: Array
+    labels: tuple[str, ...]
+    softenable: NDArray[np.bool_] = field(default=None)  # type: ignore[assignment]
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        G = np.asarray(self.G, dtype=np.float64)
+        h = np.asarray(self.h, dtype=np.float64).reshape(-1)
+        if G.ndim != 2 or G.shape[0] != h.shape[0] or len(self.labels) != h.shape[0]:
+            raise InvalidInputError(
+                f"a constraint needs G (m, n), h (m,) and m labels; got G {G.shape}, h {h.shape}, "
+                f"{len(self.labels)} labels",
+                "G",
+            )
+        soft = np.zeros(h.shape[0], dtype=bool) if self.softenable is None else np.asarray(self.softenable, dtype=bool)
+        if soft.shape != h.shape:
+            raise InvalidInputError(f"softenable must have shape {h.shape}, got {soft.shape}", "softenable")
+        object.__setattr__(self, "G", G)
+        object.__setattr__(self, "h", h)
+        object.__setattr__(self, "labels", tuple(self.labels))
+        object.__setattr__(self, "softenable", soft)
+
+    @property
+    def rows(self) -> int:
+        """m, the number of rows."""
+        return int(self.h.shape[0])
+
+    @classmethod
+    def empty(cls, dof: int) -> "Constraint":
+        """No rows, for n = ``dof`` variables."""
+        return cls(np.zeros((0, dof)), np.zeros(0), ())
+
+    @classmethod
+    def stack(cls, constraints: Sequence["Constraint"], dof: int) -> "Constraint":
+        """All rows of several constraints, in order (their ``info`` merged by label group)."""
+        if not constraints:
+            return cls.empty(dof)
+        info: dict[str, Any] = {}
+        for constraint in constraints:
+            info.update(constraint.info)
+        return cls(
+            np.vstack([c.G for c in constraints]),
+            np.concatenate([c.h for c in constraints]),
+            tuple(label for c in constraints for label in c.labels),
+            np.concatenate([c.softenable for c in constraints]),
+            info,
+        )
+
+    def violation(self, dq: Array) -> Array:
+        """(m,) max(0, G Δq − h) per row."""
+        return np.maximum(self.G @ np.asarray(dq, dtype=np.float64) - self.h, 0.0)
+
+
+class Limit(ABC):
+    """Base class of the limits of the step QP.
+
+    Attributes:
+        name: the label group of the rows ("joint", "step", "aperture", "collision").
+        softenable: whether rows of this limit may be relaxed (with a penalized slack)
+            when the hand already violates it; hard limits keep Δq = 0 feasible instead.
+    """
+
+    name: str = ""
+    softenable: bool = False
+
+    @abstractmethod
+    def compute(self, hand: "Hand", q: Array) -> Constraint:
+        """The rows G Δq ≤ h of this limit for ``hand`` at configuration ``q``."""
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+
+def labelled_rows(
+    rows: Iterable[tuple[str, Array, float]], dof: int, softenable: bool, info: dict[str, Any] | None = None
+) -> Constraint:
+    """A :class:`Constraint` from (label, G row, h) triples."""
+    items = list(rows)
+    if not items:
+        return Constraint(np.zeros((0, dof)), np.zeros(0), (), np.zeros(0, dtype=bool), info or {})
+    labels = tuple(item[0] for item in items)
+    G = np.array([item[1] for item in items], dtype=np.float64).reshape(len(items), dof)
+    h = np.array([item[2] for item in items], dtype=np.float64)
+    return Constraint(G, h, labels, np.full(len(items), softenable), info or {})
