@@ -168,7 +168,9 @@ def _edge_use(faces: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.i
     directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)
     if directed.shape[0] == 0:
         return directed, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    _, inverse, counts = np.unique(np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True)
+    size = int(directed.max()) + 1
+    low, high = np.minimum(directed[:, 0], directed[:, 1]), np.maximum(directed[:, 0], directed[:, 1])
+    _, inverse, counts = np.unique(low * size + high, return_inverse=True, return_counts=True)
     return directed, inverse.reshape(-1), counts
 
 

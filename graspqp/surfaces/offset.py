@@ -9,6 +9,11 @@ A fingertip of radius rho touching a mesh M has its centre on S_rho = {x : dist(
   angle-weighted pseudonormal of the feature holding p;
 * the closest point of S_rho is ``point = p + rho n̂`` and the signed distance is
   ``distance = ±‖x − p‖ − rho`` (+ outside, − inside);
+* on the mesh itself (‖x − p‖ below 1e-12 of the mesh's size) p is snapped to the vertex or
+  edge it lies on, so the pseudonormal does not depend on which triangle answered;
+* on a non-convex mesh ``point`` lies on S_rho whenever x is outside S_rho
+  (``distance >= 0``); from nearer, p + rho n̂ can come closer than rho to another part of
+  the object (a concavity narrower than the fingertip), where no fingertip centre fits;
 * curvature depends on the mesh feature (face, edge or vertex) whose interior holds p.
   S_rho over a face is a plane (K = 0), over a convex edge a cylinder of radius rho about
   the edge (1/rho across it, 0 along it: K = (1/rho)(I₂ − ẽẽᵀ) with ẽ the edge direction in
@@ -128,6 +133,29 @@ def _closest_on_triangle(
     return ax + s * bx + t * cx, ay + s * by + t * cy, az + s * bz + t * cz, _FACE_REGION
 
 
+def _snap_region(px: float, py: float, pz: float, row: list[float], tolerance: float) -> int:
+    """The region of a triangle holding p, counting p within ``tolerance`` of a vertex or an
+    edge as on it (vertices first)."""
+    ax, ay, az, bx, by, bz, cx, cy, cz = row[:9]
+    corners = ((ax, ay, az), (ax + bx, ay + by, az + bz), (ax + cx, ay + cy, az + cz))
+    for k, (vx, vy, vz) in enumerate(corners):
+        if (px - vx) ** 2 + (py - vy) ** 2 + (pz - vz) ** 2 <= tolerance * tolerance:
+            return 4 + k
+    for k in range(3):
+        (ux, uy, uz), (wx, wy, wz) = corners[k], corners[(k + 1) % 3]
+        ex, ey, ez = wx - ux, wy - uy, wz - uz
+        t = ((px - ux) * ex + (py - uy) * ey + (pz - uz) * ez) / (ex * ex + ey * ey + ez * ez)
+        t = min(max(t, 0.0), 1.0)
+        if (px - ux - t * ex) ** 2 + (py - uy - t * ey) ** 2 + (pz - uz - t * ez) ** 2 <= tolerance * tolerance:
+            return 1 + k
+    return _FACE_REGION
+
+
+def _sum_rows(index: NDArray[np.int64], values: NDArray[np.float64], count: int) -> NDArray[np.float64]:
+    """(count, C) sums of the rows of ``values`` (M, C) grouped by ``index`` (M,)."""
+    return np.stack([np.bincount(index, weights=values[:, j], minlength=count) for j in range(values.shape[1])], axis=1)
+
+
 def _unit_rows(vectors: NDArray[np.float64], fallback: NDArray[np.float64]) -> NDArray[np.float64]:
     """Normalize rows, replacing (near) zero rows by the matching ``fallback`` rows."""
     length = norm(vectors)
@@ -239,9 +267,9 @@ class OffsetSurface(Surface):
 
         # Edges: slot (f, k) is the directed edge (v_k, v_{k+1}) of face f.
         directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)
-        edges, edge_of_slot, edge_use = np.unique(
-            np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True
-        )
+        low, high = np.minimum(directed[:, 0], directed[:, 1]), np.maximum(directed[:, 0], directed[:, 1])
+        keys, edge_of_slot, edge_use = np.unique(low * vertex_count + high, return_inverse=True, return_counts=True)
+        edges = np.stack([keys // vertex_count, keys % vertex_count], axis=1)
         edge_of_slot = edge_of_slot.reshape(-1)
         edge_count = edges.shape[0]
         slot_face = np.repeat(np.arange(face_count), 3)
@@ -261,8 +289,7 @@ class OffsetSurface(Surface):
         # Edge directions, pseudonormals and convexity.
         edge_vector = vertices[edges[:, 1]] - vertices[edges[:, 0]]
         edge_dir = edge_vector / norm(edge_vector)[:, None]
-        normal_sum = np.zeros((edge_count, 3))
-        np.add.at(normal_sum, edge_of_slot, normals[slot_face])
+        normal_sum = _sum_rows(edge_of_slot, normals[slot_face], edge_count)
         first_face = slot_face[order[first_slot]]
         edge_pseudonormal = _unit_rows(normal_sum, normals[first_face])
         # For manifold edges: angle between the two normals, and reflex test with the
@@ -289,11 +316,10 @@ class OffsetSurface(Surface):
             e1 = vertices[faces[:, (k + 1) % 3]] - vertices[faces[:, k]]
             e2 = vertices[faces[:, (k + 2) % 3]] - vertices[faces[:, k]]
             corner_angle[:, k] = np.arctan2(norm(cross(e1, e2)), dot(e1, e2))
-        weighted = np.zeros((vertex_count, 3))
-        outer = np.zeros((vertex_count, 3, 3))
-        for k in range(3):
-            np.add.at(weighted, faces[:, k], corner_angle[:, k, None] * normals)
-            np.add.at(outer, faces[:, k], normals[:, :, None] * normals[:, None, :])
+        corners = faces.reshape(-1)
+        weighted = _sum_rows(corners, (corner_angle[:, :, None] * normals[:, None, :]).reshape(-1, 3), vertex_count)
+        products = (normals[:, :, None] * normals[:, None, :]).reshape(face_count, 9)
+        outer = _sum_rows(corners, np.repeat(products, 3, axis=0), vertex_count).reshape(vertex_count, 3, 3)
         used = np.zeros(vertex_count, dtype=bool)
         used[faces.reshape(-1)] = True
         vertex_pseudonormal = _unit_rows(weighted, np.tile([0.0, 0.0, 1.0], (vertex_count, 1)))
@@ -500,10 +526,14 @@ class OffsetSurface(Surface):
             else:
                 stats["bvh"] += 1
                 face, px, py, pz, region = self._bvh_closest(x, y, z, points[i])
-            feature = face if region == _FACE_REGION else int(index_table[face, region - 1])
-            qx, qy, qz, kind, ex, ey, ez = feature_table[feature].tolist()
             dx, dy, dz = x - px, y - py, z - pz
             gap = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if gap <= on_surface:
+                # On the mesh itself the normal is the feature's pseudonormal, so the feature
+                # must not depend on which neighbouring triangle answered: snap to it.
+                region = _snap_region(px, py, pz, self._face_table[face].tolist(), on_surface)
+            feature = face if region == _FACE_REGION else int(index_table[face, region - 1])
+            qx, qy, qz, kind, ex, ey, ez = feature_table[feature].tolist()
             if gap > on_surface:
                 side = 1.0 if dx * qx + dy * qy + dz * qz >= 0.0 else -1.0
                 scale = side / gap
