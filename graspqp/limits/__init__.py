@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from .aperture import ApertureLimit
-from .base import Constraint, Limit
+from .base import Box, Constraint, Limit
 from .collision import (
     DEFAULT_SAFETY_DISTANCE,
     CollisionLimit,
@@ -18,6 +18,7 @@ from .joints import JointLimit, StepLimit
 
 __all__ = [
     "ApertureLimit",
+    "Box",
     "CollisionLimit",
     "Constraint",
     "DEFAULT_SAFETY_DISTANCE",
@@ -41,14 +42,19 @@ def default_limits(
 ) -> list[Limit]:
     """The usual limits for ``hand``:
 
-    * :class:`JointLimit` (the hand's configuration bounds) and :class:`StepLimit`;
+    * :class:`JointLimit` (the hand's configuration bounds) and :class:`StepLimit`
+      (0.2 L per length coordinate with L the surface's characteristic length, 0.02 m
+      without a surface; 0.2 rad per angle);
     * :class:`ApertureLimit` when the hand has an aperture range that is not already one
       of its bounded coordinates (free contacts);
     * with ``collisions``: a :class:`CollisionLimit` against the object of ``surface``
       (for hands with a palm or links) and a :class:`TablePlane` at ``table_height`` (for
       every hand body, fingertips included), for whichever of the two is given.
     """
-    limits: list[Limit] = [JointLimit(), StepLimit()]
+    # Step bounds well above the law's own per-step move (0.05 L by default), so that they
+    # only catch outliers: 0.2 L per length coordinate, 0.2 rad per angle.
+    length = 0.2 * float(surface.characteristic_length) if surface is not None else 0.02
+    limits: list[Limit] = [JointLimit(), StepLimit(length=length, angle=0.2)]
     if hand.aperture_range is not None and "aperture" not in hand.coordinate_names:
         limits.append(ApertureLimit())
     if collisions:

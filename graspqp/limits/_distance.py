@@ -149,7 +149,8 @@ def polish_box_distance(
         the exact pair, or None if the iteration met the object (the box touches or
         penetrates it: the caller keeps FCL's signed answer).
     """
-    y = np.clip(rotation.T @ (start - translation), -half, half)
+    low = -half
+    y = np.minimum(np.maximum(rotation.T @ (start - translation), low), half)
     x = translation + rotation @ y
     p = field.closest(x)
     gap = x - p
@@ -159,24 +160,39 @@ def polish_box_distance(
             return None
         n = gap / d
         gradient = rotation.T @ n
-        at_low = (y <= -half + 1e-15) & (gradient > 0)
-        at_high = (y >= half - 1e-15) & (gradient < 0)
-        free = ~(at_low | at_high)
-        if not free.any():
+        # Coordinates held at a bound by a gradient pushing outwards are fixed.
+        free = [
+            not ((y[i] <= low[i] + 1e-15 and gradient[i] > 0.0) or (y[i] >= half[i] - 1e-15 and gradient[i] < 0.0))
+            for i in range(3)
+        ]
+        count = sum(free)
+        if count == 0:
             break
         H = rotation.T @ field.hessian(x, p, d, n) @ rotation
-        Hf = H[np.ix_(free, free)]
-        gf = gradient[free]
         # Flat directions (a face over a face) have zero curvature and zero gradient: the
         # small ridge only keeps the solve defined there.
         ridge = 1e-9 / max(d, 1e-9)
-        step_free = -np.linalg.solve(Hf + ridge * np.eye(Hf.shape[0]), gf)
         step = np.zeros(3)
-        step[free] = step_free
+        if count == 3:
+            H[0, 0] += ridge
+            H[1, 1] += ridge
+            H[2, 2] += ridge
+            step = -np.linalg.solve(H, gradient)
+        else:
+            index = [i for i in range(3) if free[i]]
+            if count == 1:
+                i = index[0]
+                step[i] = -gradient[i] / (H[i, i] + ridge)
+            else:
+                i, j = index
+                a, b, c = H[i, i] + ridge, H[i, j], H[j, j] + ridge
+                det = a * c - b * b
+                step[i] = -(c * gradient[i] - b * gradient[j]) / det
+                step[j] = -(a * gradient[j] - b * gradient[i]) / det
         # Backtracking on the projected step: f is convex, so this terminates.
         scale = 1.0
         for _ in range(40):
-            y_new = np.clip(y + scale * step, -half, half)
+            y_new = np.minimum(np.maximum(y + scale * step, low), half)
             x_new = translation + rotation @ y_new
             p_new = field.closest(x_new)
             gap_new = x_new - p_new

@@ -31,7 +31,7 @@ from ..errors import InvalidInputError
 if TYPE_CHECKING:  # pragma: no cover
     from ..hands.base import Hand
 
-__all__ = ["Constraint", "Limit"]
+__all__ = ["Box", "Constraint", "Limit"]
 
 Array = NDArray[np.float64]
 
@@ -102,6 +102,48 @@ class Constraint:
         return np.maximum(self.G @ np.asarray(dq, dtype=np.float64) - self.h, 0.0)
 
 
+@dataclass(frozen=True)
+class Box:
+    """Bounds lower ≤ Δq ≤ upper (±inf where absent) with the label of each side.
+
+    Attributes:
+        lower, upper: (n,) bounds; a hard limit's box always contains 0.
+        lower_labels, upper_labels: (n,) row label of each side ("" where absent).
+    """
+
+    lower: Array
+    upper: Array
+    lower_labels: tuple[str, ...]
+    upper_labels: tuple[str, ...]
+
+    @classmethod
+    def of_constraint(cls, constraint: Constraint) -> "Box":
+        """The box of a constraint whose rows are ±unit vectors (one coordinate each)."""
+        n = constraint.G.shape[1]
+        lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
+        lower_labels, upper_labels = [""] * n, [""] * n
+        for row, bound, label in zip(constraint.G, constraint.h, constraint.labels):
+            j = int(np.argmax(np.abs(row)))
+            if row[j] > 0:
+                upper[j], upper_labels[j] = bound / row[j], label
+            else:
+                lower[j], lower_labels[j] = bound / row[j], label
+        return cls(lower, upper, tuple(lower_labels), tuple(upper_labels))
+
+    @staticmethod
+    def intersect(boxes: "Sequence[Box]", dof: int) -> "Box":
+        """The intersection of several boxes, each side labelled by the tighter one."""
+        lower, upper = np.full(dof, -np.inf), np.full(dof, np.inf)
+        lower_labels, upper_labels = [""] * dof, [""] * dof
+        for box in boxes:
+            for j in range(dof):
+                if box.lower[j] > lower[j]:
+                    lower[j], lower_labels[j] = box.lower[j], box.lower_labels[j]
+                if box.upper[j] < upper[j]:
+                    upper[j], upper_labels[j] = box.upper[j], box.upper_labels[j]
+        return Box(lower, upper, tuple(lower_labels), tuple(upper_labels))
+
+
 class Limit(ABC):
     """Base class of the limits of the step QP.
 
@@ -117,6 +159,15 @@ class Limit(ABC):
     @abstractmethod
     def compute(self, hand: "Hand", q: Array) -> Constraint:
         """The rows G Δq ≤ h of this limit for ``hand`` at configuration ``q``."""
+
+    def box(self, hand: "Hand", q: Array) -> "Box | None":
+        """The same limit as bounds lower ≤ Δq ≤ upper, for limits made only of
+        single-coordinate rows (joint and step limits); None for the others.
+
+        The step QP passes these as the QP's box bounds, which active-set solvers treat
+        as simple bounds (cheaper than general rows).
+        """
+        return None
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"

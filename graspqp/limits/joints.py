@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validate import as_positive
 from ..errors import InvalidInputError
-from .base import Constraint, Limit, labelled_rows
+from .base import Box, Constraint, Limit, labelled_rows
 
 __all__ = ["JointLimit", "StepLimit"]
 
@@ -50,6 +50,9 @@ class JointLimit(Limit):
                 row[j] = -1.0
                 rows.append((f"joint:{name}:min", row, max(self.gain * (values[j] - lower[j]), 0.0)))
         return labelled_rows(rows, hand.dof, softenable=False)
+
+    def box(self, hand, q: Array) -> Box:
+        return Box.of_constraint(self.compute(hand, q))
 
     def __repr__(self) -> str:
         return f"JointLimit(gain={self.gain:g})"
@@ -103,6 +106,11 @@ class StepLimit(Limit):
             rows.append((f"step:{name}:max", eye[j], bound[j]))
             rows.append((f"step:{name}:min", -eye[j], bound[j]))
         return labelled_rows(rows, hand.dof, softenable=False)
+
+    def box(self, hand, q: Array) -> Box:
+        bound = self.bounds(hand)
+        names = hand.coordinate_names
+        return Box(-bound, bound.copy(), tuple(f"step:{n}:min" for n in names), tuple(f"step:{n}:max" for n in names))
 
     def __repr__(self) -> str:
         if self.max_step is not None:

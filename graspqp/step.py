@@ -1,0 +1,585 @@
+"""Every controller step a QP: follow the law's displacement as closely as the hand's limits allow.
+
+For a hand at configuration q with fingertip Jacobian J (3k x n), the step Δq solves
+
+    minimise    ½ ‖J Δq − Δx*‖² + ½ λ Δqᵀ diag(M) Δq
+    subject to  lower ≤ Δq ≤ upper                (joint and step limits: box bounds)
+                G Δq ≤ h                          (aperture and collision rows)
+
+where Δx* stacks each contact's desired displacement
+
+    Δx*ᵢ = (the law's tangent displacement)ᵢ − g · dᵢ · n̂ᵢ,
+
+dᵢ the signed distance of fingertip centre i from the surface it moves on and n̂ᵢ the
+outward normal there: the normal term (gain g, default 1) pulls each fingertip centre back
+onto the offset surface, so the fingertips keep touching lightly. M is the hand's
+:attr:`~graspqp.hands.Hand.step_metric` and λ a small damping (default 1e-4) that makes P
+positive definite on redundant hands and picks the smallest step among equally good ones
+(for the gripper: no spin about the fingertip line unless a limit needs it).
+
+With no limit active the solution is the damped least-squares step
+Δq = (JᵀJ + λ diag M)⁻¹ Jᵀ Δx*, i.e. the law's own motion up to O(λ) (exactly for free
+contacts with λ = 0).
+
+Staying feasible. Joint and step limits always admit Δq = 0 (:mod:`graspqp.limits.base`),
+and so does every other row with h ≥ 0. Only rows with h < 0 — an aperture or collision
+limit already violated — can make the QP infeasible, so exactly those rows get a slack
+sᵢ ≥ 0 (:func:`graspqp.qp.soften`) with cost ½·penalty·sᵢ² + linear_penalty·sᵢ. The
+linear term is far above any multiplier of these small problems (they are O(|Δx*|) ≤ 1e-2
+with the default scales), so the penalty is exact: a slack is used only when the row
+cannot be met within the step limits, and then the QP moves as far back towards the
+limit as it can. Each step reports which rows were binding and the slack it used.
+
+Building the problem (:func:`build_step`) is kept apart from solving it
+(:func:`solve_step`, any backend of :mod:`graspqp.solvers`), so tests can inspect P, q, G,
+h and the problems can be saved and re-solved by every backend.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from time import perf_counter
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validate import as_positive, check_finite
+from .errors import InvalidInputError, NoSolutionFound
+from .hands.base import Hand
+from .laws import LawLike, get_law
+from .limits.base import Box, Constraint, Limit
+from .qp import QPProblem, SlackMap, soften
+from .refine import (
+    DEFAULT_MAX_MOVE,
+    DEFAULT_MAX_STEPS,
+    DEFAULT_STEP,
+    DEFAULT_TOL,
+    MAX_INITIAL_OFFSET,
+    RefineResult,
+    Stepper,
+    _check_settings,
+    run_refinement,
+)
+from .residuals import Residuals
+from .surfaces.base import Surface, SurfacePoint
+
+__all__ = [
+    "StepSettings",
+    "StepMetadata",
+    "StepOutcome",
+    "build_step",
+    "solve_step",
+    "QPStepper",
+    "refine_hand",
+    "refine_hand_batch",
+]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class StepSettings:
+    """Weights of the step QP.
+
+    Attributes:
+        damping: λ ≥ 0, weight of ½ Δqᵀ diag(M) Δq (M the hand's step metric).
+        normal_gain: g in [0, 1], fraction of the fingertip's distance from the surface
+            corrected per step.
+        penalty: quadratic slack weight (> 0) on violated soft rows.
+        linear_penalty: linear slack weight (≥ 0); large makes the penalty exact.
+    """
+
+    damping: float = 1e-4
+    normal_gain: float = 1.0
+    penalty: float = 1e4
+    linear_penalty: float = 1.0
+
+    def __post_init__(self) -> None:
+        as_positive(self.damping, "damping", allow_zero=True)
+        gain = as_positive(self.normal_gain, "normal_gain", allow_zero=True)
+        if gain > 1.0:
+            raise InvalidInputError(f"normal_gain must be in [0, 1], got {self.normal_gain!r}", "normal_gain")
+        as_positive(self.penalty, "penalty")
+        as_positive(self.linear_penalty, "linear_penalty", allow_zero=True)
+
+
+@dataclass
+class StepMetadata:
+    """What :func:`build_step` built, to read a solution back and to report it.
+
+    Attributes:
+        n: the hand's step dimension (the QP may have more variables: slacks).
+        jacobian: (3k, n) J.
+        target: (3k,) Δx*, the law's displacement plus the normal term.
+        tangent: (3k,) the law's part of Δx*.
+        constraint: the G rows (aperture, collision...) before softening.
+        box: the box bounds from joint and step limits.
+        soft_rows: indices of the rows of ``constraint`` that were softened.
+        slack_map: the :class:`~graspqp.qp.SlackMap` when rows were softened, else None.
+        info: what the limits reported (distances, aperture).
+    """
+
+    n: int
+    jacobian: Array
+    target: Array
+    tangent: Array
+    constraint: Constraint
+    box: Box
+    soft_rows: tuple[int, ...] = ()
+    slack_map: SlackMap | None = None
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def unconstrained(self, damping: float, metric: Array) -> Array:
+        """(n,) the damped least-squares step (JᵀJ + λ diag M)⁻¹ Jᵀ Δx* (no limits)."""
+        J = self.jacobian
+        return np.linalg.solve(J.T @ J + damping * np.diag(metric), J.T @ self.target)
+
+
+@dataclass
+class StepOutcome:
+    """One solved step.
+
+    Attributes:
+        dq: (n,) the step, checked by graspqp's re-check.
+        binding: labels of the limits binding at the solution (rows and box sides).
+        slack: {label: amount} of softened rows the step violates (G Δq − h > 0).
+        backend, status: the solver backend whose answer was accepted, and its status.
+        build_time: seconds to build the QP (limits included), solve_time: the backend's
+            build+solve seconds, check_time: graspqp's re-check, fell_back: an earlier
+            backend's answer was rejected.
+    """
+
+    dq: Array
+    binding: tuple[str, ...]
+    slack: dict[str, float]
+    backend: str
+    status: str
+    build_time: float
+    solve_time: float
+    check_time: float
+    fell_back: bool
+
+
+def _as_array(value: ArrayLike, name: str, shape: tuple[int, ...]) -> Array:
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be numeric with shape {shape}", name) from None
+    if array.shape != shape:
+        raise InvalidInputError(f"{name} must have shape {shape}, got {array.shape}", name)
+    check_finite(array, name)
+    return array
+
+
+def _build(
+    hand: Hand,
+    q: Array,
+    normals: Array,
+    distance: Array,
+    desired: Array,
+    limits: Sequence[Limit],
+    settings: StepSettings,
+) -> tuple[QPProblem, StepMetadata]:
+    """build_step on validated arrays (the stepper's fast path)."""
+    n = hand.dof
+    J = hand.jacobian(q)
+    tangent = desired.reshape(-1)
+    target = tangent - settings.normal_gain * (distance[:, None] * normals).reshape(-1)
+    P = J.T @ J
+    if settings.damping:
+        P[np.diag_indices(n)] += settings.damping * hand.step_metric
+    linear = -(J.T @ target)
+    boxes, constraints = [], []
+    for limit in limits:
+        box = limit.box(hand, q)
+        if box is not None:
+            boxes.append(box)
+        else:
+            constraints.append(limit.compute(hand, q))
+    box = Box.intersect(boxes, n)
+    constraint = Constraint.stack(constraints, n)
+    has_box = bool(np.isfinite(box.lower).any() or np.isfinite(box.upper).any())
+    lower = box.lower if has_box else None
+    upper = box.upper if has_box else None
+    if constraint.rows:
+        problem = QPProblem(P, linear, constraint.G, constraint.h, lb=lower, ub=upper, row_labels=constraint.labels)
+    else:
+        problem = QPProblem(P, linear, lb=lower, ub=upper)
+    metadata = StepMetadata(n, J, target, tangent, constraint, box, info=dict(constraint.info))
+    violated = np.flatnonzero(constraint.softenable & (constraint.h < 0.0))
+    if violated.size:
+        problem, mapping = soften(problem, [int(i) for i in violated], settings.penalty, settings.linear_penalty)
+        metadata.soft_rows = tuple(int(i) for i in violated)
+        metadata.slack_map = mapping
+    return problem, metadata
+
+
+def build_step(
+    hand: Hand,
+    q: ArrayLike,
+    surface_point: SurfacePoint,
+    desired: ArrayLike,
+    limits: Sequence[Limit] = (),
+    *,
+    settings: StepSettings | None = None,
+) -> tuple[QPProblem, StepMetadata]:
+    """The step QP for ``hand`` at ``q`` (see the module docstring), not solved.
+
+    Args:
+        hand: the hand.
+        q: (n,) its configuration.
+        surface_point: the surface query of its k fingertip centres (normals, distances).
+        desired: (k, 3) the law's tangent displacement per contact (metres).
+        limits: the limits to obey.
+        settings: the QP's weights (:class:`StepSettings`).
+
+    Returns:
+        (the :class:`~graspqp.qp.QPProblem`, the :class:`StepMetadata` to read it back).
+        When rows were softened the problem's variables are (Δq, slacks).
+
+    Raises:
+        InvalidInputError: shapes that do not match the hand, NaN, bad settings.
+    """
+    settings = settings or StepSettings()
+    config = hand.check_configuration(q)
+    if config.ndim != 1:
+        raise InvalidInputError("build_step takes one configuration (n,)", "q")
+    k = hand.contact_count
+    if not isinstance(surface_point, SurfacePoint) or len(surface_point) != k:
+        raise InvalidInputError(f"surface_point must be a SurfacePoint of the hand's {k} fingertips", "surface_point")
+    displacement = _as_array(desired, "desired", (k, 3))
+    for limit in limits:
+        if not isinstance(limit, Limit):
+            raise InvalidInputError(f"limits must be Limit instances, got {type(limit).__name__}", "limits")
+    return _build(hand, config, surface_point.normal, surface_point.distance, displacement, tuple(limits), settings)
+
+
+def _box_label(metadata: StepMetadata, name: str) -> str | None:
+    """The limit label of a QP bound name "lb[j]"/"ub[j]" (None for slack bounds)."""
+    side, index = name[:2], int(name[3:-1])
+    if index >= metadata.n:
+        return None
+    labels = metadata.box.lower_labels if side == "lb" else metadata.box.upper_labels
+    return labels[index] or name
+
+
+def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -> StepOutcome:
+    """Solve a step QP with :func:`graspqp.solvers.solve_qp` and read it back.
+
+    Args:
+        solver: a backend name, a :class:`~graspqp.solvers.QPSolver` (keep one for a
+            trajectory: workspaces are reused), or None for the default with fallbacks.
+
+    Raises:
+        NoSolutionFound: no backend's answer passed the re-check.
+    """
+    from .solvers import solve_qp
+
+    solution = solve_qp(problem, solver)
+    z = solution.x
+    binding: list[str] = []
+    for name in solution.active:
+        if name.startswith(("lb[", "ub[")):
+            label = _box_label(metadata, name)
+            if label is not None:
+                binding.append(label)
+        else:
+            binding.append(name)
+    slack: dict[str, float] = {}
+    if metadata.slack_map is not None:
+        dq = metadata.slack_map.x(z)
+        for violation in metadata.slack_map.violations(z):
+            slack[violation.label] = violation.amount
+    else:
+        dq = np.array(z[: metadata.n], dtype=np.float64)
+    return StepOutcome(
+        dq=dq,
+        binding=tuple(dict.fromkeys(binding)),
+        slack=slack,
+        backend=solution.backend,
+        status=solution.status,
+        build_time=0.0,
+        solve_time=solution.build_time + solution.solve_time,
+        check_time=solution.check_time,
+        fell_back=solution.fell_back,
+    )
+
+
+class _Record:
+    """Per-grasp history kept by :class:`QPStepper`."""
+
+    __slots__ = ("binding", "slack", "backend", "build_time", "solve_time", "check_time", "status", "stopped_at",
+                 "message", "fell_back", "problems")
+
+    def __init__(self) -> None:
+        self.binding: list[tuple[str, ...]] = []
+        self.slack: list[dict[str, float]] = []
+        self.backend: list[str] = []
+        self.build_time: list[float] = []
+        self.solve_time: list[float] = []
+        self.check_time: list[float] = []
+        self.status = "running"
+        self.stopped_at: int | None = None
+        self.message = ""
+        self.fell_back = 0
+        self.problems: list[QPProblem] = []
+
+
+class QPStepper(Stepper):
+    """A :class:`graspqp.refine.Stepper` that moves a hand by the step QP.
+
+    Each grasp's step is built (:func:`build_step`) and solved with one
+    :class:`~graspqp.solvers.QPSolver` kept for the whole run. A step whose QP no backend
+    solves (:class:`~graspqp.errors.NoSolutionFound`) stops that grasp where it is, with
+    status ``"solver_failed"`` and the solver's message; nothing unchecked is ever applied.
+
+    Args:
+        hand: the hand.
+        limits: its limits.
+        solver: a backend name, a QPSolver, or None (default backend with fallbacks).
+        settings: :class:`StepSettings`.
+        record_problems: keep every step's QPProblem in ``details`` (for benchmarks).
+    """
+
+    def __init__(
+        self,
+        hand: Hand,
+        limits: Sequence[Limit] = (),
+        solver: Any = None,
+        settings: StepSettings | None = None,
+        record_problems: bool = False,
+    ) -> None:
+        from .solvers import QPSolver, make_solver
+
+        if not isinstance(hand, Hand):
+            raise InvalidInputError(f"hand must be a Hand, got {type(hand).__name__}", "hand")
+        for limit in limits:
+            if not isinstance(limit, Limit):
+                raise InvalidInputError(f"limits must be Limit instances, got {type(limit).__name__}", "limits")
+        self.hand = hand
+        self.limits = tuple(limits)
+        self.contact_count = hand.contact_count
+        self.settings = settings or StepSettings()
+        self.solver = solver if isinstance(solver, QPSolver) else make_solver(solver)
+        self.record_problems = record_problems
+        self._records: dict[int, _Record] = {}
+
+    def initial_state(self, initial: NDArray[np.float64]) -> NDArray[np.float64]:
+        state = self.hand.check_configuration(initial, "initial_configuration")
+        return np.atleast_2d(state).copy()
+
+    def fingertips(self, state: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.hand.fingertips(state)
+
+    def _record(self, index: int) -> _Record:
+        record = self._records.get(index)
+        if record is None:
+            record = self._records[index] = _Record()
+        return record
+
+    def step(self, q: Array, normals: Array, distance: Array, desired: Array, record: _Record) -> Array:
+        """The next configuration of one grasp (q itself once the grasp has stopped)."""
+        if record.status != "running":
+            return q
+        started = perf_counter()
+        problem, metadata = _build(self.hand, q, normals, distance, desired, self.limits, self.settings)
+        built = perf_counter() - started
+        try:
+            outcome = solve_step(problem, metadata, self.solver)
+        except NoSolutionFound as error:
+            record.status = "solver_failed"
+            record.stopped_at = len(record.binding)
+            record.message = str(error)
+            return q
+        record.binding.append(outcome.binding)
+        record.slack.append(outcome.slack)
+        record.backend.append(outcome.backend)
+        record.build_time.append(built)
+        record.solve_time.append(outcome.solve_time)
+        record.check_time.append(outcome.check_time)
+        record.fell_back += outcome.fell_back
+        if self.record_problems:
+            record.problems.append(problem)
+        return self.hand.integrate(q, outcome.dq)
+
+    def advance(
+        self,
+        state: NDArray[np.float64],
+        indices: NDArray[np.int64],
+        residuals: Residuals,
+        distance: NDArray[np.float64],
+        desired: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        advanced = np.empty_like(state)
+        for row, index in enumerate(indices):
+            advanced[row] = self.step(
+                state[row], residuals.normals[row], distance[row], desired[row], self._record(int(index))
+            )
+        return advanced
+
+    def stopped(self, index: int) -> tuple[str, int | None]:
+        """(status, step at which it stopped) of grasp ``index``."""
+        record = self._record(index)
+        return record.status, record.stopped_at
+
+    def details(self, index: int) -> dict[str, Any]:
+        """Per-step records of grasp ``index``: binding limits, slack used, solver statistics."""
+        record = self._record(index)
+        slack_steps = [s for s in record.slack if s]
+        details: dict[str, Any] = {
+            "stepper": "qp",
+            "hand": self.hand.describe(),
+            "limits": [repr(limit) for limit in self.limits],
+            "solver": self.solver.names,
+            "stepper_status": record.status,
+            "stopped_at": record.stopped_at,
+            "message": record.message,
+            "binding": record.binding,
+            "slack": record.slack,
+            "max_slack": max((max(s.values()) for s in slack_steps), default=0.0),
+            "slack_steps": len(slack_steps),
+            "backend": record.backend,
+            "fell_back": record.fell_back,
+            "build_time": record.build_time,
+            "solve_time": record.solve_time,
+            "check_time": record.check_time,
+        }
+        if self.record_problems:
+            details["problems"] = record.problems
+        return details
+
+
+def refine_hand_batch(
+    surface: Surface,
+    hand: Hand,
+    initial_configuration: ArrayLike,
+    law: LawLike = "exact",
+    *,
+    limits: Sequence[Limit] | None = None,
+    solver: Any = None,
+    step: float = DEFAULT_STEP,
+    max_move: float = DEFAULT_MAX_MOVE,
+    tol: float = DEFAULT_TOL,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    length_scale: float | None = None,
+    settings: StepSettings | None = None,
+    contact_tolerance: float | None = None,
+    record_problems: bool = False,
+) -> list[RefineResult]:
+    """:func:`refine_hand` for a (B, n) batch of configurations; one result per grasp."""
+    from .limits import default_limits
+
+    max_steps = _check_settings(step, max_move, tol, max_steps)
+    scale = surface.characteristic_length if length_scale is None else as_positive(length_scale, "length_scale")
+    law_instance = get_law(law)
+    chosen_limits = default_limits(hand, surface) if limits is None else list(limits)
+    stepper = QPStepper(hand, chosen_limits, solver, settings, record_problems)
+    state = stepper.initial_state(np.asarray(initial_configuration, dtype=np.float64) if not isinstance(
+        initial_configuration, np.ndarray) else initial_configuration)
+    tips = stepper.fingertips(state)
+    distance = surface.signed_distance(tips.reshape(-1, 3)).reshape(tips.shape[:2])
+    far = np.abs(distance) > MAX_INITIAL_OFFSET * scale
+    if np.any(far):
+        grasp, contact = (int(i) for i in np.argwhere(far)[0])
+        raise InvalidInputError(
+            f"fingertip {contact} of configuration {grasp} is {distance[grasp, contact]:.4g} m from the surface "
+            f"(more than {MAX_INITIAL_OFFSET:g} x L = {MAX_INITIAL_OFFSET * scale:.4g} m); start with the "
+            "fingertips on or near the object (e.g. TwoFingerGripper.from_contacts)",
+            "initial_configuration",
+        )
+    touch = 0.01 * scale if contact_tolerance is None else as_positive(contact_tolerance, "contact_tolerance")
+    results = run_refinement(
+        surface, stepper, state, law_instance, step=step, max_move=max_move, tol=tol, max_steps=max_steps,
+        length_scale=scale,
+    )
+    return [_finish(result, stepper, index, surface, touch) for index, result in enumerate(results)]
+
+
+def _finish(result: RefineResult, stepper: QPStepper, index: int, surface: Surface, touch: float) -> RefineResult:
+    """Apply the stepper's verdict: cut a stopped grasp's records at its stop, check contact."""
+    status, stopped_at = stepper.stopped(index)
+    if status == "solver_failed" and stopped_at is not None and stopped_at < result.steps:
+        # The loop kept the stopped grasp in place until max_steps: drop those rows.
+        keep = stopped_at + 1
+        result.history = result.history[:keep]
+        result.trajectory = result.trajectory[:keep]
+        if result.configuration is not None:
+            result.configuration = result.configuration[:keep]
+        result.steps = stopped_at
+        result.converged = False
+        result.status = "solver_failed"
+    elif status == "solver_failed":
+        result.converged = False
+        result.status = "solver_failed"
+    final_config = result.configuration[-1] if result.configuration is not None else None
+    if final_config is not None:
+        tips = stepper.hand.fingertips(final_config)
+        gaps = surface.signed_distance(tips)
+        result.details["fingertip_distance"] = gaps
+        if result.converged and float(np.max(np.abs(gaps))) > touch:
+            # The residuals vanish at the projections, but the fingertips are not touching.
+            result.converged = False
+            result.status = "off_surface"
+    result.details["contact_tolerance"] = touch
+    return result
+
+
+def refine_hand(
+    surface: Surface,
+    hand: Hand,
+    initial_configuration: ArrayLike,
+    law: LawLike = "exact",
+    *,
+    limits: Sequence[Limit] | None = None,
+    solver: Any = None,
+    step: float = DEFAULT_STEP,
+    max_move: float = DEFAULT_MAX_MOVE,
+    tol: float = DEFAULT_TOL,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    length_scale: float | None = None,
+    settings: StepSettings | None = None,
+    contact_tolerance: float | None = None,
+    record_problems: bool = False,
+) -> RefineResult:
+    """Refine one grasp of a hand: the refinement loop with the step QP as its stepper.
+
+    Args:
+        surface: the surface the fingertip centres move on (its fingertip radius should
+            be the hand's).
+        hand: a :class:`~graspqp.hands.Hand` (``FreeContacts``, ``TwoFingerGripper``...).
+        initial_configuration: (n,) the hand's configuration, fingertips on or near the
+            surface (farther than 0.1 L is an error).
+        law: a law or its name ("exact", "approximate", ...).
+        limits: the limits to obey; None for :func:`graspqp.limits.default_limits` of the
+            hand and the surface (joint, step, aperture, and collision with the object if
+            the hand has a palm or links; pass a list to add a table or drop limits).
+        solver: a backend name, a :class:`~graspqp.solvers.QPSolver`, or None.
+        step, max_move, tol, max_steps, length_scale: as for :func:`graspqp.refine`.
+        settings: the step QP's weights (:class:`StepSettings`).
+        contact_tolerance: a converged grasp whose fingertips end farther than this from
+            the surface (m; default 0.01 L) is reported as ``"off_surface"``.
+        record_problems: keep every step's QPProblem in ``result.details["problems"]``.
+
+    Returns:
+        :class:`~graspqp.refine.RefineResult`; ``status`` is "converged", "max_steps",
+        "off_surface" (residuals vanish but a limit kept a fingertip off the surface), or
+        "solver_failed" (no backend solved a step: the grasp stopped there, see
+        ``details["message"]``). ``details`` holds per step the binding limits, the slack
+        used on softened rows, and the solver's name and times; ``configuration`` is the
+        hand's configuration at every step.
+
+    Raises:
+        InvalidInputError: bad shapes or settings, fingertips far from the surface.
+        UnknownNameError: an unknown law or solver name.
+    """
+    config = hand.check_configuration(initial_configuration, "initial_configuration")
+    if config.ndim != 1:
+        raise InvalidInputError(
+            "refine_hand() takes one configuration (n,); use refine_hand_batch() for (B, n)", "initial_configuration"
+        )
+    return refine_hand_batch(
+        surface, hand, config[None, :], law, limits=limits, solver=solver, step=step, max_move=max_move, tol=tol,
+        max_steps=max_steps, length_scale=length_scale, settings=settings, contact_tolerance=contact_tolerance,
+        record_problems=record_problems,
+    )[0]
