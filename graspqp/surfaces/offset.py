@@ -69,7 +69,7 @@ import warnings
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from .._linalg import cross, dot, norm
 from .._validate import as_positive
