@@ -90,6 +90,13 @@ _KIND_SPHERE = 2  # K = I / rho
 # 1..3 = edges (v0 v1), (v1 v2), (v2 v0), 4..6 = vertices v0, v1, v2.
 _FACE_REGION = 0
 
+# Width of a face row of OffsetSurface's table (see _build_tables).
+_ROW_WIDTH = 36
+
+# What a closest-triangle search returns: face, its table row, closest point, region, and
+# the number of walk moves it took.
+_Found = tuple[int, list[float], float, float, float, int, int]
+
 
 def _closest_on_triangle(
     x: float, y: float, z: float, row: list[float]
@@ -353,9 +360,12 @@ class OffsetSurface(Surface):
         self._edge_base = face_count
         self._vertex_base = face_count + edge_count
 
-        # Per-face rows: geometry for the point-triangle kernel, then the walk's edge
-        # directions u (into the neighbour across each edge, in its plane).
-        face_table = np.zeros((face_count, 24))
+        # One row per face, read with a single .tolist() per visited triangle (integers are
+        # exact in float64): 0:12 geometry for the point-triangle kernel, 12:15 normal,
+        # 15:24 the walk's edge directions u (into the neighbour across each edge, in its
+        # plane), 24:30 feature ids of regions 1..6, 30:33 the faces across edges 0..2
+        # (-1 boundary, -2 non-manifold), 33:36 the vertex ids.
+        face_table = np.zeros((face_count, _ROW_WIDTH))
         face_table[:, 0:3] = a
         face_table[:, 3:6] = ab
         face_table[:, 6:9] = ac
@@ -376,16 +386,11 @@ class OffsetSurface(Surface):
         into = into * np.where(sign == 0, 1.0, sign)[:, None]
         into = _unit_rows(into, np.zeros((3 * face_count, 3)))
         face_table[:, 15:24] = into.reshape(face_count, 9)
+        face_table[:, 24:27] = face_count + edge_of_slot.reshape(face_count, 3)
+        face_table[:, 27:30] = face_count + edge_count + faces
+        face_table[:, 30:33] = across.reshape(face_count, 3)
+        face_table[:, 33:36] = faces
         self._face_table = face_table
-
-        # Per-face integer rows: feature ids of edges 0..2 and vertices 0..2, then the faces
-        # across edges 0..2, then the vertex ids.
-        index_table = np.zeros((face_count, 12), dtype=np.int64)
-        index_table[:, 0:3] = face_count + edge_of_slot.reshape(face_count, 3)
-        index_table[:, 3:6] = face_count + edge_count + faces
-        index_table[:, 6:9] = across.reshape(face_count, 3)
-        index_table[:, 9:12] = faces
-        self._index_table = index_table
 
         # Vertex neighbours for the walk (convex meshes only): unit directions to each
         # neighbour, padded with zeros, and a face holding each of those edges.
@@ -430,9 +435,9 @@ class OffsetSurface(Surface):
 
     # ------------------------------------------------------------------ queries
 
-    def _walk(self, x: float, y: float, z: float, face: int) -> tuple[int, float, float, float, int, int] | None:
+    def _walk(self, x: float, y: float, z: float, face: int) -> _Found | None:
         """Warm-start Voronoi walk from ``face`` (convex meshes). None when it gives up."""
-        face_table, index_table = self._face_table, self._index_table
+        face_table = self._face_table
         vertex_dirs, vertex_faces = self._vertex_dirs, self._vertex_faces
         for moves in range(self.max_walk + 1):
             row = face_table[face].tolist()
@@ -440,21 +445,21 @@ class OffsetSurface(Surface):
             dx, dy, dz = x - px, y - py, z - pz
             if region == _FACE_REGION:
                 if dx * row[12] + dy * row[13] + dz * row[14] >= 0.0:
-                    return face, px, py, pz, region, moves
+                    return face, row, px, py, pz, region, moves
                 return None  # inside: the BVH decides
             if region <= 3:
                 k = region - 1
-                neighbour = int(index_table[face, 6 + k])
+                neighbour = int(row[30 + k])
                 if neighbour < 0:
                     return None
                 ux, uy, uz = row[15 + 3 * k : 18 + 3 * k]
                 if dx * ux + dy * uy + dz * uz <= 0.0:
-                    return face, px, py, pz, region, moves
+                    return face, row, px, py, pz, region, moves
                 face = neighbour
                 continue
             if vertex_dirs is None or vertex_faces is None:
                 return None
-            vertex = int(index_table[face, 9 + region - 4])
+            vertex = int(row[29 + region])
             dirs = vertex_dirs[vertex].tolist()
             best, best_slot = 0.0, -1
             for slot in range(0, len(dirs), 3):
@@ -462,11 +467,11 @@ class OffsetSurface(Surface):
                 if along > best:
                     best, best_slot = along, slot
             if best_slot < 0:
-                return face, px, py, pz, region, moves
+                return face, row, px, py, pz, region, moves
             face = int(vertex_faces[vertex, best_slot // 3])
         return None
 
-    def _bvh_closest(self, x: float, y: float, z: float, point: NDArray[np.float64]) -> tuple[int, float, float, float, int]:
+    def _bvh_closest(self, x: float, y: float, z: float, point: NDArray[np.float64]) -> _Found:
         """Closest triangle by FCL's BVH, re-checked with our own point-triangle distance."""
         fcl = self._fcl
         self._probe.setTranslation(point)
@@ -475,14 +480,15 @@ class OffsetSurface(Surface):
         face = int(result.b1)
         face_count = self._face_table.shape[0]
         if 0 <= face < face_count:
-            px, py, pz, region = _closest_on_triangle(x, y, z, self._face_table[face].tolist())
+            row = self._face_table[face].tolist()
+            px, py, pz, region = _closest_on_triangle(x, y, z, row)
             found = math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2)
             if abs(found - max(reported, 0.0)) <= 1e-9 * self._scale:
-                return face, px, py, pz, region
+                return face, row, px, py, pz, region, 0
         self.stats["fallback"] += 1
         return self._exhaustive_closest(x, y, z)
 
-    def _exhaustive_closest(self, x: float, y: float, z: float) -> tuple[int, float, float, float, int]:
+    def _exhaustive_closest(self, x: float, y: float, z: float) -> _Found:
         """Closest triangle over a candidate set that provably holds it (slow, rare)."""
         vertices = self._face_table[:, 0:3]
         # Every triangle within the nearest vertex's distance is a candidate: test all
@@ -495,13 +501,14 @@ class OffsetSurface(Surface):
         corner_gap = norm(vertices - query)
         bound = float(np.min(corner_gap))
         candidates = np.flatnonzero(corner_gap - reach <= bound + 1e-12 * self._scale)
-        best: tuple[int, float, float, float, int] | None = None
+        best: _Found | None = None
         best_distance = math.inf
         for face in candidates.tolist():
-            px, py, pz, region = _closest_on_triangle(x, y, z, self._face_table[face].tolist())
+            row = self._face_table[face].tolist()
+            px, py, pz, region = _closest_on_triangle(x, y, z, row)
             gap = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
             if gap < best_distance:
-                best_distance, best = gap, (face, px, py, pz, region)
+                best_distance, best = gap, (face, row, px, py, pz, region, 0)
         assert best is not None  # the nearest vertex's own triangles are always candidates
         return best
 
@@ -510,7 +517,7 @@ class OffsetSurface(Surface):
         inverse_rho = 1.0 / rho
         on_surface = 1e-12 * self._scale
         face_count = self._face_table.shape[0]
-        feature_table, index_table = self._feature_table, self._index_table
+        feature_table = self._feature_table
         use_hint = hint is not None and self.is_convex
         hints = hint.tolist() if use_hint and hint is not None else None
         stats = self.stats
@@ -520,19 +527,19 @@ class OffsetSurface(Surface):
             if hints is not None and 0 <= hints[i] < face_count:
                 found = self._walk(x, y, z, hints[i])
             if found is not None:
-                face, px, py, pz, region, moves = found
                 stats["warm"] += 1
-                stats["walk_moves"] += moves
+                stats["walk_moves"] += found[6]
             else:
                 stats["bvh"] += 1
-                face, px, py, pz, region = self._bvh_closest(x, y, z, points[i])
+                found = self._bvh_closest(x, y, z, points[i])
+            face, row, px, py, pz, region, _ = found
             dx, dy, dz = x - px, y - py, z - pz
             gap = math.sqrt(dx * dx + dy * dy + dz * dz)
             if gap <= on_surface:
                 # On the mesh itself the normal is the feature's pseudonormal, so the feature
                 # must not depend on which neighbouring triangle answered: snap to it.
-                region = _snap_region(px, py, pz, self._face_table[face].tolist(), on_surface)
-            feature = face if region == _FACE_REGION else int(index_table[face, region - 1])
+                region = _snap_region(px, py, pz, row, on_surface)
+            feature = face if region == _FACE_REGION else int(row[23 + region])
             qx, qy, qz, kind, ex, ey, ez = feature_table[feature].tolist()
             if gap > on_surface:
                 side = 1.0 if dx * qx + dy * qy + dz * qz >= 0.0 else -1.0
