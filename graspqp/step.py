@@ -2,7 +2,7 @@
 
 For a hand at configuration q with fingertip Jacobian J (3k x n), the step Δq solves
 
-    minimise    ½ ‖J Δq − Δx*‖² + ½ λ Δqᵀ diag(M) Δq
+    minimise    ½ ‖J Δq − Δx*‖² + ½ λ Δqᵀ diag(M) Δq + ½ ν ‖Nᵀ Δq‖²
     subject to  lower ≤ Δq ≤ upper                (joint and step limits: box bounds)
                 G Δq ≤ h                          (aperture and collision rows)
 
@@ -13,13 +13,19 @@ where Δx* stacks each contact's desired displacement
 dᵢ the signed distance of fingertip centre i from the surface it moves on and n̂ᵢ the
 outward normal there: the normal term (gain g, default 1) pulls each fingertip centre back
 onto the offset surface, so the fingertips keep touching lightly. M is the hand's
-:attr:`~graspqp.hands.Hand.step_metric` and λ a small damping (default 1e-4) that makes P
-positive definite on redundant hands and picks the smallest step among equally good ones
-(for the gripper: no spin about the fingertip line unless a limit needs it).
+:attr:`~graspqp.hands.Hand.step_metric` and λ a small damping (default 1e-4). N is a basis
+of the hand's null space (:meth:`~graspqp.hands.Hand.null_space`: steps that leave the
+fingertips in place; for the gripper the spin about the fingertip line) and ν its extra
+damping (default 1e-4 m² per unit²). Null-space steps do not change the tracking term, so
+ν changes nothing without limits (the null component is 0 then anyway); it makes P well
+conditioned (λ·ℓ² alone is 1e-6 on the gripper's spin, and interior-point and ADMM
+backends then leave errors of 1e-5 to 1e-3 rad there, measured) while keeping the spin
+cheap against tracking errors (ν/ℓ_palm² ≈ 0.006), so a limit is met by spinning the palm
+rather than by leaving the law's path.
 
 With no limit active the solution is the damped least-squares step
-Δq = (JᵀJ + λ diag M)⁻¹ Jᵀ Δx*, i.e. the law's own motion up to O(λ) (exactly for free
-contacts with λ = 0).
+Δq = P⁻¹ Jᵀ Δx*, P = JᵀJ + λ diag M + ν N Nᵀ, i.e. the law's own motion up to O(λ)
+(exactly for free contacts with λ = 0).
 
 Staying feasible. Joint and step limits always admit Δq = 0 (:mod:`graspqp.limits.base`),
 and so does every other row with h ≥ 0. Only rows with h < 0 — an aperture or collision
@@ -84,6 +90,7 @@ class StepSettings:
 
     Attributes:
         damping: λ ≥ 0, weight of ½ Δqᵀ diag(M) Δq (M the hand's step metric).
+        null_damping: ν ≥ 0, weight of ½ ‖Nᵀ Δq‖² on the hand's null space.
         normal_gain: g in [0, 1], fraction of the fingertip's distance from the surface
             corrected per step.
         penalty: quadratic slack weight (> 0) on violated soft rows.
@@ -91,12 +98,14 @@ class StepSettings:
     """
 
     damping: float = 1e-4
+    null_damping: float = 1e-4
     normal_gain: float = 1.0
     penalty: float = 1e4
     linear_penalty: float = 1.0
 
     def __post_init__(self) -> None:
         as_positive(self.damping, "damping", allow_zero=True)
+        as_positive(self.null_damping, "null_damping", allow_zero=True)
         gain = as_positive(self.normal_gain, "normal_gain", allow_zero=True)
         if gain > 1.0:
             raise InvalidInputError(f"normal_gain must be in [0, 1], got {self.normal_gain!r}", "normal_gain")
@@ -130,10 +139,14 @@ class StepMetadata:
     slack_map: SlackMap | None = None
     info: dict[str, Any] = field(default_factory=dict)
 
-    def unconstrained(self, damping: float, metric: Array) -> Array:
-        """(n,) the damped least-squares step (JᵀJ + λ diag M)⁻¹ Jᵀ Δx* (no limits)."""
+    def unconstrained(self, damping: float, metric: Array, null_space: Array | None = None,
+                      null_damping: float = 0.0) -> Array:
+        """(n,) the damped least-squares step P⁻¹ Jᵀ Δx*, P = JᵀJ + λ diag M + ν N Nᵀ (no limits)."""
         J = self.jacobian
-        return np.linalg.solve(J.T @ J + damping * np.diag(metric), J.T @ self.target)
+        P = J.T @ J + damping * np.diag(metric)
+        if null_space is not None and null_space.shape[1]:
+            P = P + null_damping * (null_space @ null_space.T)
+        return np.linalg.solve(P, J.T @ self.target)
 
 
 @dataclass
@@ -189,6 +202,10 @@ def _build(
     P = J.T @ J
     if settings.damping:
         P[np.diag_indices(n)] += settings.damping * hand.step_metric
+    if settings.null_damping:
+        basis = hand.null_space(q)
+        if basis.shape[1]:
+            P += settings.null_damping * (basis @ basis.T)
     linear = -(J.T @ target)
     boxes, constraints = [], []
     for limit in limits:

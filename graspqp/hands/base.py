@@ -143,6 +143,18 @@ class Hand(ABC):
         """
         return np.ones(self.dof)
 
+    def null_space(self, q: ArrayLike) -> Array:
+        """(n, r) orthonormal basis of the steps that leave every fingertip in place (J N = 0).
+
+        The step QP damps these directions a little more than the others: they do not move
+        the fingertips, so only the limits should decide them, and the extra weight keeps
+        the QP well conditioned for every backend. Default: from the SVD of J.
+        """
+        J = self.jacobian(q)
+        _, singular, vt = np.linalg.svd(J)
+        rank = int(np.sum(singular > 1e-10 * max(1.0, float(singular[0]) if singular.size else 1.0)))
+        return vt[rank:].T.copy()
+
     # ------------------------------------------------------------------ aperture
 
     @property

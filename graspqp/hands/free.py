@@ -74,6 +74,11 @@ class FreeContacts(Hand):
         self.check_configuration(q)
         return np.eye(self.dof)
 
+    def null_space(self, q: ArrayLike) -> Array:
+        """J = I: no step leaves the fingertips in place."""
+        self.check_configuration(q)
+        return np.zeros((self.dof, 0))
+
     def integrate(self, q: ArrayLike, dq: ArrayLike) -> Array:
         return self.check_configuration(q) + self.check_step(dq)
 

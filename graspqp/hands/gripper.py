@@ -243,6 +243,14 @@ class TwoFingerGripper(Hand):
         J[3:6, 6] = 0.5 * y
         return J
 
+    def null_space(self, q: ArrayLike) -> Array:
+        """(7, 1): the spin (v, ω, Δa) = (0, ŷ, 0) about the fingertip line (p is on it)."""
+        array = self.check_configuration(q)
+        _, R, _ = self._split(array)
+        basis = np.zeros((7, 1))
+        basis[3:6, 0] = R[:, 1]
+        return basis
+
     def integrate(self, q: ArrayLike, dq: ArrayLike) -> Array:
         array = self.check_configuration(q)
         step = self.check_step(dq)
