@@ -112,6 +112,10 @@ def _nonnegative_int(text: str) -> int:
     return _number(text, minimum=0, strict=False, integer=True)
 
 
+def _cone_edges(text: str) -> int:
+    return _number(text, minimum=3, strict=False, integer=True)
+
+
 def _output_path(text: str) -> Path:
     path = Path(text)
     if path.is_dir():
@@ -314,7 +318,9 @@ def _object_line(loaded: LoadedObject) -> str:
 
 
 def _format_epsilon(value: float) -> str:
-    return f"{value:.4f}" if value >= 1e-4 or value == 0 else f"{value:.1e}"
+    if value == 0:
+        return "0"
+    return f"{value:.4f}" if value >= 1e-4 else f"{value:.1e}"
 
 
 def _median(values: Sequence[float]) -> float | None:
@@ -629,8 +635,9 @@ def _check(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Text
         from .plots import plot_grasp
 
         verdict = "force closure" if closure["is_force_closure"] else "not force closure"
-        title = f"{surface.describe()}\n{verdict}, ε = {_format_epsilon(quality['epsilon'])} ({args.contact}, μ = {args.mu:g})"
-        plot_grasp(path, surface, query.contact, query.normal, given=given, title=title)
+        title = f"{verdict}, ε = {_format_epsilon(quality['epsilon'])} ({args.contact}, μ = {args.mu:g})"
+        label = loaded.info["argument"] if loaded.info["source"] != "analytic" else ""
+        plot_grasp(path, surface, query.contact, query.normal, given=given, mu=args.mu, title=title, label=label)
 
     _write_outputs(args.json, report, args.plot, draw)
     if not args.quiet:
@@ -677,17 +684,29 @@ def _solvers(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Te
 # --------------------------------------------------------------------------- parser
 
 
-def _epilog() -> str:
+def _epilog(examples: bool = False) -> str:
     codes = "\n".join(f"  {code:>3}  {meaning}" for code, meaning in EXIT_CODES.items())
-    return f"exit codes:\n{codes}"
+    return (EXAMPLES + "\n" if examples else "") + f"exit codes:\n{codes}"
 
 
 def _object_help() -> str:
+    from .objects import bundled_meshes
+
+    names = ", ".join(bundled_meshes()) or "none installed"
     return (
-        "a mesh file (STL/OBJ/PLY/GLB), a bundled mesh name (towel_roll, mustard_bottle, bleach_cleanser, "
-        "cracker_box, mug) or an analytic spec in metres: sphere:R, ellipsoid:A,B,C (semi-axes), box:X,Y,Z "
-        "(side lengths), cylinder:R,H"
+        f"a mesh file (STL/OBJ/PLY/GLB), a bundled mesh name ({names}) or an analytic spec in metres: "
+        "sphere:R, ellipsoid:A,B,C (semi-axes), box:X,Y,Z (side lengths), cylinder:R,H (axis z)"
     )
+
+
+EXAMPLES = """examples:
+  mesh-grasp refine                                   5 grasps on the towel roll
+  mesh-grasp refine mustard_bottle --trials 20 --plot grasps.png --json grasps.json
+  mesh-grasp refine ellipsoid:0.03,0.06,0.09 --finger-radius 0 --contacts 3 --law switching
+  mesh-grasp check sphere:0.05 --points 0.06,0,0 -0.06,0,0 --contact hard
+  mesh-grasp check mustard_bottle --points-json grasps.json --trial 3
+  mesh-grasp solvers
+"""
 
 
 def _add_closure_options(parser: argparse.ArgumentParser) -> None:
@@ -697,7 +716,7 @@ def _add_closure_options(parser: argparse.ArgumentParser) -> None:
         "--contact", choices=("soft", "hard"), default="soft",
         help="soft: with torsional friction (two-finger closure needs it); hard: point contact (default soft)",
     )
-    group.add_argument("--edges", type=_positive_int, default=8, help="friction-cone edges (default 8)")
+    group.add_argument("--edges", type=_cone_edges, default=8, help="friction-cone edges, at least 3 (default 8)")
 
 
 def _add_common_options(parser: argparse.ArgumentParser, plot: bool = True) -> None:
@@ -711,11 +730,18 @@ def _add_common_options(parser: argparse.ArgumentParser, plot: bool = True) -> N
     parser.add_argument("--quiet", "-q", action="store_true", help="print only the summary line, no table, no progress bar")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors as one line (and the exit code of bad usage)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="mesh-grasp",
         description="Null-space grasp control (Platt, Fagg, Grupen 2010): refine grasps from local surface normals.",
-        epilog=_epilog(),
+        epilog=_epilog(examples=True),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="{refine,check,solvers}")
@@ -750,7 +776,10 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     check.add_argument("object", metavar="OBJECT", help=_object_help())
-    check.add_argument("--points", nargs="+", metavar="X,Y,Z", help="contact points in metres, at least two")
+    check.add_argument(
+        "--points", nargs="+", action="extend", metavar="X,Y,Z",
+        help="contact points in metres, at least two (negative coordinates are fine: --points 0.06,0,0 -0.06,0,0)",
+    )
     check.add_argument(
         "--points-json", type=Path, metavar="FILE",
         help='contacts from JSON: a list of [x, y, z], {"points": [...]}, or a mesh-grasp refine report (its best trial)',
@@ -775,13 +804,36 @@ def build_parser() -> argparse.ArgumentParser:
 # --------------------------------------------------------------------------- main
 
 
+def _attach_point_values(argv: Sequence[str]) -> list[str]:
+    """``--points 1,0,0 -1,0,0`` as ``--points=1,0,0 --points=-1,0,0``.
+
+    argparse takes "-1,0,0" for an option (it only knows plain negative numbers), so every
+    comma-separated token after ``--points`` is attached to its own ``--points=``.
+    """
+    rewritten: list[str] = []
+    index = 0
+    while index < len(argv):
+        token = argv[index]
+        index += 1
+        if token != "--points":
+            rewritten.append(token)
+            continue
+        values = []
+        while index < len(argv) and "," in argv[index] and not argv[index].startswith("--"):
+            values.append(argv[index])
+            index += 1
+        # With no values attached, keep the bare option so argparse says what is missing.
+        rewritten += [f"--points={value}" for value in values] if values else [token]
+    return rewritten
+
+
 def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None, err: TextIO | None = None) -> int:
     """Run ``mesh-grasp`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser().parse_args(_attach_point_values(argv))
     except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, message already printed)
         return int(exit_.code or 0)
     try:

@@ -27,7 +27,7 @@ __all__ = ["plot_refinement", "plot_grasp", "display_mesh", "MAX_DRAWN_TRIALS"]
 #: At most this many trials get paths and contacts in the 3-D view (all get residual curves).
 MAX_DRAWN_TRIALS = 8
 #: Meshes with more triangles than this are decimated (vertex clustering) for display only.
-MAX_DRAWN_FACES = 6000
+MAX_DRAWN_FACES = 20000
 #: Points per drawn contact path (trajectories are subsampled to this).
 PATH_SAMPLES = 200
 
@@ -194,16 +194,40 @@ def _draw_grasp_3d(
     ax.view_init(elev=22, azim=-58)
 
 
-def _grasp_legend(ax: Any) -> None:
+def _grasp_legend(ax: Any, labels: Sequence[str] = ("start", "contact path", "end"), cones: bool = False) -> None:
     from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
+    start, path, end = labels
     handles = [
-        Line2D([], [], marker="o", linestyle="none", markerfacecolor="white", markeredgecolor="0.2", label="start"),
-        Line2D([], [], color="0.2", linewidth=1.4, label="contact path"),
-        Line2D([], [], marker="o", linestyle="none", markerfacecolor="0.2", markeredgecolor="black", label="end"),
+        Line2D([], [], marker="o", linestyle="none", markerfacecolor="white", markeredgecolor="0.2", label=start),
+        Line2D([], [], color="0.2", linewidth=1.4, label=path),
+        Line2D([], [], marker="o", linestyle="none", markerfacecolor="0.2", markeredgecolor="black", label=end),
         Line2D([], [], color="0.2", linewidth=1.6, marker=">", markersize=5, label="outward normal n̂"),
     ]
+    if cones:
+        handles.append(Patch(facecolor="0.5", alpha=0.3, label="friction cone (half-angle atan μ)"))
     ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.8)
+
+
+def _draw_friction_cones(ax: Any, contacts: NDArray[np.float64], normals: NDArray[np.float64], mu: float, height: float, color: Any) -> None:
+    """Each contact's friction cone: apex at the contact, axis n̂, half-angle atan μ.
+
+    The fingertip pushes along −n̂ with a tangential part of at most μ times the normal
+    part, so the lines of action of the admissible forces fill this cone.
+    """
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from .surfaces.base import tangent_frame
+
+    tangent1, tangent2 = tangent_frame(normals)
+    angles = np.linspace(0.0, 2.0 * np.pi, 25)
+    radius = mu * height
+    for point, normal, t1, t2 in zip(contacts, normals, tangent1, tangent2):
+        rim = point + height * normal + radius * (np.cos(angles)[:, None] * t1 + np.sin(angles)[:, None] * t2)
+        sides = [np.stack([point, rim[i], rim[i + 1]]) for i in range(len(angles) - 1)]
+        ax.add_collection3d(Poly3DCollection(sides, facecolors=color, edgecolors="none", alpha=0.18))
+        ax.plot(rim[:, 0], rim[:, 1], rim[:, 2], color=color, linewidth=0.6, alpha=0.6)
 
 
 def _contact_paths(surface: Surface, trajectory: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -353,9 +377,15 @@ def plot_grasp(
     normals: NDArray[np.float64],
     *,
     given: NDArray[np.float64] | None = None,
+    mu: float | None = None,
     title: str = "",
+    label: str = "",
 ) -> None:
-    """Write a 3-D view of one grasp (contacts and outward normals; the given points, if any, hollow)."""
+    """Write a 3-D view of one grasp: contacts, outward normals and (with ``mu``) friction cones.
+
+    The ``given`` points, if any, are drawn hollow and joined to the contacts they were
+    projected to.
+    """
     from matplotlib.figure import Figure
 
     figure = Figure(figsize=(7.5, 6.6))
@@ -367,6 +397,9 @@ def plot_grasp(
         grasp["paths"] = [np.stack([point, contact]) for point, contact in zip(given, contacts)]
     color = _trial_colors(1)[0]
     _draw_grasp_3d(view, surface, [grasp], [color])
-    _grasp_legend(view)
-    view.set_title(title or surface.describe(), fontsize=10)
+    if mu is not None and mu > 0:
+        _draw_friction_cones(view, contacts, normals, mu, 0.25 * surface.characteristic_length, color)
+    _grasp_legend(view, ("given point", "projection onto the object", "contact"), cones=mu is not None and mu > 0)
+    name = f"{label}: {surface.describe()}" if label else surface.describe()
+    view.set_title(f"{name}\n{title}" if title else name, fontsize=10)
     _save(figure, path)
