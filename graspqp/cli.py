@@ -69,8 +69,8 @@ HANDS = ("free", "gripper")
 DEFAULT_FINGER_RADIUS = 0.01
 DEFAULT_MU = 0.5
 DEFAULT_TRIALS = 5
-#: Trials are refined in batches of this size (one vectorized loop each); fixed, so the
-#: results do not depend on whether a progress bar is shown.
+#: Free-contact trials are refined in batches of this size (one vectorized loop each);
+#: fixed, so the results do not depend on whether a progress bar is shown.
 TRIAL_BATCH = 10
 
 
@@ -331,31 +331,73 @@ def _median(values: Sequence[float]) -> float | None:
 
 
 def _make_hand(args: argparse.Namespace) -> Any:
-    """None for free contacts; the gripper once refinement with a hand exists."""
+    """None for free contacts, else the hand (default geometry, fingertips of --finger-radius)."""
     if args.hand == "free":
         return None
     if args.contacts != 2:
         raise CommandError(
             f"--hand gripper has two fingers: --contacts {args.contacts} needs --hand free", EXIT_USAGE
         )
-    import inspect
+    from .hands import TwoFingerGripper
 
-    from .refine import refine_batch
+    try:
+        return TwoFingerGripper(fingertip_radius=args.finger_radius)
+    except InvalidInputError as error:
+        raise CommandError(f"--hand gripper with --finger-radius {args.finger_radius:g}: {error}", EXIT_USAGE) from None
 
-    if "hand" not in inspect.signature(refine_batch).parameters:
-        raise CommandError(
-            "--hand gripper is not available yet (refinement with a hand under limits is still being "
-            "wired in); use --hand free",
-            EXIT_USAGE,
-        )
-    raise CommandError("--hand gripper: this mesh-grasp does not know how to drive it yet; use --hand free", EXIT_USAGE)
+
+#: Redraws allowed per wanted gripper start before giving up (pairs out of the aperture range).
+MAX_START_REDRAWS = 50
+
+
+def gripper_starts(surface: Any, hand: Any, count: int, seed: int) -> np.ndarray:
+    """(count, n) random starting configurations of a two-finger hand on ``surface``.
+
+    Fingertip pairs are drawn as for free contacts (``surface.sample(2 * count, rng)``
+    with ``rng = numpy.random.default_rng(seed)``); a pair whose distance lies outside the
+    hand's aperture range is redrawn from the same generator, so the starts depend on the
+    seed alone. The palm is put on the far side of the fingertip line from the object's
+    centroid (approach = centroid − midpoint, from above when the midpoint is the
+    centroid), so a start does not begin with the palm inside a convex object.
+
+    Raises:
+        CommandError: EXIT_INPUT when too few pairs fit the aperture range (object too
+            large or too small for the hand).
+    """
+    low, high = hand.aperture_range
+    generator = np.random.default_rng(seed)
+    starts: list[np.ndarray] = []
+    drawn = 0
+    while len(starts) < count:
+        if drawn > MAX_START_REDRAWS * count:
+            raise CommandError(
+                f"only {len(starts)} of {drawn} random fingertip pairs on this object are {low:g}-{high:g} m apart "
+                "(the gripper's aperture range); the object is too large or too small for the gripper",
+                EXIT_INPUT,
+            )
+        wanted = count - len(starts)
+        pairs = surface.sample(2 * wanted, rng=generator).reshape(wanted, 2, 3)
+        drawn += wanted
+        for first, second in pairs:
+            if not low <= float(np.linalg.norm(second - first)) <= high:
+                continue
+            approach = surface.centroid - (first + second) / 2.0
+            line = (second - first) / np.linalg.norm(second - first)
+            if np.linalg.norm(approach - np.dot(approach, line) * line) < 1e-6 * surface.characteristic_length:
+                approach = np.array([0.0, 0.0, -1.0])
+            try:
+                starts.append(hand.from_contacts(first, second, approach=approach))
+            except InvalidInputError:
+                continue  # approach parallel to the fingertip line: redraw
+    return np.stack(starts)
 
 
 def _check_solver(args: argparse.Namespace, hand: Any, stream: TextIO) -> str | None:
     """The QP backend name the run uses (None for free contacts, which pose no QP)."""
+    from .solvers import available_solvers, backend_names, default_solver
+
     if args.solver is None:
-        return None
-    from .solvers import available_solvers, backend_names
+        return None if hand is None else default_solver()
 
     if args.solver not in backend_names():
         choices = ", ".join(backend_names())
@@ -369,15 +411,70 @@ def _check_solver(args: argparse.Namespace, hand: Any, stream: TextIO) -> str | 
     return args.solver
 
 
-def _refine_trials(loaded: LoadedObject, starts: np.ndarray, args: argparse.Namespace, settings: Any, progress: Progress) -> list[Any]:
+def _refine_trials(
+    loaded: LoadedObject, starts: np.ndarray, args: argparse.Namespace, settings: Any, progress: Progress,
+    hand: Any, solver: str | None,
+) -> list[Any]:
+    """Refine every start (free contacts: (B, k, 3) points; a hand: (B, n) configurations)."""
     from .refine import refine_batch
 
     results: list[Any] = []
-    for first in range(0, starts.shape[0], TRIAL_BATCH):
-        batch = starts[first : first + TRIAL_BATCH]
-        results += refine_batch(loaded.surface, batch, args.law, max_steps=args.max_steps, tol=args.tol, closure=settings)
+    # A hand's steps are QPs solved grasp by grasp anyway: batches of one cost little and
+    # let the progress bar move per trial.
+    size = TRIAL_BATCH if hand is None else 1
+    for first in range(0, starts.shape[0], size):
+        batch = starts[first : first + size]
+        if hand is None:
+            results += refine_batch(loaded.surface, batch, args.law, max_steps=args.max_steps, tol=args.tol, closure=settings)
+        else:
+            from .step import refine_hand_batch
+
+            refined = refine_hand_batch(loaded.surface, hand, batch, args.law, solver=solver, max_steps=args.max_steps, tol=args.tol)
+            for result, scored in zip(refined, _score(loaded.surface, np.stack([r.contacts for r in refined]), np.stack([r.normals for r in refined]), settings)):
+                result.closure, result.quality = scored.closure, scored.quality
+            results += refined
         progress.advance(batch.shape[0])
     return results
+
+
+#: Per-step records of the QP stepper summarized in "limits" and "solver", not copied to "details".
+_PER_STEP_DETAILS = ("binding", "slack", "backend", "build_time", "solve_time", "check_time", "problems", "solver", "limits")
+
+
+def _limits_record(details: dict[str, Any]) -> dict[str, Any] | None:
+    """The report's "limits" of one hand run: binding limits, violated (softened) rows."""
+    if "binding" not in details:
+        return None
+    per_step = details["binding"]
+    counts: dict[str, int] = {}
+    for names in per_step:
+        for name in names:
+            counts[name] = counts.get(name, 0) + 1
+    violated = sorted({name for slack in details.get("slack", ()) for name, value in slack.items() if value > 0})
+    return {
+        "binding": list(per_step[-1]) if per_step else [],
+        "binding_steps": counts,
+        "collisions": violated,
+        "max_slack": float(details.get("max_slack", 0.0)),
+        "fingertip_distance": details.get("fingertip_distance"),
+    }
+
+
+def _solver_record(details: dict[str, Any]) -> dict[str, Any] | None:
+    """The report's "solver" of one hand run: backend, solve count, fallbacks, times."""
+    if "backend" not in details:
+        return None
+    backends = list(details["backend"])
+    used = max(set(backends), key=backends.count) if backends else (details.get("solver") or [None])[0]
+    return {
+        "name": used,
+        "solves": len(backends),
+        "fallbacks": int(details.get("fell_back", 0)),
+        "solve_time": float(np.sum(details.get("solve_time", ()))),
+        "build_time": float(np.sum(details.get("build_time", ()))),
+        "check_time": float(np.sum(details.get("check_time", ()))),
+        "chain": list(details.get("solver") or ()),
+    }
 
 
 def _trial_record(index: int, result: Any, initial: Any, start_query: Any) -> dict[str, Any]:
@@ -391,9 +488,9 @@ def _trial_record(index: int, result: Any, initial: Any, start_query: Any) -> di
         ),
         "final": _grasp_record(result.points, result.contacts, result.normals, result.force_error, result.moment_error, result),
         "history": {"force_error": result.history[:, 0], "moment_error": result.history[:, 1]},
-        "limits": result.details.get("limits"),
-        "solver": result.details.get("solver"),
-        "details": {key: value for key, value in result.details.items() if key not in ("limits", "solver")},
+        "limits": _limits_record(result.details),
+        "solver": _solver_record(result.details),
+        "details": {key: value for key, value in result.details.items() if key not in _PER_STEP_DETAILS},
     }
 
 
@@ -456,19 +553,22 @@ def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Tex
     if not args.quiet:
         print(
             f"mesh-grasp refine {_object_line(loaded)}\n"
-            f"law {args.law}, {'free contacts' if hand is None else args.hand} x{args.contacts}, "
+            f"law {args.law}, {'free contacts' if hand is None else hand.describe()} x{args.contacts}, "
             f"{args.trials} trial{'s' if args.trials != 1 else ''} (seed {args.seed}), tol {args.tol:g}, "
             f"at most {args.max_steps} steps",
             file=out,
         )
     began = time.perf_counter()
     try:
-        starts = surface.sample(args.trials * args.contacts, rng=args.seed).reshape(args.trials, args.contacts, 3)
+        if hand is None:
+            starts = surface.sample(args.trials * args.contacts, rng=args.seed).reshape(args.trials, args.contacts, 3)
+        else:
+            starts = gripper_starts(surface, hand, args.trials, args.seed)
     except InvalidInputError as error:
         raise CommandError(str(error), EXIT_INPUT) from None
     progress = Progress(args.trials, err, _progress_enabled(args, err))
     try:
-        results = _refine_trials(loaded, starts, args, settings, progress)
+        results = _refine_trials(loaded, starts, args, settings, progress, hand, solver)
         start_queries = [surface.query(result.trajectory[0]) for result in results]
         initial = _score(
             surface, np.stack([q.contact for q in start_queries]), np.stack([q.normal for q in start_queries]), settings
@@ -515,7 +615,8 @@ def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Tex
             f"{summary['force_closure']}/{summary['trials']} force closure ({args.contact}, μ = {args.mu:g})"
         )
         label = loaded.info["argument"] if loaded.info["source"] != "analytic" else ""
-        plot_refinement(path, surface, results, tol=args.tol, title=title, label=label, hand=hand)
+        best = summary["best_trial"] if summary["best_trial"] is not None else 0
+        plot_refinement(path, surface, results, tol=args.tol, title=title, label=label, hand=hand, hand_trial=best)
 
     _write_outputs(args.json, report, args.plot, draw)
     if not args.quiet:

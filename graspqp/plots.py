@@ -161,8 +161,8 @@ def _draw_grasp_3d(
     """Object, and per grasp: start (hollow), path, end (filled) with normals, contact polygon.
 
     Each grasp dict has ``final_contacts``, ``final_normals`` and optionally
-    ``initial_contacts``, ``initial_normals``, ``paths`` ((k, T, 3) contact paths) and
-    ``configurations`` ((initial, final) hand configurations).
+    ``initial_contacts``, ``paths`` ((k, T, 3) contact paths) and ``configuration`` (the
+    final hand configuration, drawn with ``hand``).
     """
     _draw_object(ax, surface)
     length = surface.characteristic_length
@@ -184,10 +184,8 @@ def _draw_grasp_3d(
             length=arrow, color=color, linewidth=1.6, arrow_length_ratio=0.25, zorder=5,
         )
         extents.append(final + arrow * normals)
-        if hand is not None and "configurations" in grasp:
-            initial_q, final_q = grasp["configurations"]
-            extents += _draw_hand(ax, hand.bodies(initial_q, include_fingertips=True), color, 0.06)
-            extents += _draw_hand(ax, hand.bodies(final_q, include_fingertips=True), color, 0.25)
+        if hand is not None and "configuration" in grasp:
+            extents += _draw_hand(ax, hand.bodies(grasp["configuration"], include_fingertips=True), color, 0.18)
     stacked = np.vstack(extents)
     margin = 0.05 * length
     _set_limits(ax, stacked.min(axis=0) - margin, stacked.max(axis=0) + margin)
@@ -307,6 +305,7 @@ def plot_refinement(
     title: str = "",
     label: str = "",
     hand: Any = None,
+    hand_trial: int = 0,
 ) -> None:
     """Write the residual curves and the 3-D view of refinement ``results`` as one PNG.
 
@@ -318,8 +317,9 @@ def plot_refinement(
         tol: convergence tolerance (drawn as a line).
         title: figure title.
         label: the object's name (e.g. the bundled mesh name), shown above the 3-D view.
-        hand: the hand used (its bodies are drawn at the first and last configuration),
-            or None for free contacts.
+        hand: the hand used, or None for free contacts.
+        hand_trial: the trial whose hand is drawn, at its final configuration (one hand
+            keeps the view readable).
     """
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
@@ -347,6 +347,8 @@ def plot_refinement(
     else:
         force_ax.text(0.99, 0.97, f"{count} trials; dashed: not converged", transform=force_ax.transAxes, ha="right", va="top", fontsize=8)
     drawn = list(range(min(count, MAX_DRAWN_TRIALS)))
+    if hand is not None and hand_trial not in drawn:
+        drawn[-1] = hand_trial
     grasps = []
     for index in drawn:
         result = results[index]
@@ -357,12 +359,14 @@ def plot_refinement(
             "final_normals": result.normals,
             "paths": _contact_paths(surface, result.trajectory),
         }
-        if hand is not None and result.configuration is not None:
-            grasp["configurations"] = (result.configuration[0], result.configuration[-1])
+        if hand is not None and index == hand_trial and result.configuration is not None:
+            grasp["configuration"] = result.configuration[-1]
         grasps.append(grasp)
-    _draw_grasp_3d(view, surface, grasps, colors, hand=hand)
+    _draw_grasp_3d(view, surface, grasps, [colors[index] for index in drawn], hand=hand)
     _grasp_legend(view)
-    shown = f"trials 0–{drawn[-1]} of {count}" if count > len(drawn) else ("trial 0" if count == 1 else f"{count} trials")
+    shown = f"trials {', '.join(map(str, drawn))} of {count}" if count > len(drawn) else ("trial 0" if count == 1 else f"{count} trials")
+    if hand is not None:
+        shown += f"; gripper of trial {hand_trial} at the end"
     name = f"{label}: {surface.describe()}" if label else surface.describe()
     view.set_title(f"{name}\n{shown}: start → end", fontsize=10)
     if title:

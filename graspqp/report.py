@@ -189,7 +189,11 @@ _TRIAL = _object(
     {
         "index": _integer("Trial number, from 0.", minimum=0),
         "converged": _boolean("‖f‖ <= tol and ‖m‖/L <= tol were reached within max_steps."),
-        "status": _string('How the run ended: "converged" or "max_steps" (hands may add others).'),
+        "status": _string(
+            'How the run ended: "converged", "max_steps"; with a hand also "off_surface" (residuals vanish '
+            'but a limit keeps a fingertip off the surface) or "solver_failed" (no backend solved a step; '
+            "the run stopped there, see details.message)."
+        ),
         "steps": _integer("Iterations taken.", minimum=0),
         "initial": _grasp("The grasp at the random start."),
         "final": _grasp("The grasp at the end of the run."),
@@ -201,25 +205,42 @@ _TRIAL = _object(
             },
         ),
         "limits": _object(
-            "Hand limits (null with --hand free: free contacts have none).",
+            "The hand's limits during the run (null with --hand free: free contacts have none).",
             {
-                "binding": _array("Limits binding at the last step.", {"type": "string", "description": "limit name"}),
-                "binding_steps": {"type": "object", "description": "Per limit name, the number of steps at which it was binding."},
-                "collisions": _array("Collisions reported during the run.", {"type": "string", "description": "collision"}),
+                "binding": _array("Limit rows binding (active) at the last step.", {"type": "string", "description": "row label"}),
+                "binding_steps": {"type": "object", "description": "Per row label, the number of steps at which it was binding."},
+                "collisions": _array(
+                    "Rows that were violated at some step (a collision or aperture limit already crossed, met "
+                    "with slack); empty when the hand never hit anything.",
+                    {"type": "string", "description": "row label"},
+                ),
+                "max_slack": _number("Largest slack used on a violated row, in the row's units (0 if none).", minimum=0),
+                "fingertip_distance": _array(
+                    "Signed distance of each final fingertip centre from the surface, metres.",
+                    {"type": "number", "description": "distance"},
+                    nullable=True,
+                ),
             },
             nullable=True,
         ),
         "solver": _object(
             "Step-QP statistics (null with --hand free: free contacts pose no QP).",
             {
-                "name": _string("QP backend used."),
-                "solves": _integer("QPs solved.", minimum=0),
-                "fallbacks": _integer("Solves where the first backend's answer failed the re-check.", minimum=0),
-                "solve_time": _number("Total solve time, seconds.", minimum=0),
+                "name": _string("QP backend that answered most steps.", nullable=True),
+                "solves": _integer("Step QPs solved.", minimum=0),
+                "fallbacks": _integer("Steps where a backend's answer failed graspqp's re-check and the next one was tried.", minimum=0),
+                "solve_time": _number("Total build+solve time in the backend, seconds.", minimum=0),
+                "build_time": _number("Total time building the step QPs, seconds.", minimum=0),
+                "check_time": _number("Total time re-checking the answers, seconds.", minimum=0),
+                "chain": _array("The backends in the order they are tried.", {"type": "string", "description": "backend"}),
             },
             nullable=True,
         ),
-        "details": {"type": "object", "description": "Stepper-specific records, passed through as given (may be empty)."},
+        "details": {
+            "type": "object",
+            "description": "Stepper-specific records (with a hand: its description, the limits, the stepper's status and "
+            "message), passed through as given; may be empty.",
+        },
     },
 )
 

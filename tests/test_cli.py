@@ -146,6 +146,31 @@ def test_refine_writes_a_valid_png(fixture: str, request: pytest.FixtureRequest)
     assert sorted(p.name for p in directory.iterdir()) == ["figure.png", "report.json"]  # no temporary files left
 
 
+def test_refine_with_the_gripper_reports_limits_and_solver_statistics(tmp_path: Path) -> None:
+    result = run(
+        "refine", "towel_roll", "--hand", "gripper", "--trials", "2", "--max-steps", "300", "--solver", "daqp",
+        "--json", "report.json", "--plot", "figure.png", cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    report = json.loads((tmp_path / "report.json").read_text())
+    validate_report(report)
+    assert report["settings"]["hand"] == "gripper" and report["settings"]["solver"] == "daqp"
+    from graspqp.hands import TwoFingerGripper
+
+    low, high = TwoFingerGripper(fingertip_radius=0.01).aperture_range
+    for trial in report["trials"]:
+        width = np.linalg.norm(np.subtract(*trial["initial"]["points"]))
+        assert low <= width <= high  # starts are drawn within the gripper's aperture range
+        assert trial["solver"]["solves"] == trial["steps"] and trial["solver"]["name"] == "daqp"
+        limits = trial["limits"]
+        assert isinstance(limits["binding"], list) and isinstance(limits["binding_steps"], dict)
+        assert len(limits["fingertip_distance"]) == 2
+        if trial["converged"]:  # converged with a hand means the fingertips touch the object
+            assert max(abs(d) for d in limits["fingertip_distance"]) <= trial["details"]["contact_tolerance"]
+    assert "binding limits" in result.stdout
+    assert_valid_png(tmp_path / "figure.png")
+
+
 def test_refine_prints_one_row_per_trial_and_a_summary_without_a_progress_bar_off_a_terminal(towel_roll_run) -> None:
     result, report, _ = towel_roll_run
     lines = result.stdout.splitlines()
@@ -261,7 +286,8 @@ ERROR_CASES = [
     ("short point", ["check", "sphere:0.05", "--points", "0.06,0", "0,0,1"], cli.EXIT_INPUT, "x,y,z"),
     ("no points", ["check", "sphere:0.05"], cli.EXIT_USAGE, "exactly one of --points"),
     ("3 contacts on the gripper", ["refine", "sphere:0.05", "--hand", "gripper", "--contacts", "3"], cli.EXIT_USAGE, "two fingers"),
-    ("gripper not wired yet", ["refine", "sphere:0.05", "--hand", "gripper"], cli.EXIT_USAGE, "not available yet"),
+    ("gripper fingertips too thin", ["refine", "sphere:0.05", "--hand", "gripper", "--finger-radius", "0.005"], cli.EXIT_USAGE, "link_thickness"),
+    ("object too large for the gripper", ["refine", "sphere:1", "--hand", "gripper"], cli.EXIT_INPUT, "aperture range"),
     ("unknown solver", ["refine", "sphere:0.05", "--solver", "nope"], cli.EXIT_USAGE, "unknown --solver 'nope'"),
     ("zero trials", ["refine", "sphere:0.05", "--trials", "0"], cli.EXIT_USAGE, "--trials"),
     ("NaN tolerance", ["refine", "sphere:0.05", "--tol", "nan"], cli.EXIT_USAGE, "--tol"),
