@@ -25,6 +25,7 @@ Run: ``python benchmarks/perf_offset.py`` (a few minutes; ``--quick`` for a shor
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 import warnings
@@ -83,25 +84,34 @@ def per_call_times(calls: Callable[[int], Any], count: int) -> np.ndarray:
     return times
 
 
-def time_walk(surface: OffsetSurface, walk: np.ndarray, warm: bool) -> dict[str, float]:
-    """Per-contact median and mean µs of querying the walk in order (hinted if ``warm``)."""
+def time_walk(surface: OffsetSurface, walk: np.ndarray, warm: bool, repeats: int) -> dict[str, Any]:
+    """Per-contact µs of querying the walk in order (hinted if ``warm``): the median over the
+    walk's calls, taken as the smallest of ``repeats`` passes (the machine is shared, so a
+    pass can be slowed as a whole), and the mean of the fastest pass."""
     contacts = walk.shape[1]
-    state = {"hint": surface.query(walk[0]).feature if warm else None}
-    before = dict(surface.stats)
+    passes = []
+    queries = answered = moves = 0
+    for _ in range(repeats):
+        state = {"hint": surface.query(walk[0]).feature if warm else None}
 
-    def call(k: int) -> None:
-        result = surface.query(walk[k], hint=state["hint"])
-        if warm:
-            state["hint"] = result.feature
+        def call(k: int) -> None:
+            result = surface.query(walk[k], hint=state["hint"])
+            if warm:
+                state["hint"] = result.feature
 
-    times = per_call_times(call, walk.shape[0]) / contacts * 1e6
-    queries = surface.stats["queries"] - before["queries"]
-    answered = surface.stats["warm"] - before["warm"]
+        before = dict(surface.stats)
+        passes.append(per_call_times(call, walk.shape[0]) / contacts * 1e6)
+        queries += surface.stats["queries"] - before["queries"]
+        answered += surface.stats["warm"] - before["warm"]
+        moves += surface.stats["walk_moves"] - before["walk_moves"]
+    medians = [float(np.median(times)) for times in passes]
+    fastest = int(np.argmin(medians))
     return {
-        "median_us": float(np.median(times)),
-        "mean_us": float(np.mean(times)),
+        "median_us": medians[fastest],
+        "mean_us": float(np.mean(passes[fastest])),
+        "pass_medians_us": medians,
         "walk_answered": answered / queries if queries else 0.0,
-        "walk_moves_mean": (surface.stats["walk_moves"] - before["walk_moves"]) / answered if answered else 0.0,
+        "walk_moves_mean": moves / answered if answered else 0.0,
     }
 
 
@@ -144,7 +154,8 @@ def measure_mesh(name: str, mesh: trimesh.Trimesh, quick: bool) -> dict[str, Any
         surface = OffsetSurface(mesh, RHO)
     build = time.perf_counter() - start
     length = surface.characteristic_length
-    steps = 150 if quick else 600
+    steps = 150 if quick else 400
+    repeats = 2 if quick else 5
     row: dict[str, Any] = {
         "mesh": name,
         "faces": len(mesh.faces),
@@ -159,9 +170,9 @@ def measure_mesh(name: str, mesh: trimesh.Trimesh, quick: bool) -> dict[str, Any
                 continue
             walk = random_walk(surface, contacts, steps if contacts < 100 else max(steps // 20, 10), fraction * length, seed=contacts)
             key = f"step {fraction:g} L, {contacts} contacts"
-            row["warm"][key] = time_walk(surface, walk, warm=True)
+            row["warm"][key] = time_walk(surface, walk, warm=True, repeats=repeats)
             if fraction == HEADLINE_STEP:
-                row.setdefault("cold", {})[f"{contacts} contacts"] = time_walk(surface, walk, warm=False)
+                row.setdefault("cold", {})[f"{contacts} contacts"] = time_walk(surface, walk, warm=False, repeats=repeats)
     points = random_walk(surface, 1, 20 if (quick or len(mesh.faces) > 100_000) else 60, 0.01 * length, seed=9)[:, 0]
     row["trimesh_closest_point_us"] = time_trimesh(mesh, points)
     if not quick and surface.is_convex:
@@ -175,8 +186,16 @@ def measure_scaling(quick: bool = False) -> dict[str, Any]:
         (f"icosphere {s}", lambda s=s: icosphere(s)) for s in (3, 4, 5, 6, 7)
     ]
     meshes += [(f"mustard bottle x{4 ** s}", lambda s=s: mustard(s)) for s in (0, 1, 2)]
+    load_before = os.getloadavg()
     results = [measure_mesh(name, build(), quick) for name, build in meshes]
-    return {"quick": quick, "rho": RHO, "meshes": results, "rows": table_rows(results), "ratios": ratios(results)}
+    return {
+        "quick": quick,
+        "rho": RHO,
+        "load_average_before_after": [load_before, os.getloadavg()],
+        "meshes": results,
+        "rows": table_rows(results),
+        "ratios": ratios(results),
+    }
 
 
 def ratios(results: list[dict[str, Any]]) -> dict[str, float]:
@@ -230,7 +249,7 @@ def markdown(data: dict[str, Any]) -> str:
     builds = ", ".join(f"{row['faces']} faces {row['build_seconds']:.2f} s" for row in results)
     return f"""# OffsetSurface query speed
 
-Median microseconds **per contact** of one `OffsetSurface.query` (validation, closest
+Median microseconds **per contact** (the smallest of 5 passes' medians; 2 in a quick run) of one `OffsetSurface.query` (validation, closest
 triangle, normal, frame, curvature, signed distance, SurfacePoint), rho = {data['rho']} m,
 icospheres of radius {RADIUS} m and the bundled mustard-bottle scan (subdivided for the
 larger sizes). Warm = hinted with the previous answer's triangles along a random walk on
@@ -253,6 +272,10 @@ warm {ratio['warm_2_contacts_ratio']:.2f}x, cold {ratio['cold_2_contacts_ratio']
 {chr(10).join(refine_rows) if len(refine_rows) > 2 else 'not measured (quick run)'}
 
 Build time of the OffsetSurface (tables + FCL BVH): {builds}.
+
+The machine is shared (2 cores): 1-minute load average {data['load_average_before_after'][0][0]:.1f} before and
+{data['load_average_before_after'][1][0]:.1f} after the run. Medians of per-call times are robust to
+preemption (a preempted call is an outlier) but not to slower shared cores.
 """
 
 
