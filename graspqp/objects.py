@@ -404,10 +404,12 @@ def repair_mesh(
         report.actions.append(f"dropped {report.nonfinite_faces} triangles with NaN/inf vertices")
 
     work = trimesh.Trimesh(vertices=np.where(finite[:, None], vertices, 0.0), faces=faces, process=False)
+    work.remove_unreferenced_vertices()
     before = len(work.vertices)
     work.merge_vertices()
-    work.remove_unreferenced_vertices()
-    report.merged_vertices = max(before - len(work.vertices) - int((~finite).sum()), 0)
+    report.merged_vertices = before - len(work.vertices)
+    if report.merged_vertices:
+        report.actions.append(f"merged {report.merged_vertices} coincident vertices")
     vertices = np.array(work.vertices, dtype=np.float64)
     faces = np.array(work.faces, dtype=np.int64).reshape(-1, 3)
 

@@ -287,3 +287,13 @@ def test_towel_roll_dimensions():
     mesh = load_mesh(bundled_meshes()["towel_roll"])
     np.testing.assert_allclose(mesh.extents, [0.10, 0.10, 0.20], atol=1e-7)
     assert len(mesh.faces) == 4 * 64 and mesh.is_convex
+
+
+def test_repair_merges_split_vertices_with_warning():
+    box = trimesh.creation.box()
+    triangles = np.asarray(box.triangles).reshape(-1, 3)  # every corner its own vertex
+    split = trimesh.Trimesh(triangles, np.arange(len(triangles)).reshape(-1, 3), process=False)
+    assert not split.is_watertight
+    with pytest.warns(GraspQPWarning, match="merged 28 coincident vertices"):
+        repaired, report = repair_mesh(split)
+    assert repaired.is_volume and len(repaired.vertices) == 8 and report.merged_vertices == 28
