@@ -54,7 +54,10 @@ EXIT_CODES: dict[int, str] = {
     EXIT_INTERNAL: "internal error (a bug: please report it; MESH_GRASP_TRACEBACK=1 shows the traceback)",
     EXIT_USAGE: "bad usage: unknown or malformed option, impossible combination, feature not available yet",
     EXIT_INPUT: "bad input: missing, unreadable, empty or unrepairable mesh; bad spec; bad or NaN points",
-    EXIT_SOLVER: "solver failure: no backend's answer passed graspqp's re-check, or a backend is not installed",
+    EXIT_SOLVER: (
+        "solver failure: no backend's answer passed graspqp's re-check (a run whose hand stopped at an "
+        "unsolved step QP still writes its complete report, trial status solver_failed), or a backend is not installed"
+    ),
     EXIT_OUTPUT: "an output file (--json, --plot) cannot be written",
     EXIT_INTERRUPTED: "interrupted (Ctrl-C)",
 }
@@ -538,7 +541,10 @@ def _print_table(records: list[dict[str, Any]], hand: Any, out: TextIO) -> None:
         )
         if limits:
             binding = (record["limits"] or {}).get("binding") or []
-            line += "  " + (", ".join(binding) if binding else "-")
+            # Row labels name the body and the obstacle piece ("collision:link1/object:p5:c3");
+            # the table names the bodies, the report keeps the rows.
+            bodies = list(dict.fromkeys(label.split("/")[0] for label in binding))
+            line += "  " + (", ".join(bodies) if bodies else "-")
         print(line, file=out)
 
 
@@ -625,6 +631,13 @@ def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Tex
                 print(f"wrote {label} {path}", file=out)
         if args.plot is None and args.json is None and args.object is None:
             print("add --plot grasp.png to see the grasps, --json report.json to keep them", file=out)
+    failed = [record for record in records if record["status"] == "solver_failed"]
+    if failed:
+        # The run itself is complete (its report says where each trial stopped), but a
+        # step QP that no backend could solve is a solver failure: say so in the exit code.
+        indices = ", ".join(str(record["index"]) for record in failed)
+        message = failed[0]["details"].get("message") or "no backend solved a step QP"
+        raise CommandError(f"solver failure: trial {indices} stopped: {message}", EXIT_SOLVER)
     return EXIT_OK
 
 
@@ -692,6 +705,10 @@ def _given_points(args: argparse.Namespace) -> np.ndarray:
     return points
 
 
+#: check warns about given points farther than this (times L) from the surface.
+FAR_FROM_SURFACE = 0.1
+
+
 def _check(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
     from .residuals import residuals_from_surface
 
@@ -700,6 +717,13 @@ def _check(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Text
     loaded = load_object(args.object, args.finger_radius, err)
     surface = loaded.surface
     query = surface.query(given)
+    far = np.abs(query.distance) > FAR_FROM_SURFACE * surface.characteristic_length
+    for index in np.flatnonzero(far):
+        print(
+            f"mesh-grasp: warning: point {index} is {abs(query.distance[index]):.3g} m from the fingertip-centre "
+            f"surface (more than {FAR_FROM_SURFACE:g} L); it was projected onto the object",
+            file=err,
+        )
     settings = _closure_settings(args)
     scored = _score(surface, query.contact[None], query.normal[None], settings)[0]
     residuals = residuals_from_surface(query, 1, surface.characteristic_length)

@@ -380,6 +380,34 @@ def test_a_solver_failure_exits_4_and_leaves_the_previous_report_untouched(tmp_p
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.json"]
 
 
+def test_a_hand_step_no_solver_solves_stops_that_trial_and_exits_4_with_a_complete_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import graspqp.step
+
+    original = graspqp.step.solve_step
+    calls = {"count": 0}
+
+    def failing_after_ten(*args: Any, **kwargs: Any) -> Any:
+        calls["count"] += 1
+        if calls["count"] > 10:
+            raise NoSolutionFound("every backend's answer failed the re-check")
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(graspqp.step, "solve_step", failing_after_ten)
+    report_path = tmp_path / "r.json"
+    code, out, err = run_in_process(
+        ["refine", "sphere:0.05", "--hand", "gripper", "--trials", "1", "--max-steps", "200", "--json", str(report_path)]
+    )
+    assert code == cli.EXIT_SOLVER
+    assert err.strip().splitlines() == [
+        "mesh-grasp: error: solver failure: trial 0 stopped: every backend's answer failed the re-check"
+    ]
+    report = json.loads(report_path.read_text())
+    validate_report(report)
+    trial = report["trials"][0]
+    assert trial["status"] == "solver_failed" and not trial["converged"] and trial["steps"] == 10
+    assert len(trial["history"]["force_error"]) == 11
+
+
 @pytest.mark.parametrize(
     "failure, code",
     [(OSError("disk full"), cli.EXIT_OUTPUT), (RuntimeError("boom"), cli.EXIT_INTERNAL)],
