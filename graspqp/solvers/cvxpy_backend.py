@@ -14,7 +14,10 @@ With ``rebuild=True`` the problem is instead built from constants on every call 
 naive way, kept only as a baseline for the benchmarks.
 
 OSQP is called with ``warm_start=False`` (cvxpy's default warm start returned stale
-"optimal" points when the problem drifts from step to step: DESIGN.md) and eps 1e-9.
+"optimal" points when the problem drifts from step to step, DESIGN.md: its cached path
+updates only the nonzero values, so a moved sparsity pattern with the same count goes
+unnoticed), eps 1e-9, and polishing off (osqp/osqp#785: it prints on every solve with no
+active constraint).
 cvxpy is imported on first use (~1.3 s).
 """
 
@@ -32,7 +35,7 @@ __all__ = ["CvxpyBackend", "CVXPY_OPTIONS"]
 
 CVXPY_OPTIONS: dict[str, dict[str, Any]] = {
     "CLARABEL": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
-    "OSQP": {"warm_start": False, "eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000, "polish": False},
+    "OSQP": {"warm_start": False, "eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000, "polishing": False},
 }
 
 _MODULES = {"CLARABEL": "clarabel", "OSQP": "osqp"}

@@ -13,8 +13,10 @@ Per-solver options, chosen against the traps in DESIGN.md:
   large duality gap), eps_abs 1e-9 on the residuals and the gap, dense backend.
 * clarabel, piqp: gap and feasibility tolerances 1e-9 (10x their defaults).
 * daqp: primal_tol 1e-9 (default 1e-6 leaves inactive rows violated by up to 1e-6).
-* highs, quadprog: defaults (active-set methods that solve the KKT system exactly).
-  qpsolvers >= 4.13 is required: 4.11 passed highspy the full P and got wrong answers.
+* highs: at most 1000 QP iterations and 0.5 s — HiGHS 1.16's QP solver cycled without
+  end on a 3-variable problem of the tests. qpsolvers >= 4.13 is required: 4.11 passed
+  highspy the full P and got wrong answers.
+* quadprog: defaults (Goldfarb–Idnani, solves the KKT system of its active set exactly).
 
 Sparse solvers (osqp, clarabel, highs) get CSC matrices, converted here in the build step
 rather than by qpsolvers with a warning per call.
@@ -57,7 +59,9 @@ QPSOLVERS_OPTIONS: dict[str, dict[str, Any]] = {
         "eps_duality_gap_rel": 0.0,
     },
     "piqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "eps_duality_gap_abs": 1e-9, "eps_duality_gap_rel": 1e-9},
-    "highs": {},
+    # HiGHS 1.16's QP active-set method cycled forever on a 3-variable test problem:
+    # cap its iterations (these problems need tens) and its time, and let the re-check judge.
+    "highs": {"qp_iteration_limit": 1000, "time_limit": 0.5},
     "quadprog": {},
 }
 
