@@ -38,9 +38,9 @@ _LIGHT = np.array([0.4, -0.5, 0.77]) / np.linalg.norm([0.4, -0.5, 0.77])
 def _trial_colors(count: int) -> list[Any]:
     from matplotlib import colormaps
 
-    if count <= 10:
-        return [colormaps["tab10"](index) for index in range(count)]
-    return [colormaps["viridis"](value) for value in np.linspace(0.0, 0.95, count)]
+    # tab10 without its grey (index 7): grey marks the trials that are not drawn in 3-D.
+    colours = [colormaps["tab10"](index) for index in (0, 1, 2, 3, 4, 5, 6, 8, 9)]
+    return [colours[index % len(colours)] for index in range(count)]
 
 
 # --------------------------------------------------------------------------- the object
@@ -282,18 +282,15 @@ def _residual_panel(
     ax.grid(True, which="major", alpha=0.3)
 
 
-def _iteration_limit(ax: Any, results: Sequence[Any]) -> None:
-    """Zoom on the converged trials when unconverged ones ran far longer, and say so."""
+def _iteration_limit(ax: Any, results: Sequence[Any]) -> str:
+    """Zoom on the converged trials when unconverged ones ran far longer; return a note saying so."""
     done = [int(result.steps) for result in results if result.converged]
     longest = max(int(result.steps) for result in results)
     if not done or longest <= 3 * max(max(done), 10):
-        return
+        return ""
     right = 1.5 * max(max(done), 10)
     ax.set_xlim(-0.02 * right, right)
-    ax.text(
-        0.99, 0.5, f"dashed trials run on to {longest} steps →", transform=ax.transAxes,
-        ha="right", va="center", fontsize=8, color="0.3",
-    )
+    return f"  (dashed: not converged, run on to {longest} steps)"
 
 
 def plot_refinement(
@@ -308,6 +305,9 @@ def plot_refinement(
     hand_trial: int = 0,
 ) -> None:
     """Write the residual curves and the 3-D view of refinement ``results`` as one PNG.
+
+    The first :data:`MAX_DRAWN_TRIALS` trials (and ``hand_trial``) get a colour each, the
+    same in both panels, and are drawn in the 3-D view; further trials are grey curves.
 
     Args:
         path: PNG file to write (written as given: callers wanting atomicity pass a
@@ -325,30 +325,34 @@ def plot_refinement(
     from matplotlib.lines import Line2D
 
     count = len(results)
-    colors = _trial_colors(count)
+    drawn = list(range(min(count, MAX_DRAWN_TRIALS)))
+    if hand is not None and hand_trial not in drawn:
+        drawn[-1] = hand_trial
+    palette = _trial_colors(len(drawn))
+    colour_of = {index: palette[position] for position, index in enumerate(drawn)}
+    grey = (0.62, 0.62, 0.62, 0.6)
+    # Grey trials first, so the coloured ones are drawn on top.
+    order = [index for index in range(count) if index not in colour_of] + drawn
+    colors = [colour_of.get(index, grey) for index in order]
+    converged = [bool(results[index].converged) for index in order]
     # Fixed margins: constrained layout would measure the 3-D axes' ticks, doubling the time.
     figure = Figure(figsize=(13.5, 6.6))
     grid = figure.add_gridspec(2, 2, width_ratios=(1.0, 1.2), left=0.065, right=0.985, bottom=0.08, top=0.88, wspace=0.08, hspace=0.08)
     force_ax = figure.add_subplot(grid[0, 0])
     moment_ax = figure.add_subplot(grid[1, 0], sharex=force_ax)
     view = figure.add_subplot(grid[:, 1], projection="3d")
-    converged = [bool(result.converged) for result in results]
-    _residual_panel(force_ax, [r.history[:, 0] for r in results], converged, colors, tol, "‖f‖  (force residual)")
-    _residual_panel(moment_ax, [r.history[:, 1] for r in results], converged, colors, tol, "‖m‖ / L  (moment residual)")
-    moment_ax.set_xlabel("iteration")
-    _iteration_limit(moment_ax, results)
+    _residual_panel(force_ax, [results[i].history[:, 0] for i in order], converged, colors, tol, "‖f‖  (force residual)")
+    _residual_panel(moment_ax, [results[i].history[:, 1] for i in order], converged, colors, tol, "‖m‖ / L  (moment residual)")
+    moment_ax.set_xlabel("iteration" + _iteration_limit(moment_ax, results))
     force_ax.tick_params(labelbottom=False)
-    if count <= 10:
-        handles = [
-            Line2D([], [], color=color, linestyle="-" if done else "--", label=f"trial {index}" + ("" if done else " (not converged)"))
-            for index, (color, done) in enumerate(zip(colors, converged))
-        ]
-        force_ax.legend(handles=handles, fontsize=8, loc="best", ncol=2 if count > 5 else 1, framealpha=0.8)
-    else:
-        force_ax.text(0.99, 0.97, f"{count} trials; dashed: not converged", transform=force_ax.transAxes, ha="right", va="top", fontsize=8)
-    drawn = list(range(min(count, MAX_DRAWN_TRIALS)))
-    if hand is not None and hand_trial not in drawn:
-        drawn[-1] = hand_trial
+    handles = [
+        Line2D([], [], color=colour_of[index], linestyle="-" if results[index].converged else "--",
+               label=f"trial {index}" + ("" if results[index].converged else " (not converged)"))
+        for index in drawn
+    ]
+    if count > len(drawn):
+        handles.append(Line2D([], [], color=grey, label=f"the other {count - len(drawn)} trials"))
+    force_ax.legend(handles=handles, fontsize=7.5, loc="best", ncol=2 if len(handles) > 5 else 1, framealpha=0.8)
     grasps = []
     for index in drawn:
         result = results[index]
@@ -362,9 +366,14 @@ def plot_refinement(
         if hand is not None and index == hand_trial and result.configuration is not None:
             grasp["configuration"] = result.configuration[-1]
         grasps.append(grasp)
-    _draw_grasp_3d(view, surface, grasps, [colors[index] for index in drawn], hand=hand)
+    _draw_grasp_3d(view, surface, grasps, [colour_of[index] for index in drawn], hand=hand)
     _grasp_legend(view)
-    shown = f"trials {', '.join(map(str, drawn))} of {count}" if count > len(drawn) else ("trial 0" if count == 1 else f"{count} trials")
+    if count == 1:
+        shown = "trial 0"
+    elif count > len(drawn):
+        shown = f"the {len(drawn)} coloured trials of {count}"
+    else:
+        shown = f"{count} trials"
     if hand is not None:
         shown += f"; gripper of trial {hand_trial} at the end"
     name = f"{label}: {surface.describe()}" if label else surface.describe()
