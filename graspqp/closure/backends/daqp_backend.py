@@ -70,6 +70,6 @@ class DaqpBackend(ClosureBackend):
             backend=self.name,
             status=status,
             optimal=exitflag == _EXIT_OPTIMAL,
-            x=np.array(x),
-            bound_duals=np.array(info["lam"][equalities:]),
+            x=x,  # daqp.solve returns fresh arrays: no copy needed
+            bound_duals=info["lam"][equalities:],
         )
