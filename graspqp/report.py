@@ -270,7 +270,10 @@ REFINE_SCHEMA = _object(
                 "hand": _string("free: free-floating contacts (paper, Experiment 1); gripper: two-finger gripper.", enum=["free", "gripper"]),
                 "contacts": _integer("Contacts per grasp.", minimum=2),
                 "trials": _integer("Random starts.", minimum=1),
-                "seed": _integer("Seed of the random starts: surface.sample(trials * contacts, rng=seed)."),
+                "seed": _integer(
+                    "Seed of the random starts: surface.sample(trials * contacts, rng=seed); with the gripper, pairs "
+                    "outside its aperture range are redrawn from the same generator (graspqp.cli.gripper_starts)."
+                ),
                 "solver": _string("QP backend of the step QP (null when no QP is posed).", nullable=True),
                 "tol": _number("Convergence tolerance on ‖f‖ and ‖m‖/L.", minimum=0),
                 "max_steps": _integer("Iteration budget per trial.", minimum=0),
