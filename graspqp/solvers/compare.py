@@ -43,6 +43,7 @@ from .registry import make_backend
 __all__ = [
     "BackendStats",
     "compare_backends",
+    "drifting_problems",
     "enumerate_solution",
     "load_problems",
     "measure_backend",
@@ -136,6 +137,41 @@ def random_problem(
     if box is not None:
         lb, ub = -box * np.ones(n), box * np.ones(n)
     return QPProblem(P, q, G, h, A, b, lb, ub)
+
+
+def drifting_problems(
+    rng: np.random.Generator,
+    n: int,
+    m: int,
+    steps: int,
+    *,
+    drift: float = 0.05,
+    box: float | None = 0.05,
+    step: float = 0.02,
+    condition: float = 1e3,
+) -> list[QPProblem]:
+    """A trajectory of ``steps`` problems of one shape whose data drift a little each step.
+
+    Consecutive control steps look like this: the same limits, moved slightly, and a new
+    desired displacement. Each step perturbs P's factor, the target, the row normals and
+    the right-hand sides by ``drift`` (relative); rows that become active or inactive along
+    the way exercise warm starts. Starts from :func:`random_problem`.
+    """
+    first = random_problem(rng, n, m, box=box, step=step, condition=condition)
+    L = np.linalg.cholesky(first.P)
+    target = -np.linalg.solve(first.P, first.q)
+    G, h = first.G, first.h
+    problems = [first]
+    for _ in range(steps - 1):
+        L = L + drift * np.tril(rng.standard_normal((n, n))) * np.abs(np.diag(L)).min() / math.sqrt(n)
+        P = L @ L.T + 1e-6 * np.eye(n)
+        target = target + drift * step * rng.standard_normal(n)
+        if m:
+            G = G + drift * rng.standard_normal(G.shape) / math.sqrt(n)
+            G /= np.linalg.norm(G, axis=1, keepdims=True)
+            h = np.maximum(h * (1 + drift * rng.standard_normal(m)), 1e-4)
+        problems.append(QPProblem(P, -P @ target, G, h, None, None, first.lb, first.ub))
+    return problems
 
 
 # --------------------------------------------------------------------------- references

@@ -11,7 +11,10 @@ Per-solver options, chosen against the traps in DESIGN.md:
   (OSQP 1.x prints on every solve without an active set, osqp/osqp#785).
 * proxqp: ``check_duality_gap=True`` (off by default, so it could stop at a point with a
   large duality gap), eps_abs 1e-9 on the residuals and the gap, dense backend.
-* clarabel, piqp: gap and feasibility tolerances 1e-9 (10x their defaults).
+* clarabel, piqp: absolute duality-gap tolerance 1e-13, relative gap and feasibility
+  1e-10. Step objectives are tiny (squared displacements in metres, ~1e-5), so an absolute
+  gap of 1e-9 — tighter than their defaults — still left answers 1e-5 suboptimal
+  relative to the objective, which the re-check rejected on half the benchmark problems.
 * daqp: primal_tol 1e-9 (default 1e-6 leaves inactive rows violated by up to 1e-6).
 * highs: at most 1000 QP iterations and 0.5 s — HiGHS 1.16's QP solver cycled without
   end on a 3-variable problem of the tests. qpsolvers >= 4.13 is required: 4.11 passed
@@ -49,7 +52,7 @@ QPSOLVERS_MODULES: dict[str, str] = {
 QPSOLVERS_OPTIONS: dict[str, dict[str, Any]] = {
     "daqp": {"primal_tol": 1e-9},
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": False, "max_iter": 20000},
-    "clarabel": {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
+    "clarabel": {"tol_gap_abs": 1e-13, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
     "proxqp": {
         "backend": "dense",
         "eps_abs": 1e-9,
@@ -58,7 +61,7 @@ QPSOLVERS_OPTIONS: dict[str, dict[str, Any]] = {
         "eps_duality_gap_abs": 1e-9,
         "eps_duality_gap_rel": 0.0,
     },
-    "piqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "eps_duality_gap_abs": 1e-9, "eps_duality_gap_rel": 1e-9},
+    "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "eps_duality_gap_abs": 1e-13, "eps_duality_gap_rel": 1e-10},
     # HiGHS 1.16's QP active-set method cycled forever on a 3-variable test problem:
     # cap its iterations (these problems need tens) and its time, and let the re-check judge.
     "highs": {"qp_iteration_limit": 1000, "time_limit": 0.5},
