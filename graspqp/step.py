@@ -29,12 +29,24 @@ With no limit active the solution is the damped least-squares step
 
 Staying feasible. Joint and step limits always admit Δq = 0 (:mod:`graspqp.limits.base`),
 and so does every other row with h ≥ 0. Only rows with h < 0 — an aperture or collision
-limit already violated — can make the QP infeasible, so exactly those rows get a slack
-sᵢ ≥ 0 (:func:`graspqp.qp.soften`) with cost ½·penalty·sᵢ² + linear_penalty·sᵢ. The
-linear term is far above any multiplier of these small problems (they are O(|Δx*|) ≤ 1e-2
-with the default scales), so the penalty is exact: a slack is used only when the row
-cannot be met within the step limits, and then the QP moves as far back towards the
-limit as it can. Each step reports which rows were binding and the slack it used.
+limit already violated (by more than 1e-9 m) — can make the QP infeasible. Those rows are
+relaxed in two phases (lexicographic, no big penalty weights):
+
+1. the *relaxation* QP (:func:`build_relaxation`) finds the smallest violations s* ≥ 0,
+
+       minimise ½‖s‖² + ½ ε (Δqᵀ P Δq + 2 qᵀ Δq)   s.t.  G_soft Δq − s ≤ h_soft,
+                                                      the other rows and bounds,
+
+   (ε = 1e-3: among the least-violating steps, prefer the one that tracks the law);
+2. the step QP with those rows moved to h_soft + s* (:func:`relaxed_step`), which is
+   feasible by construction, is solved as usual.
+
+So a violated limit gives way exactly as much as the step limits force it to, and the QP
+moves as far back towards it as it can; the step reports each relaxed row's s* as slack.
+(A single QP with penalized slack variables does the same in one solve, but the penalty
+must dominate every multiplier, and such large weights make graspqp's relative optimality
+re-check accept answers that are loose in the cheap directions: measured 0.5-10 %
+objective errors from interior-point backends on recorded towel-roll steps.)
 
 Building the problem (:func:`build_step`) is kept apart from solving it
 (:func:`solve_step`, any backend of :mod:`graspqp.solvers`), so tests can inspect P, q, G,
@@ -75,6 +87,8 @@ __all__ = [
     "StepMetadata",
     "StepOutcome",
     "build_step",
+    "build_relaxation",
+    "relaxed_step",
     "solve_step",
     "QPStepper",
     "refine_hand",
@@ -82,6 +96,9 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+#: Soft rows violated by less than this (metres, at Δq = 0) count as met and are not softened.
+_MET = 1e-9
 
 
 @dataclass(frozen=True)
@@ -93,15 +110,13 @@ class StepSettings:
         null_damping: ν ≥ 0, weight of ½ ‖Nᵀ Δq‖² on the hand's null space.
         normal_gain: g in [0, 1], fraction of the fingertip's distance from the surface
             corrected per step.
-        penalty: quadratic slack weight (> 0) on violated soft rows.
-        linear_penalty: linear slack weight (≥ 0); large makes the penalty exact.
+        relaxation_weight: ε > 0, weight of the tracking objective in the relaxation QP.
     """
 
     damping: float = 1e-4
     null_damping: float = 1e-4
     normal_gain: float = 1.0
-    penalty: float = 1e4
-    linear_penalty: float = 1.0
+    relaxation_weight: float = 1e-3
 
     def __post_init__(self) -> None:
         as_positive(self.damping, "damping", allow_zero=True)
@@ -109,8 +124,7 @@ class StepSettings:
         gain = as_positive(self.normal_gain, "normal_gain", allow_zero=True)
         if gain > 1.0:
             raise InvalidInputError(f"normal_gain must be in [0, 1], got {self.normal_gain!r}", "normal_gain")
-        as_positive(self.penalty, "penalty")
-        as_positive(self.linear_penalty, "linear_penalty", allow_zero=True)
+        as_positive(self.relaxation_weight, "relaxation_weight")
 
 
 @dataclass
@@ -122,10 +136,11 @@ class StepMetadata:
         jacobian: (3k, n) J.
         target: (3k,) Δx*, the law's displacement plus the normal term.
         tangent: (3k,) the law's part of Δx*.
-        constraint: the G rows (aperture, collision...) before softening.
+        constraint: the G rows (aperture, collision...).
         box: the box bounds from joint and step limits.
-        soft_rows: indices of the rows of ``constraint`` that were softened.
-        slack_map: the :class:`~graspqp.qp.SlackMap` when rows were softened, else None.
+        soft_rows: indices of the rows of ``constraint`` violated at Δq = 0 (h < −1e-9),
+            to be relaxed before solving (:func:`build_relaxation`).
+        settings: the weights the problem was built with.
         info: what the limits reported (distances, aperture).
     """
 
@@ -136,7 +151,7 @@ class StepMetadata:
     constraint: Constraint
     box: Box
     soft_rows: tuple[int, ...] = ()
-    slack_map: SlackMap | None = None
+    settings: StepSettings = field(default_factory=StepSettings)
     info: dict[str, Any] = field(default_factory=dict)
 
     def unconstrained(self, damping: float, metric: Array, null_space: Array | None = None,
@@ -156,11 +171,12 @@ class StepOutcome:
     Attributes:
         dq: (n,) the step, checked by graspqp's re-check.
         binding: labels of the limits binding at the solution (rows and box sides).
-        slack: {label: amount} of softened rows the step violates (G Δq − h > 0).
+        slack: {label: s*} of the relaxed rows: how far each violated row had to give.
         backend, status: the solver backend whose answer was accepted, and its status.
         build_time: seconds to build the QP (limits included), solve_time: the backend's
             build+solve seconds, check_time: graspqp's re-check, fell_back: an earlier
             backend's answer was rejected.
+        problem: the QP finally solved (the relaxed one when rows were relaxed).
     """
 
     dq: Array
@@ -172,6 +188,7 @@ class StepOutcome:
     solve_time: float
     check_time: float
     fell_back: bool
+    problem: QPProblem | None = None
 
 
 def _as_array(value: ArrayLike, name: str, shape: tuple[int, ...]) -> Array:
@@ -223,13 +240,36 @@ def _build(
         problem = QPProblem(P, linear, constraint.G, constraint.h, lb=lower, ub=upper, row_labels=constraint.labels)
     else:
         problem = QPProblem(P, linear, lb=lower, ub=upper)
-    metadata = StepMetadata(n, J, target, tangent, constraint, box, info=dict(constraint.info))
-    violated = np.flatnonzero(constraint.softenable & (constraint.h < 0.0))
-    if violated.size:
-        problem, mapping = soften(problem, [int(i) for i in violated], settings.penalty, settings.linear_penalty)
-        metadata.soft_rows = tuple(int(i) for i in violated)
-        metadata.slack_map = mapping
+    # A row met to within rounding (a pair resting exactly at d_safe) is not a conflict.
+    violated = np.flatnonzero(constraint.softenable & (constraint.h < -_MET))
+    metadata = StepMetadata(n, J, target, tangent, constraint, box, tuple(int(i) for i in violated), settings,
+                            info=dict(constraint.info))
     return problem, metadata
+
+
+def build_relaxation(problem: QPProblem, metadata: StepMetadata) -> tuple[QPProblem, SlackMap]:
+    """Phase 1 for a step with violated rows: the smallest violations s* (module docstring).
+
+    Returns:
+        (the relaxation QP over (Δq, s), the :class:`~graspqp.qp.SlackMap` that reads s).
+
+    Raises:
+        InvalidInputError: the step has no violated rows.
+    """
+    if not metadata.soft_rows:
+        raise InvalidInputError("this step has no violated rows to relax", "metadata")
+    weight = metadata.settings.relaxation_weight
+    scaled = problem.replace(P=weight * problem.P, q=weight * problem.q)
+    return soften(scaled, list(metadata.soft_rows), penalty=1.0)
+
+
+def relaxed_step(problem: QPProblem, metadata: StepMetadata, slack: ArrayLike) -> QPProblem:
+    """Phase 2: the step QP with each violated row moved out by its s* (and 1e-12 m more)."""
+    amounts = np.maximum(np.asarray(slack, dtype=np.float64), 0.0)
+    h = problem.h.copy()
+    rows = list(metadata.soft_rows)
+    h[rows] += amounts + 1e-12 + 1e-9 * amounts
+    return problem.replace(h=h)
 
 
 def build_step(
@@ -253,7 +293,8 @@ def build_step(
 
     Returns:
         (the :class:`~graspqp.qp.QPProblem`, the :class:`StepMetadata` to read it back).
-        When rows were softened the problem's variables are (Δq, slacks).
+        When ``metadata.soft_rows`` is not empty the problem is infeasible or nearly so
+        as built; :func:`solve_step` relaxes it first.
 
     Raises:
         InvalidInputError: shapes that do not match the hand, NaN, bad settings.
@@ -293,8 +334,16 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
     """
     from .solvers import solve_qp
 
+    slack: dict[str, float] = {}
+    relaxation_time = 0.0
+    if metadata.soft_rows:
+        relaxation, mapping = build_relaxation(problem, metadata)
+        first = solve_qp(relaxation, solver)
+        amounts = mapping.slacks(first.x)
+        relaxation_time = first.build_time + first.solve_time
+        problem = relaxed_step(problem, metadata, amounts)
+        slack = {label: float(a) for label, a in zip(mapping.labels, amounts) if a > 1e-12}
     solution = solve_qp(problem, solver)
-    z = solution.x
     binding: list[str] = []
     for name in solution.active:
         if name.startswith(("lb[", "ub[")):
@@ -303,13 +352,7 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
                 binding.append(label)
         else:
             binding.append(name)
-    slack: dict[str, float] = {}
-    if metadata.slack_map is not None:
-        dq = metadata.slack_map.x(z)
-        for violation in metadata.slack_map.violations(z):
-            slack[violation.label] = violation.amount
-    else:
-        dq = np.array(z[: metadata.n], dtype=np.float64)
+    dq = np.array(solution.x[: metadata.n], dtype=np.float64)
     return StepOutcome(
         dq=dq,
         binding=tuple(dict.fromkeys(binding)),
@@ -317,9 +360,10 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
         backend=solution.backend,
         status=solution.status,
         build_time=0.0,
-        solve_time=solution.build_time + solution.solve_time,
+        solve_time=solution.build_time + solution.solve_time + relaxation_time,
         check_time=solution.check_time,
         fell_back=solution.fell_back,
+        problem=problem,
     )
 
 
@@ -417,7 +461,7 @@ class QPStepper(Stepper):
         record.check_time.append(outcome.check_time)
         record.fell_back += outcome.fell_back
         if self.record_problems:
-            record.problems.append(problem)
+            record.problems.append(outcome.problem)
         return self.hand.integrate(q, outcome.dq)
 
     def advance(

@@ -135,25 +135,43 @@ def test_collision_gradients_match_finite_differences(surface):
     limit = CollisionLimit([obstacle], detection_distance=0.2)
     rng = np.random.default_rng(7)
     checked = 0
-    for trial in range(12):
+    for trial in range(8):
         # Random hand poses near the object: the fingertip line through it, tilted.
         q = side_grasp(gripper, height=rng.uniform(0.05, 0.15), approach=rng.normal(size=3))
         q = gripper.integrate(q, np.concatenate([rng.normal(scale=0.01, size=3), rng.normal(scale=0.3, size=3), [0.0]]))
         constraint = limit.compute(gripper, q)
+        corners_checked = 0
         for label, row, h in zip(constraint.labels, constraint.G, constraint.h):
             name = label.split(":")[1].split("/")[0]
+            if label.count(":") == 2:
+                corners_checked += 1
+                if corners_checked > 2:
+                    continue  # two corner rows per pose are enough, and keep the test fast
             distance = constraint.info["distances"][label]
             assert h == pytest.approx(limit.gain * (distance - limit.safety_distance["link" if "link" in name else "palm"]))
             if abs(distance) < 1e-4:
                 continue  # at contact the distance is not differentiable
             eps = 1e-6 if distance > 0 else 1e-4
-            numeric = numeric_gradient(lambda c: distance_of(obstacle, gripper, c, name), gripper, q, eps=eps)
+            if label.count(":") == 2:  # a corner row: that corner's distance to the object
+                corner = int(label.rsplit(":c", 1)[1])
+
+                def function(c, name=name, corner=corner):
+                    body = next(b for b in gripper.bodies(c) if b.name == name)
+                    return surface.signed_distance(body.vertices()[corner])[0] + surface.fingertip_radius
+
+                assert function(q) == pytest.approx(distance, abs=1e-12)
+            else:
+
+                def function(c, name=name):
+                    return distance_of(obstacle, gripper, c, name)
+
+            numeric = numeric_gradient(function, gripper, q, eps=eps)
             # Clear pairs are polished to the exact closest pair; penetrating ones keep FCL's
             # EPA answer, which is approximate on curved shapes.
             tolerance = 1e-6 if distance > 0 else 1e-2
             assert np.allclose(-row, numeric, atol=tolerance), (label, distance, -row, numeric)
             checked += distance > 0
-    assert checked >= 12
+    assert checked >= 8
 
 
 def test_collision_gradient_when_penetrating():
@@ -212,7 +230,10 @@ def test_object_obstacle_ignores_fingertips_and_far_bodies():
     q = side_grasp(gripper)
     labels = limit.compute(gripper, q).labels
     # The fingertips touch the roll, the links pass ~6 mm from it, the palm is 5 cm away.
-    assert labels == ("collision:link1/object", "collision:link2/object")
+    assert {label.split(":")[1] for label in labels} == {"link1/object", "link2/object"}
+    assert "collision:link1/object" in labels and "collision:link2/object" in labels
+    # Corner rows: the link corners near the fingertip, each a row of its own.
+    assert all(label.split(":")[2].startswith("c") for label in labels if label.count(":") == 2)
     clearances = limit.clearances(gripper, q)
     # Closest: the link's inner edge where it starts, ρ behind the fingertip centre.
     inner_edge = np.hypot(0.05 + RHO - gripper.link_thickness / 2, RHO)

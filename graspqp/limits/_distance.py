@@ -39,6 +39,12 @@ class _SphereField:
     def hessian(self, x: Array, p: Array, d: float, n: Array) -> Array:
         return (np.eye(3) - np.outer(n, n)) / (d + self.radius)
 
+    def signed(self, points: Array) -> tuple[Array, Array]:
+        offset = points - self.centre
+        length = np.sqrt(np.einsum("ij,ij->i", offset, offset))
+        normal = offset / np.maximum(length, 1e-300)[:, None]
+        return length - self.radius, normal
+
 
 class _CylinderField:
     """Solid cylinder with axis z: side, caps and rims."""
@@ -71,6 +77,28 @@ class _CylinderField:
             H += np.outer(meridian, meridian) / d
         return H
 
+    def signed(self, points: Array) -> tuple[Array, Array]:
+        offset = points - self.centre
+        radial = np.hypot(offset[:, 0], offset[:, 1])
+        direction = np.zeros_like(offset)
+        direction[:, 0] = 1.0
+        away = radial > 1e-300
+        direction[away, :2] = offset[away, :2] / radial[away, None]
+        gap_r = radial - self.radius
+        gap_z = np.abs(offset[:, 2]) - self.half
+        up = np.where(offset[:, 2] >= 0, 1.0, -1.0)
+        outside = (gap_r > 0) | (gap_z > 0)
+        out_r, out_z = np.maximum(gap_r, 0.0), np.maximum(gap_z, 0.0)
+        out_length = np.hypot(out_r, out_z)
+        inside_side = gap_r >= gap_z  # nearer the side than a cap (both gaps negative)
+        distance = np.where(outside, out_length, np.maximum(gap_r, gap_z))
+        safe = np.maximum(out_length, 1e-300)
+        n_r = np.where(outside, out_r / safe, np.where(inside_side, 1.0, 0.0))
+        n_z = np.where(outside, out_z / safe, np.where(inside_side, 0.0, 1.0)) * up
+        normal = n_r[:, None] * direction
+        normal[:, 2] = n_z
+        return distance, normal
+
 
 class _BoxField:
     """Solid axis-aligned box: faces (flat), edges (distance to a line), corners (a point)."""
@@ -89,6 +117,21 @@ class _BoxField:
             return np.zeros((3, 3))
         free = np.diag((~clamped).astype(np.float64))  # along an edge, the free axis
         return (np.eye(3) - np.outer(n, n) - free) / d
+
+    def signed(self, points: Array) -> tuple[Array, Array]:
+        offset = points - self.centre
+        excess = np.abs(offset) - self.half
+        outside = np.maximum(excess, 0.0)
+        out_length = np.sqrt(np.einsum("ij,ij->i", outside, outside))
+        is_out = out_length > 0
+        sign = np.where(offset >= 0, 1.0, -1.0)
+        normal = np.zeros_like(offset)
+        normal[is_out] = (outside[is_out] * sign[is_out]) / out_length[is_out, None]
+        rows = np.flatnonzero(~is_out)
+        axis = np.argmax(excess[rows], axis=1)
+        normal[rows, axis] = sign[rows, axis]
+        distance = np.where(is_out, out_length, np.max(excess, axis=1))
+        return distance, normal
 
 
 class _EllipsoidField:
@@ -111,6 +154,10 @@ class _EllipsoidField:
             columns.append((n_plus / np.linalg.norm(n_plus) - n_minus / np.linalg.norm(n_minus)) / (2 * step))
         H = np.column_stack(columns)
         return (H + H.T) / 2.0
+
+    def signed(self, points: Array) -> tuple[Array, Array]:
+        answer = self.surface.query(points)
+        return answer.distance, answer.normal
 
 
 def field_for(shape: Any):

@@ -23,7 +23,10 @@ Obstacles:
   scans, the slab hulls ~15 µs each. :meth:`ObjectObstacle.distance` gives the exact
   signed distance to the mesh itself, for verification.
   By default it watches palms and links, not the fingertip spheres, which touch the
-  object by design.
+  object by design. Besides the closest pair, each box corner within the detection
+  distance gets its own row (point-to-object distance: exact on primitives, the largest
+  face-plane value of the hull piece on meshes, a lower bound), so a face lying along the
+  object cannot be tilted into it about the current witness point.
 * :class:`TablePlane`: the half-space z ≥ height. It watches every body, fingertips
   included: one row per box corner (and per sphere bottom) within the detection distance,
   d = z − height, n̂ = ẑ.
@@ -251,7 +254,12 @@ class ObjectObstacle(Obstacle):
             raise InvalidInputError(f"pieces must be a positive integer, got {pieces!r}", "pieces")
         self._mesh = mesh
         self._pieces, self._piece_bounds, self._piece_centres = [], [], []
+        self._piece_planes: list[tuple[Array, Array]] = []
         for vertices, faces in convex_pieces(mesh, int(pieces)):
+            corners = vertices[faces]
+            normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+            self._piece_planes.append((normals, np.einsum("ij,ij->i", normals, corners[:, 0])))
             flat = np.hstack([np.full((faces.shape[0], 1), 3), faces]).ravel()
             convex = fcl.Convex(vertices, faces.shape[0], flat)
             self._pieces.append(fcl.CollisionObject(convex, fcl.Transform()))
@@ -331,7 +339,23 @@ class ObjectObstacle(Obstacle):
             return length - radius, body.translation - gap * (radius / length), on_object
         return polish_box_distance(self._field, body.rotation, body.translation, body.size / 2.0, body_point)
 
+    def _corner_distances(self, corners: Array, piece: int) -> tuple[Array, Array]:
+        """(signed distances, normals) of points to one piece: exact for primitives; for a
+        mesh piece the largest face-plane value, exact inside and a lower bound outside."""
+        if self._field is not None:
+            return self._field.signed(corners)
+        normals, offsets = self._piece_planes[piece]
+        values = corners @ normals.T - offsets
+        best = np.argmax(values, axis=1)
+        return values[np.arange(corners.shape[0]), best], normals[best]
+
     def proximities(self, body: Body, within: float) -> list[Proximity]:
+        """The closest pair of each nearby piece, plus each box corner closer than ``within``.
+
+        The corner rows matter when a face of the body lies along the object (face
+        contact): the closest pair then jumps between the face's corners, and one row for
+        the current witness does not stop a rotation from dipping another corner in.
+        """
         centre, radius = body.translation, body.radius
         candidates = []
         for piece, bounds in enumerate(self._piece_bounds):
@@ -349,10 +373,19 @@ class ObjectObstacle(Obstacle):
                 exact = self._refine(body, body_point)
                 if exact is not None:
                     distance, body_point, obstacle_point = exact
-            if distance < within:
-                label = f"{body.name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
-                normal = self._normal(body_point, obstacle_point, distance, piece)
-                found.append(Proximity(distance, body_point, normal, label))
+            if distance >= within:
+                continue
+            label = f"{body.name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
+            normal = self._normal(body_point, obstacle_point, distance, piece)
+            found.append(Proximity(distance, body_point, normal, label))
+            if body.shape != "box":
+                continue
+            corners = body.vertices()
+            values, normals = self._corner_distances(corners, piece)
+            for index in np.flatnonzero(values < within):
+                if float(np.sum((corners[index] - body_point) ** 2)) < 1e-18:
+                    continue  # the closest pair is this corner already
+                found.append(Proximity(float(values[index]), corners[index], normals[index], f"{label}:c{index}"))
         return found
 
     def approximate_distance(self, body: Body) -> float:
