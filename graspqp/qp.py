@@ -28,20 +28,28 @@ so it is built once per problem. Multipliers (:class:`QPDuals`) use the same row
 (so y ≥ 0 on the rows of G, free on the rows of A, and on the box rows yⱼ > 0 at ub,
 yⱼ < 0 at lb: the convention of OSQP, daqp and qpsolvers' ``z_box``).
 
-**Optimality test** (:meth:`QPProblem.check`, the KKT conditions of a convex QP). Let
-``s = max(1, largest finite |entry| of h, b, lb, ub)``. A row side is *active* when its
-slack is ≤ ``tol.active · s``. The solver's multipliers are first projected onto the KKT
-sign and complementarity conditions (a multiplier pushing on an inactive side, or with
-the wrong sign, is set to 0); if the stationarity residual with them is above tolerance,
-or no multipliers were given, the best multipliers on the active set are computed by
-non-negative least squares (equality multipliers split into two non-negative halves).
-The point passes when it is feasible, ``max violation ≤ tol.primal · s``, and
+**Optimality test** (:meth:`QPProblem.check`: the KKT conditions of a convex QP, with
+tolerances). Let ``s = max(1, largest finite |entry| of h, b, lb, ub)``. The point passes
+when it is feasible, ``max violation ≤ tol.primal · s``, and multipliers y exist with
 
     ‖P x + q + Cᵀ y‖∞ ≤ tol.optimality · max(‖P x‖∞, ‖q‖∞) + ‖P‖max · tol.primal · s,
 
-the last term allowing for a point within the primal tolerance of the optimum. The
-test does not check that P is positive semidefinite (that would cost an
-eigen-decomposition per step); :meth:`QPProblem.is_convex` does, on request.
+where each yᵢ pushes on a side (upper if yᵢ > 0, lower if yᵢ < 0) whose slack σᵢ is small
+enough for complementarity: ``|yᵢ| · σᵢ ≤ tol.optimality · (|xᵀPx| + |qᵀx|) + ‖P‖max ·
+(tol.primal · s)²`` — a bound on the objective that row could still gain, so the test
+certifies the objective to about ``tol.optimality`` relative; an absent side has infinite
+slack, so a wrong-sign multiplier never survives. The last term of the first inequality
+allows for a point within the primal tolerance of the optimum. The multipliers are the
+solver's own, with every multiplier failing the complementarity bound set to 0; if that
+leaves the residual too large, or the solver gave none, the best multipliers on the sides
+with slack ≤ ``tol.active · s`` are computed by non-negative least squares (equality
+multipliers split into two non-negative halves) and tried instead. The test does not check
+that P is positive semidefinite (that would cost an eigen-decomposition per step);
+:meth:`QPProblem.is_convex` does, on request.
+
+Speed: each numpy call costs ~1-3 µs on the machines this was measured on, so building a
+problem and re-checking an answer are written as a handful of whole-array operations on
+the stacked form (``benchmarks/perf_solvers.py`` reports both).
 """
 
 from __future__ import annotations
@@ -93,8 +101,9 @@ class Tolerance:
     Attributes:
         primal: allowed constraint violation / s.
         optimality: allowed KKT stationarity residual relative to max(‖Px‖∞, ‖q‖∞).
-        active: a row side whose slack is ≤ active·s may carry a multiplier; also the
-            threshold for reporting binding rows.
+        active: a row side whose slack is ≤ active·s counts as binding: for reporting
+            active rows, and for the multipliers the re-check computes itself when the
+            solver's fail or are missing.
     """
 
     primal: float = 1e-7

@@ -27,6 +27,7 @@ from graspqp.solvers import (
     solve_qp,
 )
 from graspqp.solvers.compare import (
+    drifting_problems,
     enumerate_solution,
     load_problems,
     measure_backend,
@@ -319,6 +320,26 @@ def test_measure_backend_counts_only_answers_that_pass_the_recheck():
     bad = measure_backend(WrongPointBackend(), problems, repeats=1, references=references)
     assert bad.passed == 0 and len(bad.failures) == 2
     assert all("not optimal" in reason or "infeasible" in reason for _, reason in bad.failures)
+
+
+def test_drifting_problems_keep_their_shape_and_move_a_little():
+    problems = drifting_problems(np.random.default_rng(2), 7, 10, 8)
+    assert len(problems) == 8
+    assert {(p.n, p.n_ineq, p.stacked.n_box) for p in problems} == {(7, 10, 7)}
+    steps = [np.max(np.abs(b.G - a.G)) for a, b in zip(problems, problems[1:])]
+    assert 0 < max(steps) < 0.2
+    solver = make_solver("daqp", fallback=False)
+    assert all(solver.solve(p).backend == "daqp" for p in problems)
+
+
+def test_solver_names_reset_and_repr():
+    solver = make_solver("clarabel", fallback=["daqp", "clarabel"])
+    assert solver.names == ("clarabel", "daqp") and solver.name == "clarabel"
+    solver.solve(feasible_problem())
+    solver.reset()  # the next solve sets up from scratch and still succeeds
+    assert solver.solve(feasible_problem()).backend == "clarabel"
+    assert "clarabel" in repr(solver)
+    assert make_solver("daqp", fallback=False).names == ("daqp",)
 
 
 def test_shifted_geometric_mean():

@@ -19,7 +19,8 @@ importing anything — so ``import graspqp.solvers`` never loads cvxpy or qpsolv
 after the requested backend fails: the three native solvers, each a different algorithm
 (dual active set, interior point, ADMM), then two qpsolvers backends of two more families
 (piqp: proximal interior point; quadprog: Goldfarb–Idnani dual active set). cvxpy is not in
-it: it calls the same solvers again, 100x slower, after a 1.3 s import.
+it: it calls the same solvers again, 100x slower, after a 1.3 s import. The first time the
+chain reaches a qpsolvers backend, qpsolvers is imported (~0.5 s), once per process.
 """
 
 from __future__ import annotations
@@ -97,15 +98,18 @@ def _register_builtin() -> None:
 
 _register_builtin()
 
-#: Fastest first, from benchmarks/results/perf_solvers.md (backends that passed every check).
+#: Fastest first by median build+solve in benchmarks/results/perf_solvers.md (n = 6-9,
+#: 12-21 two-sided rows; every one passed all 240 re-checks there): daqp 8-14 µs,
+#: qpsolvers:daqp 27-46, quadprog 42-74, piqp 59-159, proxqp 89-257, osqp 105-225,
+#: clarabel 114-373 (a shared 2-core machine; see the file for the run's conditions).
 DEFAULT_PREFERENCE: tuple[str, ...] = (
     "daqp",
     "qpsolvers:daqp",
     "qpsolvers:quadprog",
     "qpsolvers:piqp",
-    "clarabel",
-    "osqp",
     "qpsolvers:proxqp",
+    "osqp",
+    "clarabel",
 )
 
 #: Tried, in this order, after the requested backend is rejected (see the module docstring).
