@@ -2,7 +2,9 @@
 
 For n = 6, 7, 9 variables with a box (2n bound rows) and 6-12 inequality rows (18-30
 constraint rows in all), two problem sets per size: a drifting trajectory (consecutive
-control steps: same limits moved slightly) and independent random problems. Every backend
+control steps: same limits moved slightly) and independent random problems; and, when
+``benchmarks/data/step_problems.npz`` is there, the gripper's step QPs recorded from the
+towel-roll runs (n = 7, 8-12 collision rows + box, shapes varying from step to step). Every backend
 solves each set in order, as one trajectory, several times; per problem the median time
 over the repeats is kept (see :mod:`graspqp.solvers.compare`). Reported per backend:
 success (answers that pass graspqp's re-check), median and shifted geometric mean of the
@@ -46,6 +48,7 @@ from graspqp.solvers.base import Backend, BackendAnswer  # noqa: E402
 from graspqp.solvers.compare import (  # noqa: E402
     compare_backends,
     drifting_problems,
+    load_problems,
     random_problem,
     reference_solution,
 )
@@ -99,9 +102,15 @@ def machine() -> dict:
     }
 
 
+RECORDED = ROOT / "benchmarks" / "data" / "step_problems.npz"
+
+
 def problem_sets(steps: int) -> dict[str, list[QPProblem]]:
     rng = np.random.default_rng(2026)
     sets = {}
+    if RECORDED.exists():  # the gripper's real steps, recorded by benchmarks/towel_roll.py
+        recorded, _ = load_problems(RECORDED)
+        sets[f"recorded towel-roll steps ({RECORDED.name})"] = recorded
     for n, m in SIZES:
         sets[f"n={n}, {m} rows + box, drift"] = drifting_problems(rng, n, m, steps)
         sets[f"n={n}, {m} rows + box, random"] = [random_problem(rng, n, m) for _ in range(steps)]
@@ -175,7 +184,7 @@ def main() -> None:
         naive = by_name["cvxpy rebuilt per step (CLARABEL)"]
         entry = {
             "problems": len(problems),
-            "n": problems[0].n, "rows": int(problems[0].stacked.C.shape[0]),
+            "n": problems[0].n, "rows": int(max(p.stacked.C.shape[0] for p in problems)),
             "qpproblem_construction_median": construct,
             "default_full_step_median": full,
             "ratio_naive_cvxpy_over_default_build_solve": naive.build_solve_median / by_name[default].build_solve_median,
@@ -218,7 +227,8 @@ def markdown(report: dict) -> str:
     ]
     for set_name, entry in report["sets"].items():
         lines += [
-            f"## {set_name} ({entry['problems']} problems; {entry['rows']} two-sided rows, i.e. {entry['rows'] + entry['n']} one-sided)",
+            f"## {set_name} ({entry['problems']} problems, n = {entry['n']}; up to {entry['rows']} two-sided rows, "
+            f"i.e. {entry['rows'] + entry['n']} one-sided)",
             "",
             f"QPProblem construction {us(entry['qpproblem_construction_median'])} µs; full default step "
             f"{us(entry['default_full_step_median'])} µs. Naive cvxpy (rebuilt, CLARABEL) / default: "

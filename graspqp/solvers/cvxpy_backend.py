@@ -23,6 +23,7 @@ cvxpy is imported on first use (~1.3 s).
 
 from __future__ import annotations
 
+import warnings
 from time import perf_counter
 from typing import Any
 
@@ -180,7 +181,10 @@ class CvxpyBackend(Backend):
         import cvxpy as cp
 
         try:
-            model.problem.solve(solver=getattr(cp, self.solver), **self.options)
+            with warnings.catch_warnings():
+                # "Solution may be inaccurate": the status says so and graspqp re-checks x.
+                warnings.simplefilter("ignore", UserWarning)
+                model.problem.solve(solver=getattr(cp, self.solver), **self.options)
         except cp.error.SolverError as error:
             solved = perf_counter()
             return BackendAnswer(x=None, status=f"solver error: {error}", build_time=built - start,
