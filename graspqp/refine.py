@@ -330,6 +330,9 @@ def refine_batch(
     initial: ArrayLike,
     law: LawLike = "exact",
     *,
+    hand: Any = None,
+    limits: Any = None,
+    solver: Any = None,
     step: float = DEFAULT_STEP,
     max_move: float = DEFAULT_MAX_MOVE,
     tol: float = DEFAULT_TOL,
@@ -337,10 +340,19 @@ def refine_batch(
     length_scale: float | None = None,
     closure: ClosureSettings | None = ClosureSettings(),
 ) -> list[RefineResult]:
-    """Refine a batch of free-floating contact sets, (B, k, 3), in one vectorized loop.
+    """Refine a batch of grasps in one loop: (B, k, 3) free contacts, or (B, n) hand
+    configurations when ``hand`` is given.
 
     Same arguments as :func:`refine`; returns one :class:`RefineResult` per grasp.
     """
+    if hand is not None or limits is not None or solver is not None:
+        results = _refine_with_step_qp(
+            surface, initial, law, hand=hand, limits=limits, solver=solver, step=step,
+            max_move=max_move, tol=tol, max_steps=max_steps, length_scale=length_scale,
+        )
+        if closure is not None:
+            evaluate_closure(surface, results, closure)
+        return results
     points = _as_initial_points(initial)
     max_steps = _check_settings(step, max_move, tol, max_steps)
     scale = surface.characteristic_length if length_scale is None else as_positive(length_scale, "length_scale")
@@ -372,11 +384,31 @@ def refine_batch(
     return results
 
 
+def _refine_with_step_qp(surface: Surface, initial: ArrayLike, law: LawLike, *, hand: Any, **options: Any) -> list[RefineResult]:
+    """Every step a QP (:mod:`graspqp.step`): a hand's configurations, or free contacts under limits."""
+    from .hands import FreeContacts
+    from .step import refine_hand_batch
+
+    if hand is None:
+        # Limits or a solver without a hand: free contacts (q = positions, J = I) under the step QP.
+        points = _as_initial_points(initial)
+        hand = FreeContacts(points.shape[1], fingertip_radius=surface.fingertip_radius)
+        initial = points.reshape(points.shape[0], -1)
+    else:
+        initial = np.asarray(initial, dtype=np.float64)
+        if initial.ndim == 1:
+            initial = initial[None]
+    return refine_hand_batch(surface, hand, initial, law, **options)
+
+
 def refine(
     surface: Surface,
     initial: ArrayLike,
     law: LawLike = "exact",
     *,
+    hand: Any = None,
+    limits: Any = None,
+    solver: Any = None,
     step: float = DEFAULT_STEP,
     max_move: float = DEFAULT_MAX_MOVE,
     tol: float = DEFAULT_TOL,
@@ -384,14 +416,23 @@ def refine(
     length_scale: float | None = None,
     closure: ClosureSettings | None = ClosureSettings(),
 ) -> RefineResult:
-    """Refine one grasp of free-floating contacts on ``surface``.
+    """Refine one grasp on ``surface``: free-floating contacts, or a hand under limits.
+
+    Without ``hand``, ``limits`` or ``solver`` the contacts float freely (the paper's
+    Experiment 1): each step moves them by the law's displacement and puts them back on
+    the surface. With any of them, every step is the QP of :mod:`graspqp.step`
+    (½‖J Δq − Δx*‖² + ½λ‖Δq‖² under the limits), solved by ``solver``.
 
     Args:
         surface: the surface the contacts (fingertip centres) move on.
         initial: (k, 3) initial contacts, k >= 2, on or near the surface (they are put
-            on it first; farther than 0.1 L is an error).
+            on it first; farther than 0.1 L is an error) — or, with ``hand``, the hand's
+            (n,) initial configuration.
         law: a :class:`~graspqp.laws.Law` or its name: "force", "moment", "exact",
             "approximate", "switching".
+        hand: a :class:`~graspqp.hands.Hand` (``FreeContacts``, ``TwoFingerGripper``).
+        limits: the :mod:`graspqp.limits` to obey (None: the hand's default limits).
+        solver: QP backend name or :class:`~graspqp.solvers.QPSolver` (None: the default).
         step: h, dimensionless; each iteration moves contacts by h · L · u̇.
         max_move: cap on each contact's move per iteration, as a fraction of L.
         tol: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
@@ -410,13 +451,23 @@ def refine(
             surface, non-positive settings.
         UnknownNameError: an unknown law name.
     """
-    points = _as_initial_points(initial)
-    if points.shape[0] != 1:
-        raise InvalidInputError("refine() takes one grasp (k, 3); use refine_batch() for (B, k, 3)", "initial")
+    if hand is None:
+        points = _as_initial_points(initial)
+        if points.shape[0] != 1:
+            raise InvalidInputError("refine() takes one grasp (k, 3); use refine_batch() for (B, k, 3)", "initial")
+    else:
+        points = np.asarray(initial, dtype=np.float64)
+        if points.ndim != 1:
+            raise InvalidInputError(
+                f"with a hand, refine() takes one (n,) configuration, got shape {points.shape}; "
+                "use refine_batch() for (B, n)", "initial")
     return refine_batch(
         surface,
         points,
         law,
+        hand=hand,
+        limits=limits,
+        solver=solver,
         step=step,
         max_move=max_move,
         tol=tol,

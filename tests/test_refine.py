@@ -144,3 +144,28 @@ def test_hard_two_finger_grasps_are_never_force_closure_even_at_equilibrium() ->
 def test_closure_can_be_skipped() -> None:
     result = gq.refine(ELLIPSOID, STARTS[0], "exact", closure=None)
     assert result.closure is None and result.quality is None
+
+
+def test_refine_with_a_solver_runs_the_step_qp_and_reproduces_the_free_loop() -> None:
+    start = STARTS[5]
+    free = gq.refine(ELLIPSOID, start, "exact")
+    qp = gq.refine(ELLIPSOID, start, "exact", solver="daqp")
+    assert qp.converged and qp.steps == free.steps
+    assert np.allclose(qp.points, free.points, atol=1e-5)
+    assert "solver" in qp.details and "solver" not in free.details
+
+
+def test_refine_with_a_gripper_converges_to_a_force_closure_grasp_of_a_cylinder() -> None:
+    from graspqp.hands import TwoFingerGripper
+
+    gripper = TwoFingerGripper()
+    roll = gq.Cylinder(0.05, 0.2, fingertip_radius=gripper.fingertip_radius, center=(0.0, 0.0, 0.1))
+    start = gripper.from_contacts([0.0625, 0.0, 0.12], [-0.03, 0.05, 0.08], approach=(0.0, 0.0, -1.0))
+    result = gq.refine(roll, start, "approximate", hand=gripper)
+    assert result.converged and result.closure.is_force_closure
+    assert result.configuration.shape == (result.steps + 1, gripper.dof)
+    # antipodal across the roll: the fingertip line is horizontal (perpendicular to the axis)
+    line = result.points[0] - result.points[1]
+    assert abs(line[2]) / np.linalg.norm(line) < 1e-2
+    with pytest.raises(gq.InvalidInputError, match="configuration"):
+        gq.refine(roll, np.stack([start, start]), "approximate", hand=gripper)
