@@ -11,7 +11,11 @@ Clarabel prints a banner and an iteration log by default (verbose off here) and 
 its upper triangle in CSC. In-place data updates need presolve and structural-zero
 dropping off, so both matrices are stored with every entry and presolve is disabled; the
 solver is rebuilt only when the shape or the pattern of infinite bounds changes.
-Tolerances are tightened from 1e-8 to 1e-10 (gap) and 1e-10 (feasibility).
+Tolerances: gap 1e-18 absolute and 1e-12 relative, feasibility 1e-12 (defaults 1e-8).
+Step objectives are tiny (squared displacements in metres: ~1e-7 on the recorded towel-roll
+steps), so gaps of 1e-10 left 8 of those 48 answers ~1e-4 suboptimal relative to the
+objective, which graspqp's re-check rejects; with these settings all pass, and the
+interior-point method's fast final convergence makes them cost little extra.
 """
 
 from __future__ import annotations
@@ -31,10 +35,10 @@ CLARABEL_SETTINGS: dict[str, Any] = {
     "verbose": False,
     "presolve_enable": False,
     "input_sparse_dropzeros": False,
-    "tol_gap_abs": 1e-10,
-    "tol_gap_rel": 1e-10,
-    "tol_feas": 1e-10,
-    "tol_ktratio": 1e-8,
+    "tol_gap_abs": 1e-18,
+    "tol_gap_rel": 1e-12,
+    "tol_feas": 1e-12,
+    "tol_ktratio": 1e-10,
 }
 
 

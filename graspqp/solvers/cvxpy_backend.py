@@ -35,7 +35,7 @@ from .base import Backend, BackendAnswer, modules_installed
 __all__ = ["CvxpyBackend", "CVXPY_OPTIONS"]
 
 CVXPY_OPTIONS: dict[str, dict[str, Any]] = {
-    "CLARABEL": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+    "CLARABEL": {"tol_gap_abs": 1e-18, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
     "OSQP": {"warm_start": False, "eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000, "polishing": False},
 }
 

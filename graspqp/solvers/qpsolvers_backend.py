@@ -11,10 +11,11 @@ Per-solver options, chosen against the traps in DESIGN.md:
   (OSQP 1.x prints on every solve without an active set, osqp/osqp#785).
 * proxqp: ``check_duality_gap=True`` (off by default, so it could stop at a point with a
   large duality gap), eps_abs 1e-9 on the residuals and the gap, dense backend.
-* clarabel, piqp: absolute duality-gap tolerance 1e-13, relative gap and feasibility
-  1e-10. Step objectives are tiny (squared displacements in metres, ~1e-5), so an absolute
-  gap of 1e-9 — tighter than their defaults — still left answers 1e-5 suboptimal
-  relative to the objective, which the re-check rejected on half the benchmark problems.
+* clarabel, piqp: duality gap 1e-18 absolute and 1e-12 relative, residuals 1e-12/1e-13.
+  Step objectives are tiny (squared displacements in metres, ~1e-7 on the recorded
+  towel-roll steps): gaps of 1e-9..1e-10 — already tighter than their defaults — left
+  answers ~1e-4 suboptimal relative to the objective, which the re-check rejected on up
+  to half of the benchmark problems.
 * daqp: primal_tol 1e-9 (default 1e-6 leaves inactive rows violated by up to 1e-6).
 * highs: at most 1000 QP iterations and 0.5 s — HiGHS 1.16's QP solver cycled without
   end on a 3-variable problem of the tests. qpsolvers >= 4.13 is required: 4.11 passed
@@ -52,7 +53,7 @@ QPSOLVERS_MODULES: dict[str, str] = {
 QPSOLVERS_OPTIONS: dict[str, dict[str, Any]] = {
     "daqp": {"primal_tol": 1e-9},
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": False, "max_iter": 20000},
-    "clarabel": {"tol_gap_abs": 1e-13, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+    "clarabel": {"tol_gap_abs": 1e-18, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
     "proxqp": {
         "backend": "dense",
         "eps_abs": 1e-9,
@@ -61,7 +62,7 @@ QPSOLVERS_OPTIONS: dict[str, dict[str, Any]] = {
         "eps_duality_gap_abs": 1e-9,
         "eps_duality_gap_rel": 0.0,
     },
-    "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "eps_duality_gap_abs": 1e-13, "eps_duality_gap_rel": 1e-10},
+    "piqp": {"eps_abs": 1e-13, "eps_rel": 1e-12, "eps_duality_gap_abs": 1e-18, "eps_duality_gap_rel": 1e-12},
     # HiGHS 1.16's QP active-set method cycled forever on a 3-variable test problem:
     # cap its iterations (these problems need tens) and its time, and let the re-check judge.
     "highs": {"qp_iteration_limit": 1000, "time_limit": 0.5},
