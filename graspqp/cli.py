@@ -548,6 +548,18 @@ def _print_table(records: list[dict[str, Any]], hand: Any, out: TextIO) -> None:
         print(line, file=out)
 
 
+def _print_best_contacts(records: list[dict[str, Any]], summary: dict[str, Any], out: TextIO) -> None:
+    """The final contacts (and normals) of the best force-closure trial: the grasp to use."""
+    if summary["best_trial"] is None:
+        return
+    final = records[summary["best_trial"]]["final"]
+    print(f"best grasp (trial {summary['best_trial']}), contact points and outward normals:", file=out)
+    for point, normal in zip(final["contacts"], final["normals"]):
+        coordinates = ", ".join(f"{value:+.4f}" for value in point)
+        direction = ", ".join(f"{value:+.3f}" for value in normal)
+        print(f"  p = ({coordinates}) m   n = ({direction})", file=out)
+
+
 def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
     hand = _make_hand(args)
     solver = _check_solver(args, hand, err)
@@ -587,6 +599,8 @@ def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Tex
     if not args.quiet:
         _print_table(records, hand, out)
     print(_summary_line(summary, args.contact, args.mu), file=out)
+    if not args.quiet:
+        _print_best_contacts(records, summary, out)
     report = None
     if args.json is not None:
         from .refine import DEFAULT_MAX_MOVE, DEFAULT_STEP
