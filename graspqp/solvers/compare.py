@@ -13,7 +13,9 @@ repeated ``repeats`` times, the per-problem time being the median over the repea
   a solver's own "solved" flag does not count;
 * shifted geometric mean (shift 10 µs) and median of the solve time, of the build+solve
   time (the backend's own data conversion/update plus its solve), and of the whole
-  checked call (build + solve + re-check, as :class:`~graspqp.solvers.QPSolver` does it);
+  checked call (build + solve + re-check, as :class:`~graspqp.solvers.QPSolver` does it;
+  what a problem caches on its first check is dropped before each call, since every
+  control step checks a new problem);
 * the worst primal residual, and the largest distance ‖x − x_ref‖∞ to a reference.
 
 References: :func:`enumerate_solution` solves small problems exactly by trying every
@@ -364,6 +366,7 @@ def measure_backend(
     for repeat in range(max(1, repeats)):
         instance.reset()
         for index, problem in enumerate(problems):
+            _forget_cached_scales(problem)  # every control step checks a new problem
             started = perf_counter()
             try:
                 answer = instance.solve(problem)
@@ -408,6 +411,12 @@ def measure_backend(
         solve_median=solve_median, build_solve_median=build_median, checked_median=checked_median,
         worst_primal_residual=worst, max_distance=distance, failures=failures,
     )
+
+
+def _forget_cached_scales(problem: QPProblem) -> None:
+    """Drop what a QPProblem caches on its first re-check, so repeats time a first check."""
+    for name in ("_scales", "labels", "stacked_labels"):
+        problem.__dict__.pop(name, None)
 
 
 def compare_backends(

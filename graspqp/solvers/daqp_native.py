@@ -5,7 +5,8 @@ The stacked rows of :class:`~graspqp.qp.QPProblem` are daqp's own layout: its fi
 our G rows (blower = −inf) and A rows (sense 5, equality). Its multipliers ``lam`` follow
 the same rows and signs as graspqp's, so they pass straight to the re-check.
 
-One :class:`daqp.Model` is set up per problem structure (n, box, rows of G, rows of A) and
+One :class:`daqp.Model` is set up per problem structure (n, box, rows of G, rows of A) —
+a few are kept, as a trajectory's row count changes when limits switch on and off — and
 then updated in place; daqp warm-starts from the previous active set, which cannot give a
 stale answer: an active-set solver only stops when the KKT conditions of the *current*
 data hold (and graspqp re-checks them anyway).
@@ -48,14 +49,16 @@ class DaqpBackend(Backend):
     requires = ("daqp",)
     name = "daqp"
 
+    #: Workspaces kept, one per problem structure: a trajectory's steps alternate among a
+    #: few row counts (limits switching on and off), and each keeps its warm start.
+    max_workspaces = 8
+
     def __init__(self, **settings: Any) -> None:
         self.settings = {**DEFAULT_SETTINGS, **settings}
-        self._model: Any = None
-        self._key: tuple[int, int, int, int] | None = None
+        self._models: dict[tuple[int, int, int, int], Any] = {}
 
     def reset(self) -> None:
-        self._model = None
-        self._key = None
+        self._models.clear()
 
     def solve(self, problem: QPProblem) -> BackendAnswer:
         import daqp
@@ -64,8 +67,8 @@ class DaqpBackend(Backend):
         st = problem.stacked
         A = st.C[st.n_box :]
         key = (problem.n, st.n_box, st.n_ineq, st.n_eq)
-        if key != self._key or self._model is None or not A.shape[0]:  # daqp cannot update an empty A
-            self._model = None
+        model = self._models.get(key)
+        if model is None or not A.shape[0]:  # daqp cannot update an empty A: set up again
             model = daqp.Model()
             sense = np.zeros(st.lo.shape[0], dtype=np.int32)
             sense[st.n_box + st.n_ineq :] = 5  # equality rows
@@ -73,14 +76,16 @@ class DaqpBackend(Backend):
             if flag < 0:
                 raise RuntimeError(f"daqp setup failed with exit flag {flag} ({DAQP_STATUS.get(flag, 'unknown')})")
             model.settings = self.settings
-            self._model, self._key = model, key
+            if len(self._models) >= self.max_workspaces:
+                self._models.pop(next(iter(self._models)))
+            self._models[key] = model
         else:
-            flag = self._model.update(H=problem.P, f=problem.q, A=A, bupper=st.up, blower=st.lo)
+            flag = model.update(H=problem.P, f=problem.q, A=A, bupper=st.up, blower=st.lo)
             if flag < 0:
-                self.reset()
+                self._models.pop(key, None)
                 raise RuntimeError(f"daqp update failed with exit flag {flag}")
         built = perf_counter()
-        x, _, exitflag, info = self._model.solve()
+        x, _, exitflag, info = model.solve()
         solved = perf_counter()
         status = DAQP_STATUS.get(int(exitflag), f"exit flag {exitflag}")
         lam = info.get("lam")
@@ -88,7 +93,7 @@ class DaqpBackend(Backend):
         if lam is not None and len(lam) == st.lo.shape[0]:
             duals = QPDuals(np.array(lam, dtype=np.float64), st.n_box, st.n_ineq, st.n_eq)
         if exitflag < 0:
-            self.reset()  # do not warm-start the next step from a failed working set
+            self._models.pop(key, None)  # do not warm-start the next step from a failed working set
         return BackendAnswer(
             x=np.array(x, dtype=np.float64) if x is not None else None,
             status=status,
