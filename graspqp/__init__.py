@@ -13,14 +13,6 @@ Quick start::
     result.closure.is_force_closure, result.quality.epsilon   # soft contacts, μ = 0.5
 """
 
-from .closure import (
-    ForceClosureResult,
-    QualityResult,
-    ferrari_canny,
-    ferrari_canny_batch,
-    force_closure,
-    force_closure_batch,
-)
 from .errors import (
     GraspQPError,
     InvalidInputError,
@@ -30,25 +22,46 @@ from .errors import (
     UnknownNameError,
 )
 from .laws import LAWS, ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching, get_law
+from .qp import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
 from .refine import ClosureSettings, RefineResult, refine, refine_batch
 from .residuals import Residuals, compute_residuals, force_residual, moment_residual
+from .solvers import QPSolver, available_solvers, default_solver, make_solver, solve_qp
 from .surfaces import Box, Cylinder, Ellipsoid, Sphere, Surface, SurfacePoint
 
 __version__ = "0.1.0"
 
+# The closure module pulls in scipy.spatial (qhull) and LP solvers, about a second of
+# import time: load it on first use so `import graspqp` (and the CLI) start fast.
+_LAZY = {
+    name: "closure"
+    for name in (
+        "ForceClosureResult",
+        "QualityResult",
+        "ferrari_canny",
+        "ferrari_canny_batch",
+        "force_closure",
+        "force_closure_batch",
+    )
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'graspqp' has no attribute {name!r}")
+
 __all__ = [
     "ApproximateNullSpace",
-    "ClosureSettings",
-    "ForceClosureResult",
-    "QualityResult",
-    "ferrari_canny",
-    "ferrari_canny_batch",
-    "force_closure",
-    "force_closure_batch",
     "Box",
+    "ClosureSettings",
     "Cylinder",
     "Ellipsoid",
     "ExactNullSpace",
+    "ForceClosureResult",
     "ForceResidual",
     "GraspQPError",
     "InvalidInputError",
@@ -57,18 +70,35 @@ __all__ = [
     "MeshError",
     "MomentResidual",
     "NoSolutionFound",
+    "QPCheck",
+    "QPDuals",
+    "QPProblem",
+    "QPSolution",
+    "QPSolver",
+    "QualityResult",
     "RefineResult",
     "Residuals",
+    "SlackMap",
     "SolverNotAvailable",
     "Sphere",
     "Surface",
     "SurfacePoint",
     "Switching",
+    "Tolerance",
     "UnknownNameError",
+    "available_solvers",
     "compute_residuals",
+    "default_solver",
+    "ferrari_canny",
+    "ferrari_canny_batch",
+    "force_closure",
+    "force_closure_batch",
     "force_residual",
     "get_law",
+    "make_solver",
     "moment_residual",
     "refine",
     "refine_batch",
+    "soften",
+    "solve_qp",
 ]
