@@ -145,14 +145,28 @@ def fingertip_angle(points: np.ndarray, axis: np.ndarray = np.array([0.0, 0.0, 1
     return float(np.arccos(min(1.0, abs(float(line @ axis)) / float(np.linalg.norm(line)))))
 
 
+#: Below this (m) a mesh clearance is recomputed on the mesh itself (see clearance_trace).
+EXACT_BELOW = 0.003
+
+
 def clearance_trace(gripper, watcher: CollisionLimit, configurations: np.ndarray) -> dict[str, Any]:
-    """Per step: the smallest palm/link-to-object and any-body-to-table distance (exact),
-    and which bodies ever went below zero."""
+    """Per step: the smallest palm/link-to-object and any-body-to-table distance, and which
+    bodies ever went below zero.
+
+    Distances are exact for primitives and the table. For a mesh the convex pieces give a
+    lower bound first (cheap); wherever it is below 3 mm the distance is recomputed on the
+    mesh itself, so every negative value and every value under 3 mm is exact, and larger
+    ones are lower bounds (which only matters for min_clearance above 3 mm).
+    """
     object_min = np.empty(len(configurations))
     table_min = np.empty(len(configurations))
     offenders: set[str] = set()
     for i, q in enumerate(configurations):
-        values = watcher.clearances(gripper, q)
+        values = watcher.clearances(gripper, q, exact=False)
+        low = [name for name, value in values.items() if value < EXACT_BELOW and not name.endswith("/table")]
+        if low:
+            exact = watcher.clearances(gripper, q, exact=True)
+            values.update({name: exact[name] for name in low})
         object_min[i] = min(v for k, v in values.items() if not k.endswith("/table"))
         table_min[i] = min(v for k, v in values.items() if k.endswith("/table"))
         offenders.update(k for k, v in values.items() if v < 0)
@@ -224,6 +238,9 @@ def summarize(
         "steps_median_converged": float(np.median(steps[converged])) if converged.any() else None,
         "steps_max": int(steps.max()),
         "trials_with_slack": int((slack_steps > 0).sum()),
+        "max_slack": float(max(r.details.get("max_slack", 0.0) for r in results)),
+        "trials_with_slack_over_0.1mm": int(sum(r.details.get("max_slack", 0.0) > 1e-4 for r in results)),
+        "low_error": int(sum(r.history[-1, 0] <= 1e-2 and r.history[-1, 1] <= 1e-2 for r in results)),
         "trials_with_collision_binding": int((binding_collision > 0).sum()),
         "collision_binding_steps_median": float(np.median(binding_collision)),
         "penetrating_pairs": bodies,
@@ -240,8 +257,14 @@ def summarize(
             "force_sq": mean_sq[:, 0].tolist(),
             "moment_sq": mean_sq[:, 1].tolist(),
         },
+        "mean_residuals": {
+            "trials_averaged": len(results),
+            "force": curves[:, :, 0].mean(axis=0).tolist(),
+            "moment": curves[:, :, 1].mean(axis=0).tolist(),
+        },
         "per_trial": [
             {"kind": k, "status": r.status, "steps": int(r.steps), "final_angle": float(a),
+             "final_force": float(r.history[-1, 0]), "final_moment": float(r.history[-1, 1]),
              "min_clearance_object": float(o), "min_clearance_table": float(t),
              "max_slack": float(r.details.get("max_slack", 0.0))}
             for k, r, a, o, t in zip(kinds, results, final_angles, object_min, table_min)
@@ -383,7 +406,8 @@ def markdown(summaries: dict[str, dict[str, Any]], surface, gripper, trials: int
         row("trials ending within 0.25 rad of π/2", "final_angle_within_0.25_of_half_pi"),
         row("median steps (converged)", "steps_median_converged"),
         row("trials where a collision row was binding", "trials_with_collision_binding"),
-        row("trials that needed slack", "trials_with_slack"),
+        row("trials that needed slack (a violated row relaxed)", "trials_with_slack"),
+        row("largest slack (m)", "max_slack", "{:.1e}"),
         row("wall time (s)", "wall_seconds", "{:.1f}"),
         "",
         "Per start kind:",

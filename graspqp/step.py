@@ -426,7 +426,8 @@ class QPStepper(Stepper):
         self.record_problems = record_problems
         self._records: dict[int, _Record] = {}
 
-    def initial_state(self, initial: NDArray[np.float64]) -> NDArray[np.float64]:
+    def initial_state(self, initial: ArrayLike) -> NDArray[np.float64]:
+        """(B, n) configurations from one (n,) configuration or a (B, n) batch."""
         state = self.hand.check_configuration(initial, "initial_configuration")
         return np.atleast_2d(state).copy()
 
@@ -536,8 +537,7 @@ def refine_hand_batch(
     law_instance = get_law(law)
     chosen_limits = default_limits(hand, surface) if limits is None else list(limits)
     stepper = QPStepper(hand, chosen_limits, solver, settings, record_problems)
-    state = stepper.initial_state(np.asarray(initial_configuration, dtype=np.float64) if not isinstance(
-        initial_configuration, np.ndarray) else initial_configuration)
+    state = stepper.initial_state(initial_configuration)
     tips = stepper.fingertips(state)
     distance = surface.signed_distance(tips.reshape(-1, 3)).reshape(tips.shape[:2])
     far = np.abs(distance) > MAX_INITIAL_OFFSET * scale

@@ -28,7 +28,16 @@ Array = NDArray[np.float64]
 __all__ = ["field_for", "polish_box_distance"]
 
 
-class _SphereField:
+class _Field:
+    """Shared helpers of the distance fields."""
+
+    def signed_point(self, x: Array) -> tuple[float, Array]:
+        """(signed distance, outward normal) of one point."""
+        values, normals = self.signed(x[None, :])
+        return float(values[0]), normals[0]
+
+
+class _SphereField(_Field):
     def __init__(self, centre: Array, radius: float) -> None:
         self.centre, self.radius = centre, radius
 
@@ -46,7 +55,7 @@ class _SphereField:
         return length - self.radius, normal
 
 
-class _CylinderField:
+class _CylinderField(_Field):
     """Solid cylinder with axis z: side, caps and rims."""
 
     def __init__(self, centre: Array, radius: float, height: float) -> None:
@@ -72,10 +81,26 @@ class _CylinderField:
             # Distance to the side line or the rim circle: curvature around the axis.
             H += (float(n[0] * offset[0] + n[1] * offset[1]) / radial / radial) * np.outer(around, around)
         if outside_radially and beyond_cap:
-            # Rim: distance to a circle also curves in the meridian plane.
-            meridian = np.cross(around, n)
+            # Rim: distance to a circle also curves in the meridian plane: m = ê_θ × n̂.
+            meridian = np.array([around[1] * n[2], -around[0] * n[2], around[0] * n[1] - around[1] * n[0]])
             H += np.outer(meridian, meridian) / d
         return H
+
+    def signed_point(self, x: Array) -> tuple[float, Array]:
+        """(signed distance, outward normal) of one point (scalar fast path of :meth:`signed`)."""
+        ox, oy, oz = float(x[0] - self.centre[0]), float(x[1] - self.centre[1]), float(x[2] - self.centre[2])
+        radial = math.hypot(ox, oy)
+        cx, cy = (ox / radial, oy / radial) if radial > 1e-300 else (1.0, 0.0)
+        gap_r, gap_z = radial - self.radius, abs(oz) - self.half
+        up = 1.0 if oz >= 0 else -1.0
+        if gap_r > 0 or gap_z > 0:
+            out_r, out_z = max(gap_r, 0.0), max(gap_z, 0.0)
+            length = math.hypot(out_r, out_z)
+            n_r, n_z = out_r / length, out_z / length * up
+            return length, np.array([n_r * cx, n_r * cy, n_z])
+        if gap_r >= gap_z:
+            return gap_r, np.array([cx, cy, 0.0])
+        return gap_z, np.array([0.0, 0.0, up])
 
     def signed(self, points: Array) -> tuple[Array, Array]:
         offset = points - self.centre
@@ -100,7 +125,7 @@ class _CylinderField:
         return distance, normal
 
 
-class _BoxField:
+class _BoxField(_Field):
     """Solid axis-aligned box: faces (flat), edges (distance to a line), corners (a point)."""
 
     def __init__(self, centre: Array, half: Array) -> None:
@@ -134,7 +159,7 @@ class _BoxField:
         return distance, normal
 
 
-class _EllipsoidField:
+class _EllipsoidField(_Field):
     """Ellipsoid: closest point by its own Newton iteration, Hessian by differences of n̂."""
 
     def __init__(self, surface: Any) -> None:

@@ -62,8 +62,9 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-#: d_safe per body kind (metres): the palm keeps 5 mm, links 2 mm, fingertips may touch.
-DEFAULT_SAFETY_DISTANCE: dict[str, float] = {"palm": 0.005, "link": 0.002, "fingertip": 0.0}
+#: d_safe per body kind (metres): the palm keeps 5 mm, links 2 mm, fingertips 1 mm (from
+#: the table: the object itself is not watched for fingertips, which touch it by design).
+DEFAULT_SAFETY_DISTANCE: dict[str, float] = {"palm": 0.005, "link": 0.002, "fingertip": 0.001}
 
 # Witness points closer than this (m) give no usable direction; another source is used.
 _DEGENERATE = 1e-9
@@ -139,6 +140,10 @@ class TablePlane(Obstacle):
             bottom = body.lowest_point()
             gap = float(bottom[2] - self.height)
             return [Proximity(gap, bottom, self._UP, f"{body.name}/{self.name}")] if gap < within else []
+        # The lowest corner is at z_c − Σ hᵢ |Rzᵢ|: most bodies are far above the table.
+        lowest = float(body.translation[2] - np.abs(body.rotation[2]) @ (body.size / 2.0))
+        if lowest - self.height >= within:
+            return []
         corners = body.vertices()
         gaps = corners[:, 2] - self.height
         return [
@@ -339,6 +344,27 @@ class ObjectObstacle(Obstacle):
             return length - radius, body.translation - gap * (radius / length), on_object
         return polish_box_distance(self._field, body.rotation, body.translation, body.size / 2.0, body_point)
 
+    def _lower_bound(self, body: Body, piece: int) -> float:
+        """A lower bound of the body-piece distance from half-spaces containing the piece.
+
+        For a half-space {x : n·x ≤ b} ⊇ piece, d(body, piece) ≥ n·c − b − support(n), c the
+        body centre and support(n) = Σ hᵢ |n·rᵢ| for a box (r its axes, h its half sides),
+        the radius for a sphere. Primitives use the tangent plane at the object point
+        closest to c; meshes every face plane of the piece's hull.
+        """
+        centre = body.translation
+        if self._field is not None:
+            value, normal = self._field.signed_point(centre)
+            if body.shape == "sphere":
+                return value - float(body.size[0])
+            return value - float(np.abs(normal @ body.rotation) @ (body.size / 2.0))
+        normals, offsets = self._piece_planes[piece]
+        if body.shape == "sphere":
+            support = np.full(normals.shape[0], float(body.size[0]))
+        else:
+            support = np.abs(normals @ body.rotation) @ (body.size / 2.0)
+        return float(np.max(normals @ centre - offsets - support))
+
     def _corner_distances(self, corners: Array, piece: int) -> tuple[Array, Array]:
         """(signed distances, normals) of points to one piece: exact for primitives; for a
         mesh piece the largest face-plane value, exact inside and a lower bound outside."""
@@ -359,9 +385,10 @@ class ObjectObstacle(Obstacle):
         centre, radius = body.translation, body.radius
         candidates = []
         for piece, bounds in enumerate(self._piece_bounds):
-            # Broad phase: the body's bounding sphere against the piece's bounding box.
+            # Broad phase: the body's bounding sphere against the piece's bounding box, then
+            # a separating half-space of the (convex) piece.
             gap = float(np.linalg.norm(centre - np.clip(centre, bounds[0], bounds[1]))) - radius
-            if gap < within:
+            if gap < within and self._lower_bound(body, piece) < within:
                 candidates.append(piece)
         if not candidates:
             return []

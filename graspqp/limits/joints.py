@@ -52,7 +52,24 @@ class JointLimit(Limit):
         return labelled_rows(rows, hand.dof, softenable=False)
 
     def box(self, hand, q: Array) -> Box:
-        return Box.of_constraint(self.compute(hand, q))
+        values = hand.coordinates(q)
+        lower, upper = hand.lower, hand.upper
+        with np.errstate(invalid="ignore"):
+            high = np.where(np.isfinite(upper), np.maximum(self.gain * (upper - values), 0.0), np.inf)
+            low = np.where(np.isfinite(lower), -np.maximum(self.gain * (values - lower), 0.0), -np.inf)
+        labels = self._labels(hand)
+        return Box(low, high, labels[0], labels[1])
+
+    def _labels(self, hand) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        cached = getattr(self, "_label_cache", None)
+        if cached is None or cached[0] is not hand:
+            names = hand.coordinate_names
+            finite_low, finite_high = np.isfinite(hand.lower), np.isfinite(hand.upper)
+            lower = tuple(f"joint:{n}:min" if f else "" for n, f in zip(names, finite_low))
+            upper = tuple(f"joint:{n}:max" if f else "" for n, f in zip(names, finite_high))
+            cached = (hand, (lower, upper))
+            self._label_cache = cached
+        return cached[1]
 
     def __repr__(self) -> str:
         return f"JointLimit(gain={self.gain:g})"

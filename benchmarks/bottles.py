@@ -1,0 +1,197 @@
+"""Experiment 3 of the paper: the two-finger gripper on a squirt bottle and a detergent bottle.
+
+Platt, Fagg, Grupen (2010), Section VII-C: the approximate null-space law from random
+configurations, 28 trials on a squirt bottle and 31 on a detergent bottle; "the grasp
+controller tended away from grasp configurations that caused the manipulator to collide
+with the table", and Figs. 9 and 10 show the force and moment residuals averaged over the
+trials falling to low values.
+
+Here the objects are the bundled real scans (``meshes/mustard_bottle.stl``: YCB
+006_mustard_bottle, the squirt bottle; ``meshes/bleach_cleanser.stl``: YCB
+021_bleach_cleanser, the detergent bottle; see ``meshes/README.md``) standing on a table at
+z = 0, as :class:`graspqp.surfaces.offset.OffsetSurface` with the gripper's fingertip radius.
+The protocol is the towel roll's (``benchmarks/towel_roll.py``): the same gripper, the same
+two runs (without and with collision limits; the collision limits use the convex slab hulls
+of the scan, a conservative stand-in), seeded random starts (two fingertip centres sampled on
+the offset surface, facing away from each other, within the aperture range; random palm spin
+about their line; every start collision-free), penetrations counted along whole trajectories
+on the scan itself.
+
+Run: ``python benchmarks/bottles.py`` (a few minutes on 2 cores).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import RESULTS, write_results  # noqa: E402
+from towel_roll import place_hand, run_experiment, watcher_for  # noqa: E402
+
+import graspqp.objects as objects  # noqa: E402
+from graspqp.hands import TwoFingerGripper  # noqa: E402
+from graspqp.limits import ObjectObstacle  # noqa: E402
+
+OBJECTS = {
+    "squirt_bottle": {"mesh": "mustard_bottle", "trials": 28, "figure": 9},
+    "detergent_bottle": {"mesh": "bleach_cleanser", "trials": 31, "figure": 10},
+}
+SEED = 2010
+MAX_STEPS = 1500
+
+
+def bottle_starts(gripper, surface, watcher, count: int, seed: int) -> tuple[np.ndarray, list[str]]:
+    """``count`` seeded collision-free starts with both fingertips on the offset surface."""
+    rng = np.random.default_rng(seed)
+    low, high = gripper.aperture_range
+    rho = gripper.fingertip_radius
+    configurations: list[np.ndarray] = []
+    attempts = 0
+    while len(configurations) < count:
+        attempts += 1
+        if attempts > 200 * count:
+            raise RuntimeError(f"found only {len(configurations)} collision-free starts in {attempts} draws")
+        points = surface.sample(2, rng=rng)
+        p1, p2 = points
+        if min(p1[2], p2[2]) < 2.0 * rho:  # fingertips clear of the table
+            continue
+        if not low + 0.005 <= np.linalg.norm(p2 - p1) <= high - 0.005:
+            continue
+        normals = surface.query(points).normal
+        line = (p2 - p1) / np.linalg.norm(p2 - p1)
+        # A pinch: each fingertip approaches from its own side of the object.
+        if normals[0] @ line > -0.2 or normals[1] @ line < 0.2:
+            continue
+        q = place_hand(gripper, watcher, p1, p2, rng)
+        if q is not None:
+            configurations.append(q)
+    return np.stack(configurations), ["random"] * count
+
+
+def plot_figure(summaries: dict[str, dict[str, Any]], path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for name, run in summaries.items():
+        curves = run["mean_residuals"]
+        label = f"{name.replace('_', ' ')} ({run['trials']} trials)"
+        axes[0].semilogy(curves["force"], label=label)
+        axes[1].semilogy(curves["moment"], label=label)
+    axes[0].set_title("(a) average force residual ‖f‖")
+    axes[1].set_title("(b) average moment residual ‖m‖/L")
+    for axis in axes:
+        axis.set_xlabel("controller step")
+        axis.legend(fontsize=8)
+    figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
+def markdown(report: dict[str, Any], max_steps: int) -> str:
+    lines = [
+        "# Experiment 3: squirt bottle and detergent bottle (paper Section VII-C, Figs. 9 and 10)",
+        "",
+        "Gripper, law and protocol as in `towel_roll.md`: approximate null space, two runs from the same seeded "
+        f"starts, budget {max_steps} steps, converged = ‖f‖ ≤ 1e-4 and ‖m‖/L ≤ 1e-4 with the fingertips on the "
+        "surface; penetrations = trials in which the palm or a link ever came closer than 0 to the scan, or any "
+        "body to the table, along the whole trajectory.",
+        "",
+        "| object | run | trials | converged | low error (‖f‖, ‖m‖/L ≤ 1e-2) | penetrating trials | "
+        "min clearance (mm) | final ‖f‖ median | final ‖m‖/L median | collision binding (trials) | "
+        "relaxed a row (trials; largest slack) | wall (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, entry in report["objects"].items():
+        for run in ("without_limits", "with_limits"):
+            r = entry[run]
+            lines.append(
+                f"| {name.replace('_', ' ')} | {run.replace('_', ' ')} | {r['trials']} | {r['converged']} | "
+                f"{r['low_error']} | {r['penetrations']} | {r['min_clearance'] * 1e3:.2f} | "
+                f"{r['final_force_median']:.1e} | {r['final_moment_median']:.1e} | "
+                f"{r['trials_with_collision_binding']} | {r['trials_with_slack']}; {r['max_slack'] * 1e3:.3f} mm | "
+                f"{r['wall_seconds']:.0f} |")
+    lines += ["", "Statuses:", ""]
+    for name, entry in report["objects"].items():
+        for run in ("without_limits", "with_limits"):
+            lines.append(f"- {name.replace('_', ' ')}, {run.replace('_', ' ')}: {entry[run]['statuses']}; "
+                         f"pairs below zero: {entry[run]['penetrating_pairs'] or 'none'}")
+    lines += [
+        "",
+        "Figures: `bottles_fig9_squirt.png`, `bottles_fig10_detergent.png` (force and moment residuals averaged "
+        "over all trials of each run, each trial held at its final value after it stopped).",
+        "",
+        "## Against the paper",
+        "",
+    ]
+    for name, entry in report["objects"].items():
+        w, wo = entry["with_limits"], entry["without_limits"]
+        lines.append(
+            f"- {name.replace('_', ' ')}: the paper reports low-error grasps and no trouble with the table. Here, "
+            f"without collision limits, {wo['converged']}/{wo['trials']} converge and {wo['low_error']} reach low "
+            f"error, but {wo['penetrations']} trials pass a hand body through the scan or the table (deepest "
+            f"{-wo['deepest_penetration'] * 1e3:.1f} mm): the law alone does not keep this hand clear, unlike what "
+            f"the paper saw. With collision limits: 0 expected, {w['penetrations']} seen (min clearance "
+            f"{w['min_clearance'] * 1e3:.2f} mm); {w['converged']}/{w['trials']} converge and {w['low_error']} reach "
+            "low error — the others end held by a limit (the table under a fingertip heading for the bottom, or a "
+            "link against the object) with the law still asking to move."
+        )
+    lines += [
+        "- The scans are not convex (the law's convergence results assume convexity) and scan noise makes the "
+        "normals rough: some trials stall at residuals around 1e-2 even without limits.",
+        "- The collision limits see the scan through convex slab hulls, which fill concavities within a slab, "
+        "so they can be stricter than the scan itself near a waist or a handle.",
+        "- Relaxed rows: linearization errors of one step leave a row violated by micrometres now and then; the "
+        "next step relaxes it by exactly that (largest slack in the table) and moves back.",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seed", type=int, default=SEED)
+    parser.add_argument("--max-steps", type=int, default=MAX_STEPS)
+    parser.add_argument("--trials-scale", type=float, default=1.0, help="fraction of the paper's trial counts")
+    args = parser.parse_args(argv)
+
+    gripper = TwoFingerGripper()
+    report: dict[str, Any] = {"experiment": "bottles (paper Section VII-C)", "hand": gripper.describe(),
+                              "law": "approximate", "seed": args.seed, "max_steps": args.max_steps, "objects": {}}
+    started = time.perf_counter()
+    for index, (name, spec) in enumerate(OBJECTS.items()):
+        surface = objects.load_surface(spec["mesh"], fingertip_radius=gripper.fingertip_radius)
+        obstacle = ObjectObstacle(surface)
+        trials = max(2, int(round(spec["trials"] * args.trials_scale)))
+        starts, kinds = bottle_starts(gripper, surface, watcher_for(obstacle), trials, args.seed + index)
+        print(f"{name}: {surface.describe()}, {trials} starts", flush=True)
+        summaries, _ = run_experiment(surface, gripper, obstacle, starts, kinds, args.max_steps, near_half_pi=False)
+        for run in summaries.values():
+            finals = np.array([[t["final_force"], t["final_moment"]] for t in run["per_trial"]])
+            run["final_force_median"] = float(np.median(finals[:, 0]))
+            run["final_moment_median"] = float(np.median(finals[:, 1]))
+        report["objects"][name] = {
+            "mesh": f"meshes/{spec['mesh']}.stl",
+            "surface": surface.describe(),
+            "obstacle": repr(obstacle),
+            "paper_trials": spec["trials"],
+            **summaries,
+        }
+        plot_figure(summaries, RESULTS / f"bottles_fig{spec['figure']}_{name.split('_')[0]}.png",
+                    f"{name.replace('_', ' ')}: {trials} trials, approximate null-space law")
+    report["wall_seconds"] = time.perf_counter() - started
+    write_results("bottles", report, markdown(report, args.max_steps))
+    print(f"wrote {RESULTS / 'bottles.json'} and .md in {report['wall_seconds']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
