@@ -84,28 +84,30 @@ def per_call_times(calls: Callable[[int], Any], count: int) -> np.ndarray:
     return times
 
 
-def time_walk(surface: OffsetSurface, walk: np.ndarray, warm: bool, repeats: int) -> dict[str, Any]:
-    """Per-contact µs of querying the walk in order (hinted if ``warm``): the median over the
-    walk's calls, taken as the smallest of ``repeats`` passes (the machine is shared, so a
-    pass can be slowed as a whole), and the mean of the fastest pass."""
+def time_pass(surface: OffsetSurface, walk: np.ndarray, warm: bool) -> tuple[np.ndarray, dict[str, int]]:
+    """Per-contact µs of each call when querying the walk in order (hinted if ``warm``), and
+    the surface's counters over those calls."""
     contacts = walk.shape[1]
-    passes = []
-    queries = answered = moves = 0
-    for _ in range(repeats):
-        state = {"hint": surface.query(walk[0]).feature if warm else None}
+    state = {"hint": surface.query(walk[0]).feature if warm else None}
 
-        def call(k: int) -> None:
-            result = surface.query(walk[k], hint=state["hint"])
-            if warm:
-                state["hint"] = result.feature
+    def call(k: int) -> None:
+        result = surface.query(walk[k], hint=state["hint"])
+        if warm:
+            state["hint"] = result.feature
 
-        before = dict(surface.stats)
-        passes.append(per_call_times(call, walk.shape[0]) / contacts * 1e6)
-        queries += surface.stats["queries"] - before["queries"]
-        answered += surface.stats["warm"] - before["warm"]
-        moves += surface.stats["walk_moves"] - before["walk_moves"]
+    before = dict(surface.stats)
+    times = per_call_times(call, walk.shape[0]) / contacts * 1e6
+    return times, {key: surface.stats[key] - before[key] for key in before}
+
+
+def summarize(passes: list[np.ndarray], counters: list[dict[str, int]]) -> dict[str, Any]:
+    """The smallest of the passes' medians (the machine is shared, so a whole pass can be
+    slowed), the mean of that pass, and the walk statistics over all passes."""
     medians = [float(np.median(times)) for times in passes]
     fastest = int(np.argmin(medians))
+    queries = sum(counter["queries"] for counter in counters)
+    answered = sum(counter["warm"] for counter in counters)
+    moves = sum(counter["walk_moves"] for counter in counters)
     return {
         "median_us": medians[fastest],
         "mean_us": float(np.mean(passes[fastest])),
@@ -147,7 +149,8 @@ def refine_statistics(surface: OffsetSurface, runs: int) -> dict[str, float] | N
     }
 
 
-def measure_mesh(name: str, mesh: trimesh.Trimesh, quick: bool) -> dict[str, Any]:
+def prepare_mesh(name: str, mesh: trimesh.Trimesh, quick: bool) -> dict[str, Any]:
+    """Build the surface and the walks to time on it."""
     start = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -155,42 +158,61 @@ def measure_mesh(name: str, mesh: trimesh.Trimesh, quick: bool) -> dict[str, Any
     build = time.perf_counter() - start
     length = surface.characteristic_length
     steps = 150 if quick else 400
-    repeats = 2 if quick else 5
-    row: dict[str, Any] = {
-        "mesh": name,
-        "faces": len(mesh.faces),
-        "convex": surface.is_convex,
-        "build_seconds": build,
-        "warm": {},
-    }
-    fractions = (HEADLINE_STEP,) if quick else STEP_FRACTIONS
-    for fraction in fractions:
-        for contacts in (1, 2, 100):
-            if quick and contacts == 100:
-                continue
-            walk = random_walk(surface, contacts, steps if contacts < 100 else max(steps // 20, 10), fraction * length, seed=contacts)
-            key = f"step {fraction:g} L, {contacts} contacts"
-            row["warm"][key] = time_walk(surface, walk, warm=True, repeats=repeats)
+    configs = []
+    for fraction in (HEADLINE_STEP,) if quick else STEP_FRACTIONS:
+        for contacts in (1, 2) if quick else (1, 2, 100):
+            count = steps if contacts < 100 else max(steps // 20, 10)
+            walk = random_walk(surface, contacts, count, fraction * length, seed=contacts)
+            configs.append(("warm", f"step {fraction:g} L, {contacts} contacts", walk, True))
             if fraction == HEADLINE_STEP:
-                row.setdefault("cold", {})[f"{contacts} contacts"] = time_walk(surface, walk, warm=False, repeats=repeats)
-    points = random_walk(surface, 1, 20 if (quick or len(mesh.faces) > 100_000) else 60, 0.01 * length, seed=9)[:, 0]
-    row["trimesh_closest_point_us"] = time_trimesh(mesh, points)
-    if not quick and surface.is_convex:
-        row["refine"] = refine_statistics(surface, runs=5)
-    return row
+                configs.append(("cold", f"{contacts} contacts", walk, False))
+    return {"name": name, "mesh": mesh, "surface": surface, "build_seconds": build, "configs": configs}
 
 
 def measure_scaling(quick: bool = False) -> dict[str, Any]:
-    """Measure every mesh; returns the data and markdown table rows (``rows``)."""
-    meshes: list[tuple[str, Callable[[], trimesh.Trimesh]]] = [
+    """Measure every mesh; returns the data and markdown table rows (``rows``).
+
+    Every mesh is built first; then each timing pass runs over all meshes in turn, so that
+    a burst of load on the shared machine slows all sizes of one pass alike.
+    """
+    builders: list[tuple[str, Callable[[], trimesh.Trimesh]]] = [
         (f"icosphere {s}", lambda s=s: icosphere(s)) for s in (3, 4, 5, 6, 7)
     ]
-    meshes += [(f"mustard bottle x{4 ** s}", lambda s=s: mustard(s)) for s in (0, 1, 2)]
+    builders += [(f"mustard bottle x{4 ** s}", lambda s=s: mustard(s)) for s in (0, 1, 2)]
     load_before = os.getloadavg()
-    results = [measure_mesh(name, build(), quick) for name, build in meshes]
+    prepared = [prepare_mesh(name, build(), quick) for name, build in builders]
+    repeats = 2 if quick else 5
+    timings: dict[tuple[int, int], tuple[list[np.ndarray], list[dict[str, int]]]] = {}
+    for _ in range(repeats):
+        for m, item in enumerate(prepared):
+            for c, (_, _, walk, warm) in enumerate(item["configs"]):
+                times, counters = time_pass(item["surface"], walk, warm)
+                entry = timings.setdefault((m, c), ([], []))
+                entry[0].append(times)
+                entry[1].append(counters)
+    results = []
+    for m, item in enumerate(prepared):
+        surface, mesh = item["surface"], item["mesh"]
+        row: dict[str, Any] = {
+            "mesh": item["name"],
+            "faces": len(mesh.faces),
+            "convex": surface.is_convex,
+            "build_seconds": item["build_seconds"],
+            "warm": {},
+            "cold": {},
+        }
+        for c, (kind, key, _, _) in enumerate(item["configs"]):
+            row[kind][key] = summarize(*timings[(m, c)])
+        length = surface.characteristic_length
+        points = random_walk(surface, 1, 20 if (quick or len(mesh.faces) > 100_000) else 60, 0.01 * length, seed=9)[:, 0]
+        row["trimesh_closest_point_us"] = time_trimesh(mesh, points)
+        if not quick and surface.is_convex:
+            row["refine"] = refine_statistics(surface, runs=5)
+        results.append(row)
     return {
         "quick": quick,
         "rho": RHO,
+        "repeats": repeats,
         "load_average_before_after": [load_before, os.getloadavg()],
         "meshes": results,
         "rows": table_rows(results),
@@ -249,7 +271,7 @@ def markdown(data: dict[str, Any]) -> str:
     builds = ", ".join(f"{row['faces']} faces {row['build_seconds']:.2f} s" for row in results)
     return f"""# OffsetSurface query speed
 
-Median microseconds **per contact** (the smallest of 5 passes' medians; 2 in a quick run) of one `OffsetSurface.query` (validation, closest
+Median microseconds **per contact** (the smallest of {data['repeats']} passes' medians, passes interleaved over all meshes) of one `OffsetSurface.query` (validation, closest
 triangle, normal, frame, curvature, signed distance, SurfacePoint), rho = {data['rho']} m,
 icospheres of radius {RADIUS} m and the bundled mustard-bottle scan (subdivided for the
 larger sizes). Warm = hinted with the previous answer's triangles along a random walk on
