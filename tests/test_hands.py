@@ -261,3 +261,20 @@ def test_gripper_unknown_body():
     q = gripper.configuration([0, 0, 0], np.zeros(3), 0.1)
     with pytest.raises(UnknownNameError, match="palm"):
         gripper.point_jacobian(q, "thumb", np.zeros(3))
+
+
+def test_point_gradients_batch_equals_single_rows():
+    rng = np.random.default_rng(9)
+    gripper = TwoFingerGripper()
+    q = random_gripper_configuration(gripper, rng)
+    names = ["palm", "link1", "link2", "fingertip1", "fingertip2"]
+    points = rng.normal(size=(5, 3))
+    directions = rng.normal(size=(5, 3))
+    batch = gripper.point_gradients(q, names, points, directions)
+    for row, name, point, direction in zip(batch, names, points, directions):
+        assert np.allclose(row, direction @ gripper.point_jacobian(q, name, point))
+        assert np.allclose(row, gripper.point_gradient(q, name, point, direction))
+    hand = FreeContacts(2)
+    q = rng.normal(size=6)
+    rows = hand.point_gradients(q, ["fingertip2"], points[:1], directions[:1])
+    assert np.allclose(rows[0], directions[0] @ hand.point_jacobian(q, "fingertip2", points[0]))

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -187,6 +188,11 @@ class Hand(ABC):
     def point_gradient(self, q: ArrayLike, body: str, point: ArrayLike, direction: ArrayLike) -> Array:
         """(n,) nᵀ ∂w/∂Δq: the rate of change of n·w for a body point w (collision rows)."""
         return np.asarray(direction, dtype=np.float64) @ self.point_jacobian(q, body, point)
+
+    def point_gradients(self, q: ArrayLike, bodies: Sequence[str], points: ArrayLike, directions: ArrayLike) -> Array:
+        """(m, n) rows nᵢᵀ ∂wᵢ/∂Δq for m body points at once (see :meth:`point_gradient`)."""
+        return np.array([self.point_gradient(q, body, point, direction)
+                         for body, point, direction in zip(bodies, points, directions)]).reshape(-1, self.dof)
 
     @property
     def body_names(self) -> tuple[str, ...]:

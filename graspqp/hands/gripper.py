@@ -380,6 +380,21 @@ class TwoFingerGripper(Hand):
             ]
         )
 
+    def point_gradients(self, q: ArrayLike, bodies, points: ArrayLike, directions: ArrayLike) -> Array:
+        """(m, 7) rows (nᵢ, (wᵢ − p) × nᵢ, sᵢ ŷ·nᵢ) for m body points, vectorized."""
+        array = np.asarray(q, dtype=np.float64)
+        p, R, _ = self._split(array)
+        n = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        r = np.asarray(points, dtype=np.float64).reshape(-1, 3) - p
+        spread = np.array([self._aperture_direction(body) for body in bodies])
+        rows = np.empty((n.shape[0], 7))
+        rows[:, 0:3] = n
+        rows[:, 3] = r[:, 1] * n[:, 2] - r[:, 2] * n[:, 1]
+        rows[:, 4] = r[:, 2] * n[:, 0] - r[:, 0] * n[:, 2]
+        rows[:, 5] = r[:, 0] * n[:, 1] - r[:, 1] * n[:, 0]
+        rows[:, 6] = spread * (n @ R[:, 1])
+        return rows
+
     def describe(self) -> str:
         low, high = self._aperture_range
         return (

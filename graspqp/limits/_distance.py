@@ -103,6 +103,44 @@ class _CylinderField(_Field):
         return gap_z, np.array([0.0, 0.0, up])
 
     def signed(self, points: Array) -> tuple[Array, Array]:
+        # Kept to a few whole-array operations: this runs for 8 box corners per body per step.
+        offset = points - self.centre
+        ox, oy, oz = offset[:, 0], offset[:, 1], offset[:, 2]
+        radial = np.sqrt(ox * ox + oy * oy)
+        safe = np.where(radial > 1e-300, radial, 1.0)
+        cx = np.where(radial > 1e-300, ox / safe, 1.0)
+        cy = oy / safe
+        gap_r = radial - self.radius
+        gap_z = np.abs(oz) - self.half
+        up = np.sign(oz) + (oz == 0)
+        out_r = np.maximum(gap_r, 0.0)
+        out_z = np.maximum(gap_z, 0.0)
+        out_length = np.sqrt(out_r * out_r + out_z * out_z)
+        outside = out_length > 0
+        inside_side = gap_r >= gap_z
+        length = np.where(outside, out_length, 1.0)
+        n_r = np.where(outside, out_r / length, inside_side * 1.0)
+        n_z = np.where(outside, out_z / length, (~inside_side) * 1.0) * up
+        distance = np.where(outside, out_length, np.maximum(gap_r, gap_z))
+        return distance, np.stack([n_r * cx, n_r * cy, n_z], axis=1)
+
+    def signed_point(self, x: Array) -> tuple[float, Array]:
+        """(signed distance, outward normal) of one point (scalar fast path of :meth:`signed`)."""
+        ox, oy, oz = float(x[0] - self.centre[0]), float(x[1] - self.centre[1]), float(x[2] - self.centre[2])
+        radial = math.hypot(ox, oy)
+        cx, cy = (ox / radial, oy / radial) if radial > 1e-300 else (1.0, 0.0)
+        gap_r, gap_z = radial - self.radius, abs(oz) - self.half
+        up = 1.0 if oz >= 0 else -1.0
+        if gap_r > 0 or gap_z > 0:
+            out_r, out_z = max(gap_r, 0.0), max(gap_z, 0.0)
+            length = math.hypot(out_r, out_z)
+            n_r, n_z = out_r / length, out_z / length * up
+            return length, np.array([n_r * cx, n_r * cy, n_z])
+        if gap_r >= gap_z:
+            return gap_r, np.array([cx, cy, 0.0])
+        return gap_z, np.array([0.0, 0.0, up])
+
+    def signed(self, points: Array) -> tuple[Array, Array]:
         offset = points - self.centre
         radial = np.hypot(offset[:, 0], offset[:, 1])
         direction = np.zeros_like(offset)

@@ -409,9 +409,13 @@ class ObjectObstacle(Obstacle):
                 continue
             corners = body.vertices()
             values, normals = self._corner_distances(corners, piece)
-            for index in np.flatnonzero(values < within):
-                if float(np.sum((corners[index] - body_point) ** 2)) < 1e-18:
-                    continue  # the closest pair is this corner already
+            near = values < within
+            if not near.any():
+                continue
+            offsets = corners - body_point
+            # Skip the corner that is the closest pair's witness already (same row twice).
+            near &= np.einsum("ij,ij->i", offsets, offsets) >= 1e-18
+            for index in np.flatnonzero(near):
                 found.append(Proximity(float(values[index]), corners[index], normals[index], f"{label}:c{index}"))
         return found
 
@@ -532,15 +536,18 @@ class CollisionLimit(Limit):
         return found
 
     def compute(self, hand, q: Array) -> Constraint:
-        rows = []
-        distances: dict[str, float] = {}
-        for body, proximity in self.proximities(hand, q):
-            gradient = hand.point_gradient(q, body.name, proximity.point, proximity.normal)
-            margin = self.safety_distance[body.kind]
-            label = f"collision:{proximity.label}"
-            rows.append((label, -gradient, self.gain * (proximity.distance - margin)))
-            distances[label] = proximity.distance
-        return labelled_rows(rows, hand.dof, softenable=True, info={"distances": distances})
+        found = self.proximities(hand, q)
+        if not found:
+            return Constraint(np.zeros((0, hand.dof)), np.zeros(0), (), np.zeros(0, dtype=bool), {"distances": {}})
+        names = [body.name for body, _ in found]
+        points = np.array([proximity.point for _, proximity in found])
+        normals = np.array([proximity.normal for _, proximity in found])
+        gradients = hand.point_gradients(q, names, points, normals)
+        distance = np.array([proximity.distance for _, proximity in found])
+        margin = np.array([self.safety_distance[body.kind] for body, _ in found])
+        labels = tuple(f"collision:{proximity.label}" for _, proximity in found)
+        return Constraint(-gradients, self.gain * (distance - margin), labels, np.ones(len(found), dtype=bool),
+                          {"distances": dict(zip(labels, distance.tolist()))})
 
     def clearances(self, hand, q: ArrayLike, exact: bool = True) -> dict[str, float]:
         """Signed distance of every watched (body, obstacle) pair at q, however far.
