@@ -157,7 +157,7 @@ def prepare_mesh(name: str, mesh: trimesh.Trimesh, quick: bool) -> dict[str, Any
         surface = OffsetSurface(mesh, RHO)
     build = time.perf_counter() - start
     length = surface.characteristic_length
-    steps = 150 if quick else 400
+    steps = 150 if quick else 200
     configs = []
     for fraction in (HEADLINE_STEP,) if quick else STEP_FRACTIONS:
         for contacts in (1, 2) if quick else (1, 2, 100):
@@ -181,10 +181,12 @@ def measure_scaling(quick: bool = False) -> dict[str, Any]:
     builders += [(f"mustard bottle x{4 ** s}", lambda s=s: mustard(s)) for s in (0, 1, 2)]
     load_before = os.getloadavg()
     prepared = [prepare_mesh(name, build(), quick) for name, build in builders]
-    repeats = 2 if quick else 5
+    repeats = 2 if quick else 10
     timings: dict[tuple[int, int], tuple[list[np.ndarray], list[dict[str, int]]]] = {}
+    order = list(enumerate(prepared))
     for _ in range(repeats):
-        for m, item in enumerate(prepared):
+        order.reverse()  # alternate the order so no size always runs first or last
+        for m, item in order:
             for c, (_, _, walk, warm) in enumerate(item["configs"]):
                 times, counters = time_pass(item["surface"], walk, warm)
                 entry = timings.setdefault((m, c), ([], []))
@@ -249,6 +251,32 @@ def table_rows(results: list[dict[str, Any]]) -> list[str]:
     return rows
 
 
+def targets(results: list[dict[str, Any]]) -> list[str]:
+    """Lines comparing the measurements with the issue's targets (computed, not typed in)."""
+    lines = []
+    near_16k = min(results, key=lambda row: (not row["convex"], abs(row["faces"] - 16384)))
+    scan = next(row for row in results if not row["convex"])
+    for row, label in ((near_16k, "convex"), (scan, "non-convex, every query through FCL")):
+        for contacts in (1, 2):
+            value = row["warm"][f"step {HEADLINE_STEP:g} L, {contacts} contacts"]["median_us"]
+            verdict = "met" if value <= 20.0 else "NOT met"
+            lines.append(
+                f"- warm query per contact <= 20 µs at ~16k faces ({row['mesh']}, {row['faces']} faces, {label}, "
+                f"{contacts} contact{'s' if contacts > 1 else ''} per query): {value:.1f} µs, {verdict}"
+            )
+    convex = [row for row in results if row["convex"]]
+    steps = sorted({key.split(",")[0] for key in convex[0]["warm"]})
+    for step in steps:
+        key = f"{step}, 2 contacts"
+        ratio = convex[-1]["warm"][key]["median_us"] / convex[0]["warm"][key]["median_us"]
+        verdict = "met" if ratio <= 2.0 else "NOT met"
+        lines.append(
+            f"- at most 2x slower at {convex[-1]['faces']} than at {convex[0]['faces']} faces, warm, walk {step.replace('step ', '')}: "
+            f"{ratio:.2f}x, {verdict}"
+        )
+    return lines
+
+
 def markdown(data: dict[str, Any]) -> str:
     results = data["meshes"]
     ratio = data["ratios"]
@@ -284,6 +312,10 @@ the hint (see `graspqp/surfaces/offset.py`), so their warm and cold times are th
 
 Scaling, convex meshes {ratio['convex_faces'][0]} -> {ratio['convex_faces'][1]} faces, 2 contacts per query:
 warm {ratio['warm_2_contacts_ratio']:.2f}x, cold {ratio['cold_2_contacts_ratio']:.2f}x.
+
+## Against the targets
+
+{chr(10).join(targets(results))}
 
 ## Warm queries by walk step and batch size
 
