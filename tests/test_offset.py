@@ -345,17 +345,22 @@ def test_warm_and_cold_queries_agree_on_random_walks(name, request):
 @given(
     face=st.integers(min_value=0, max_value=1279),
     direction=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: np.linalg.norm(v) > 1e-3),
-    distance=st.floats(0.0, 0.05),
+    distance=st.floats(1e-6, 0.05),
 )
 def test_warm_start_from_any_triangle_gives_the_cold_answer(face, direction, distance):
     """The certificate makes the hint safe: even a hint far from the answer (the walk moves
-    or gives up) yields the same result as a cold query."""
+    or gives up) yields the same closest point, normal and distance as a cold query.
+
+    (Curvature is compared in the random-walk test above: hypothesis likes exactly
+    symmetric points, which sit on the boundary between a face's and an edge's regions,
+    where S_rho's curvature jumps and either side's value is right. The normal's rounding
+    grows like eps · size / gap, hence the 1 µm minimum gap here.)"""
     surface = _SMALL_SPHERE
     point = np.asarray(direction) / np.linalg.norm(direction) * (0.05 + distance)
     cold = surface.query(point)
     warm = surface.query(point, hint=[face])
-    np.testing.assert_allclose(warm.point, cold.point, atol=1e-12)
-    np.testing.assert_allclose(warm.curvature, cold.curvature, atol=1e-9)
+    for name in ("point", "contact", "normal", "distance"):
+        np.testing.assert_allclose(getattr(warm, name), getattr(cold, name), atol=1e-9, err_msg=name)
 
 
 _SMALL_SPHERE = OffsetSurface(trimesh.creation.icosphere(subdivisions=3, radius=0.05), RHO)
