@@ -48,8 +48,8 @@ CONFIGS = (("2 contacts, soft", 2, "soft"), ("3 contacts, hard", 3, "hard"))
 TARGET_CHECKS_PER_SECOND = 10_000
 TARGET_EPSILON_MS = 1.0
 # Slow backends get smaller batches so the run stays short; medians still over repeats.
-BATCH = {"scipy": 60, "cvxpy": 40}
-DEFAULT_BATCH = 400
+BATCH = {"scipy": 30, "cvxpy": 30}
+DEFAULT_BATCH = 200
 
 
 def grasps(count: int, contacts: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -66,60 +66,80 @@ def median(samples: list[float]) -> float:
     return float(np.median(samples))
 
 
+class Clock:
+    """Wall-clock and CPU-time samples (CPU time excludes waiting for a shared core)."""
+
+    def __init__(self) -> None:
+        self.wall: list[float] = []
+        self.cpu: list[float] = []
+
+    def __enter__(self) -> "Clock":
+        self._wall, self._cpu = time.perf_counter(), time.process_time()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.wall.append(time.perf_counter() - self._wall)
+        self.cpu.append(time.process_time() - self._cpu)
+
+    def per(self, count: int) -> tuple[float, float]:
+        """Median (wall, cpu) seconds per item over the samples of ``count`` items."""
+        return median(self.wall) / count, median(self.cpu) / count
+
+
 def time_backend(name: str, points, normals, contact: str, repeats: int, quick: bool) -> dict[str, Any]:
     batch = BATCH.get(name, DEFAULT_BATCH) // (4 if quick else 1)
     rejected = 0
-    batched = []
+    batched = Clock()
     for r in range(repeats):
         start = r * batch % (len(points) - batch + 1)
         p, n = points[start : start + batch], normals[start : start + batch]
-        t0 = time.perf_counter()
-        result = force_closure_batch(p, n, mu=0.5, contact=contact, backend=name)
-        batched.append((time.perf_counter() - t0) / batch)
+        with batched:
+            result = force_closure_batch(p, n, mu=0.5, contact=contact, backend=name)
         rejected += sum(solver not in (name, None) for solver in result.solver)
-    single = []
-    for i in range(batch):
-        t0 = time.perf_counter()
-        force_closure(points[i], normals[i], mu=0.5, contact=contact, backend=name)
-        single.append(time.perf_counter() - t0)
+    single = Clock()
+    for i in range(min(batch, 200)):
+        with single:
+            force_closure(points[i], normals[i], mu=0.5, contact=contact, backend=name)
     # The backend alone, on prebuilt LPs (no validation, W, rank or re-check).
     w = primitive_wrench_matrix_batch(points[:batch], normals[:batch], mu=0.5, contact=contact)
     lps = [build_closure_lp(matrix) for matrix in w]
     backend = get_backend(name)
-    raw = []
+    raw = Clock()
     for lp in lps:
-        t0 = time.perf_counter()
-        backend.solve(lp)
-        raw.append(time.perf_counter() - t0)
+        with raw:
+            backend.solve(lp)
+    batched_wall, batched_cpu = batched.per(batch)
+    single_wall, single_cpu = single.per(1)
     return {
         "batch_size": batch,
-        "batched_us_per_check": 1e6 * median(batched),
-        "batched_checks_per_s": 1.0 / median(batched),
-        "single_us_per_check": 1e6 * median(single),
-        "single_checks_per_s": 1.0 / median(single),
-        "solver_only_us": 1e6 * median(raw),
+        "repeats": repeats,
+        "batched_us_per_check": 1e6 * batched_wall,
+        "batched_checks_per_s": 1.0 / batched_wall,
+        "batched_cpu_checks_per_s": 1.0 / batched_cpu if batched_cpu > 0 else float("nan"),
+        "single_us_per_check": 1e6 * single_wall,
+        "single_checks_per_s": 1.0 / single_wall,
+        "solver_only_us": 1e6 * raw.per(1)[0],
         "rejected_answers": int(rejected),
         "checked": int(batch * repeats),
     }
 
 
 def time_epsilon(points, normals, contact: str, count: int) -> dict[str, Any]:
-    batched = []
-    for start in range(0, count, 50):
-        t0 = time.perf_counter()
-        ferrari_canny_batch(points[start : start + 50], normals[start : start + 50], mu=0.5, contact=contact)
-        batched.append((time.perf_counter() - t0) / 50)
-    single = []
+    batched = Clock()
+    for start in range(0, count, 20):
+        with batched:
+            ferrari_canny_batch(points[start : start + 20], normals[start : start + 20], mu=0.5, contact=contact)
+    single = Clock()
     statuses: dict[str, int] = {}
     for i in range(count):
-        t0 = time.perf_counter()
-        q = ferrari_canny(points[i], normals[i], mu=0.5, contact=contact)
-        single.append(time.perf_counter() - t0)
+        with single:
+            q = ferrari_canny(points[i], normals[i], mu=0.5, contact=contact)
         statuses[q.status] = statuses.get(q.status, 0) + 1
     return {
-        "batched_ms_per_grasp": 1e3 * median(batched),
-        "single_ms_per_grasp": 1e3 * median(single),
-        "single_ms_p90": 1e3 * float(np.percentile(single, 90)),
+        "batched_ms_per_grasp": 1e3 * batched.per(20)[0],
+        "batched_cpu_ms_per_grasp": 1e3 * batched.per(20)[1],
+        "single_ms_per_grasp": 1e3 * single.per(1)[0],
+        "single_ms_p90": 1e3 * float(np.percentile(single.wall, 90)),
         "statuses": statuses,
     }
 
@@ -128,7 +148,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small batches (smoke run)")
     args = parser.parse_args()
-    repeats = 3 if args.quick else 9
+    repeats = 3 if args.quick else 25
     installed = closure_backends()
     results: dict[str, Any] = {"configs": {}, "backends": list(installed), "load_average_before": os.getloadavg()}
     for label, contacts, contact in CONFIGS:
@@ -183,25 +203,29 @@ def main() -> None:
         lines += [
             f"## {label} ({100 * entry['force_closure_fraction']:.0f}% force closure)",
             "",
-            "| backend | batched checks/s | batched µs/check | single checks/s | solver only µs | rejected / checked |",
-            "|---|---:|---:|---:|---:|---:|",
+            "| backend | batched checks/s | batched µs/check | batched checks/s (CPU time) | single checks/s | solver only µs | rejected / checked |",
+            "|---|---:|---:|---:|---:|---:|---:|",
         ]
         for name, row in entry["backends"].items():
             lines.append(
                 f"| {name} | {row['batched_checks_per_s']:,.0f} | {row['batched_us_per_check']:.1f} | "
+                f"{row['batched_cpu_checks_per_s']:,.0f} | "
                 f"{row['single_checks_per_s']:,.0f} | {row['solver_only_us']:.1f} | "
                 f"{row['rejected_answers']} / {row['checked']} |"
             )
         eps = entry["epsilon"]
         lines += [
             "",
-            f"ε (qhull): batched {eps['batched_ms_per_grasp']:.3f} ms/grasp, single "
+            f"ε (qhull): batched {eps['batched_ms_per_grasp']:.3f} ms/grasp "
+            f"({eps['batched_cpu_ms_per_grasp']:.3f} ms CPU time), single "
             f"{eps['single_ms_per_grasp']:.3f} ms (p90 {eps['single_ms_p90']:.3f} ms); statuses {eps['statuses']}.",
             "",
         ]
     default = results["default_backend"]
     default_rates = [results["configs"][label]["backends"][default]["batched_checks_per_s"] for label, _, _ in CONFIGS]
+    default_cpu = [results["configs"][label]["backends"][default]["batched_cpu_checks_per_s"] for label, _, _ in CONFIGS]
     eps_ms = [results["configs"][label]["epsilon"]["batched_ms_per_grasp"] for label, _, _ in CONFIGS]
+    eps_cpu = [results["configs"][label]["epsilon"]["batched_cpu_ms_per_grasp"] for label, _, _ in CONFIGS]
     lines += [
         "## Verdict",
         "",
@@ -209,9 +233,14 @@ def main() -> None:
         f"(`default_closure_backend()`): **{default}** "
         f"({'the same' if results['default_is_fastest'] else 'DIFFERENT: update FALLBACK_ORDER'}).",
         f"- Default backend, batched: {min(default_rates):,.0f}–{max(default_rates):,.0f} checks/s "
-        f"(target ≥ {TARGET_CHECKS_PER_SECOND:,}: {'met' if min(default_rates) >= TARGET_CHECKS_PER_SECOND else 'NOT met'}).",
-        f"- ε: {min(eps_ms):.3f}–{max(eps_ms):.3f} ms per grasp (target ≤ {TARGET_EPSILON_MS} ms: "
-        f"{'met' if max(eps_ms) <= TARGET_EPSILON_MS else 'NOT met'}). Nearly all of it is qhull "
+        f"wall clock, {min(default_cpu):,.0f}–{max(default_cpu):,.0f} by CPU time "
+        f"(target ≥ {TARGET_CHECKS_PER_SECOND:,} on one core: wall clock "
+        f"{'met' if min(default_rates) >= TARGET_CHECKS_PER_SECOND else 'NOT met'}, CPU time "
+        f"{'met' if min(default_cpu) >= TARGET_CHECKS_PER_SECOND else 'NOT met'}).",
+        f"- ε: {min(eps_ms):.3f}–{max(eps_ms):.3f} ms per grasp wall clock, "
+        f"{min(eps_cpu):.3f}–{max(eps_cpu):.3f} ms CPU time (target ≤ {TARGET_EPSILON_MS} ms: wall clock "
+        f"{'met' if max(eps_ms) <= TARGET_EPSILON_MS else 'NOT met'}, CPU time "
+        f"{'met' if max(eps_cpu) <= TARGET_EPSILON_MS else 'NOT met'}). Nearly all of it is qhull "
         "building the 6-D hull (for 3 hard contacts about 490 facets at ~2.5 µs each); graspqp "
         "already asks qhull for no pre-merging (`Q0`, with the defaults as a retry), which is "
         "about 3x faster than qhull's default here with the same ε to 1e-13. Calling qhull's "

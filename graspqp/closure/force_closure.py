@@ -168,11 +168,10 @@ def force_closure_from_wrench(
     rank_rtol: float = RANK_RTOL,
 ) -> ForceClosureResult:
     """Force-closure verdict for one (d, M) wrench matrix (e.g. W = [I₆, −I₆]: t* = 1/12)."""
-    w = np.asarray(wrench, dtype=np.float64) if not isinstance(wrench, np.ndarray) else wrench
-    if w.ndim != 2:
-        raise InvalidInputError(f"wrench must have shape (d, M), got {np.shape(w)}", "wrench")
+    if np.ndim(wrench) != 2:
+        raise InvalidInputError(f"wrench must have shape (d, M), got {np.shape(wrench)}", "wrench")
     return force_closure_from_wrenches(
-        w, backend=backend, fallback=fallback, margin_tol=margin_tol, rank_rtol=rank_rtol
+        wrench, backend=backend, fallback=fallback, margin_tol=margin_tol, rank_rtol=rank_rtol
     )[0]
 
 
