@@ -15,6 +15,7 @@ Quick start::
 
 from .errors import (
     GraspQPError,
+    GraspQPWarning,
     InvalidInputError,
     MeshError,
     NoSolutionFound,
@@ -26,7 +27,7 @@ from .qp import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, so
 from .refine import ClosureSettings, RefineResult, refine, refine_batch
 from .residuals import Residuals, compute_residuals, force_residual, moment_residual
 from .solvers import QPSolver, available_solvers, default_solver, make_solver, solve_qp
-from .surfaces import Box, Cylinder, Ellipsoid, Sphere, Surface, SurfacePoint
+from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, SurfacePoint
 
 __version__ = "0.1.0"
 
@@ -35,12 +36,22 @@ __version__ = "0.1.0"
 _LAZY = {
     name: "closure"
     for name in (
+        "ForceClosureBatch",
         "ForceClosureResult",
+        "HardFinger",
+        "QualityBatch",
         "QualityResult",
+        "SoftFinger",
+        "closure_backends",
+        "default_closure_backend",
         "ferrari_canny",
         "ferrari_canny_batch",
+        "ferrari_canny_from_wrench",
         "force_closure",
         "force_closure_batch",
+        "force_closure_from_wrench",
+        "primitive_wrench_matrix",
+        "primitive_wrench_matrix_batch",
     )
 }
 
@@ -61,24 +72,30 @@ __all__ = [
     "Cylinder",
     "Ellipsoid",
     "ExactNullSpace",
+    "ForceClosureBatch",
     "ForceClosureResult",
     "ForceResidual",
     "GraspQPError",
+    "GraspQPWarning",
+    "HardFinger",
     "InvalidInputError",
     "LAWS",
     "Law",
     "MeshError",
     "MomentResidual",
     "NoSolutionFound",
+    "OffsetSurface",
     "QPCheck",
     "QPDuals",
     "QPProblem",
     "QPSolution",
     "QPSolver",
+    "QualityBatch",
     "QualityResult",
     "RefineResult",
     "Residuals",
     "SlackMap",
+    "SoftFinger",
     "SolverNotAvailable",
     "Sphere",
     "Surface",
@@ -87,16 +104,22 @@ __all__ = [
     "Tolerance",
     "UnknownNameError",
     "available_solvers",
+    "closure_backends",
     "compute_residuals",
+    "default_closure_backend",
     "default_solver",
     "ferrari_canny",
     "ferrari_canny_batch",
+    "ferrari_canny_from_wrench",
     "force_closure",
     "force_closure_batch",
+    "force_closure_from_wrench",
     "force_residual",
     "get_law",
     "make_solver",
     "moment_residual",
+    "primitive_wrench_matrix",
+    "primitive_wrench_matrix_batch",
     "refine",
     "refine_batch",
     "soften",
