@@ -31,3 +31,21 @@ def dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
 def norm(a: NDArray[np.float64]) -> NDArray[np.float64]:
     """Row-wise Euclidean norm of (..., 3) arrays."""
     return np.sqrt(dot(a, a))
+
+
+def solve_spd3(matrices: NDArray[np.float64], vectors: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Solve (B, n, n) A x = (B, n, 1) b for well-conditioned A (the damped Gram matrices).
+
+    ``np.linalg.solve`` spends ~8 µs in its Python wrapper (error-state set-up) on a single
+    3x3 system; its LAPACK gufunc itself takes ~2 µs. The caller guarantees A is positive
+    definite (damping > 0), so the wrapper's singularity handling is not needed.
+    """
+    return _solve(matrices, vectors)
+
+
+try:  # numpy's own gufunc behind np.linalg.solve (present in numpy 1.x and 2.x)
+    from numpy.linalg import _umath_linalg
+
+    _solve = _umath_linalg.solve
+except (ImportError, AttributeError):  # pragma: no cover - a numpy without it
+    _solve = np.linalg.solve

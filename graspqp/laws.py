@@ -22,6 +22,7 @@ from typing import Union
 import numpy as np
 from numpy.typing import NDArray
 
+from ._linalg import solve_spd3
 from ._validate import as_positive
 from .errors import InvalidInputError, UnknownNameError
 from .residuals import Residuals
@@ -143,7 +144,7 @@ class ApproximateNullSpace(Law):
         gram = (residuals.contact_count + self.damping**2) * np.eye(3) - np.swapaxes(normals, 1, 2) @ normals
         batch = residuals.batch_size
         image = moment_term.reshape(batch, 1, -1) @ residuals.tangents.reshape(batch, -1, 3)  # (B, 1, 3)
-        solution = np.linalg.solve(gram, np.swapaxes(image, 1, 2))  # (B, 3, 1)
+        solution = solve_spd3(gram, np.swapaxes(image, 1, 2))  # (B, 3, 1); gram ≥ λ² I
         correction = residuals.tangent_components(solution[:, None, :, 0])
         return -force_term - moment_term + correction
 
