@@ -1,0 +1,455 @@
+"""The solver-comparison report (issue 5): every QP and LP backend on the problems graspqp poses.
+
+In the manner of qpbenchmark. First the test set is recorded: the step QPs actually posed
+during
+
+* ``experiment1``: the paper's Experiment 1 setting, free contacts on the ellipsoid with
+  semi-axes 1, 2, 3 moved by the step QP (:class:`graspqp.hands.FreeContacts`, default
+  limits: joint and step bounds), 4 seeded starts for each of the exact, approximate and
+  switching laws with 2 contacts, and 3 starts of the exact law with 3 contacts;
+* ``towel_roll``: the two-finger gripper on the towel roll (cylinder 0.10 m x 0.20 m on a
+  table) with joint, step and collision limits, 6 starts of ``benchmarks/towel_roll.py``;
+* ``bottles``: the same gripper and limits on ``meshes/mustard_bottle.stl`` and
+  ``meshes/bleach_cleanser.stl`` (``benchmarks/bottles.py``'s starts), 3 starts each;
+
+each subsampled to 100 problems across trials and kinds of step
+(:func:`graspqp.bench.select_step_problems`) and saved with the runs' final grasps to
+``benchmarks/data/step_problems_<set>.npz``. Then every installed QP backend solves every
+problem at the ``default`` and ``high_accuracy`` settings, and every force-closure LP
+backend solves the LPs of the final grasps and of random 2-contact (soft) and 3-contact
+(hard) grasps with 8 cone edges. What is measured and how is the docstring of
+:mod:`graspqp.bench` (the same code runs ``mesh-grasp bench``).
+
+Writes ``benchmarks/results/solvers.md``, ``solvers.json`` and ``solvers.png``.
+
+Run:  python benchmarks/solvers.py             (records the test set, then compares; ~2 min)
+      python benchmarks/solvers.py --reuse     (compares on the recorded files)
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import RESULTS, write_results  # noqa: E402
+
+import graspqp as gq  # noqa: E402
+from graspqp import bench  # noqa: E402
+from graspqp.closure.backends import closure_backends, default_closure_backend  # noqa: E402
+from graspqp.solvers import available_solvers, default_solver  # noqa: E402
+
+DATA = Path(__file__).resolve().parent / "data"
+SEED = 2010
+PROBLEMS_PER_SET = 100
+RANDOM_GRASPS = 200  # per contact count, for the LP comparison
+REPEATS = 5
+
+
+def log(message: str) -> None:
+    # Progress on stderr: stdout is silenced while solvers run (bench.quiet_stdout).
+    print(message, file=sys.stderr, flush=True)
+
+
+# --------------------------------------------------------------------------- recording
+
+
+def record_experiment1(seed: int) -> bench.ProblemSet:
+    from graspqp.hands import FreeContacts
+    from graspqp.step import refine_hand_batch
+
+    ellipsoid = gq.Ellipsoid((1.0, 2.0, 3.0))
+    runs, labels = [], []
+    for offset, (law, contacts, starts) in enumerate(
+        (("exact", 2, 4), ("approximate", 2, 4), ("switching", 2, 4), ("exact", 3, 3))
+    ):
+        initial = ellipsoid.sample(contacts * starts, rng=seed + offset).reshape(starts, 3 * contacts)
+        results = refine_hand_batch(ellipsoid, FreeContacts(contacts), initial, law, record_problems=True)
+        runs.append((results, ellipsoid, "soft" if contacts == 2 else "hard"))
+        labels.append(f"{law}, {contacts} contacts")
+        log(f"experiment1 {labels[-1]}: {[r.status for r in results]}")
+    return bench.problem_set_from_runs("experiment1", runs, PROBLEMS_PER_SET, seed, {
+        "source": "benchmarks/solvers.py: free contacts on Ellipsoid(1, 2, 3) through the step QP, default limits",
+        "labels": labels,
+    })
+
+
+def record_towel_roll(seed: int) -> bench.ProblemSet:
+    from towel_roll import HEIGHT, LAW, MAX_STEPS, RADIUS, limit_sets, towel_roll_starts, watcher_for
+
+    from graspqp.hands import TwoFingerGripper
+    from graspqp.limits import ObjectObstacle
+    from graspqp.step import refine_hand_batch
+
+    gripper = TwoFingerGripper()
+    surface = gq.Cylinder(RADIUS, HEIGHT, gripper.fingertip_radius, center=(0.0, 0.0, HEIGHT / 2))
+    obstacle = ObjectObstacle(surface)
+    starts, kinds = towel_roll_starts(gripper, surface, watcher_for(obstacle), 6, seed)
+    limits = limit_sets(gripper, surface, obstacle)["with_limits"]
+    results = refine_hand_batch(surface, gripper, starts, LAW, limits=limits, max_steps=MAX_STEPS, record_problems=True)
+    log(f"towel_roll: {[r.status for r in results]}")
+    return bench.problem_set_from_runs("towel_roll", [(results, surface, "soft")], PROBLEMS_PER_SET, seed, {
+        "source": "benchmarks/solvers.py: gripper on the towel roll with collision limits (benchmarks/towel_roll.py "
+                  f"starts and limits, {LAW} law)",
+        "labels": ["towel roll"],
+        "start_kinds": kinds,
+    })
+
+
+def record_bottles(seed: int) -> bench.ProblemSet:
+    from bottles import MAX_STEPS, OBJECTS, bottle_starts
+    from towel_roll import LAW, limit_sets, watcher_for
+
+    import graspqp.objects as objects
+    from graspqp.hands import TwoFingerGripper
+    from graspqp.limits import ObjectObstacle
+    from graspqp.step import refine_hand_batch
+
+    gripper = TwoFingerGripper()
+    runs, labels = [], []
+    for index, (name, spec) in enumerate(OBJECTS.items()):
+        surface = objects.load_surface(spec["mesh"], fingertip_radius=gripper.fingertip_radius)
+        obstacle = ObjectObstacle(surface)
+        starts, _ = bottle_starts(gripper, surface, watcher_for(obstacle), 3, seed + index)
+        limits = limit_sets(gripper, surface, obstacle)["with_limits"]
+        results = refine_hand_batch(surface, gripper, starts, LAW, limits=limits, max_steps=MAX_STEPS,
+                                    record_problems=True)
+        runs.append((results, surface, "soft"))
+        labels.append(f"{name} (meshes/{spec['mesh']}.stl)")
+        log(f"bottles {name}: {[r.status for r in results]}")
+    return bench.problem_set_from_runs("bottles", runs, PROBLEMS_PER_SET, seed, {
+        "source": f"benchmarks/solvers.py: gripper on the YCB bottles with collision limits ({LAW} law)",
+        "labels": labels,
+    })
+
+
+def record(seed: int) -> dict[str, bench.ProblemSet]:
+    sets = {}
+    for name, recorder in (("experiment1", record_experiment1), ("towel_roll", record_towel_roll),
+                           ("bottles", record_bottles)):
+        started = time.perf_counter()
+        problem_set = recorder(seed)
+        path = bench.save_problem_set(DATA / bench.PROBLEM_SET_FILES[name], problem_set)
+        problem_set.source = str(path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path)
+        log(f"recorded {len(problem_set.problems)} problems to {path} ({path.stat().st_size / 1024:.0f} KiB, "
+            f"{time.perf_counter() - started:.1f} s)")
+        sets[name] = problem_set
+    return sets
+
+
+# --------------------------------------------------------------------------- report
+
+
+def describe_set(problem_set: bench.ProblemSet) -> dict[str, Any]:
+    problems = problem_set.problems
+    rows = [p.n_ineq for p in problems]
+    return {
+        "problems": len(problems),
+        "source": problem_set.meta.get("source", problem_set.source),
+        "file": problem_set.source,
+        "variables": sorted({p.n for p in problems}),
+        "inequality_rows": [min(rows), max(rows)] if rows else None,
+        "with_box": sum(p.stacked.n_box > 0 for p in problems),
+        "kinds": dict(Counter(problem_set.meta.get("kinds", []))),
+        "trials": len(set(problem_set.meta.get("trials", []))),
+        "final_grasps": len(problem_set.meta.get("final_grasps", [])),
+    }
+
+
+def plot(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow], path: Path, default_qp: str, default_lp: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(dict.fromkeys(r.backend for r in qp_rows))
+    by_key = {(r.backend, r.accuracy): r for r in qp_rows}
+    order = sorted(names, key=lambda n: by_key.get((n, "high_accuracy"), by_key.get((n, "default"))).build_solve_sgm)
+    fig, (top, bottom) = plt.subplots(
+        2, 1, figsize=(10, 9.5), gridspec_kw={"height_ratios": [len(order), max(2, len(lp_rows)) * 0.75]},
+    )
+    height = 0.38
+    colours = {"default": "#9ecae1", "high_accuracy": "#2171b5"}
+    labels = {"default": "solver defaults", "high_accuracy": "graspqp settings (high accuracy)"}
+    largest = max(r.build_solve_sgm for r in qp_rows if r.build_solve_sgm == r.build_solve_sgm)
+    for offset, accuracy in ((-height / 2, "default"), (height / 2, "high_accuracy")):
+        for i, name in enumerate(order):
+            row = by_key.get((name, accuracy))
+            if row is None:
+                continue
+            y = i + offset
+            top.barh(y, row.build_solve_sgm * 1e6, height=height, color=colours[accuracy],
+                     label=labels[accuracy] if i == 0 else None)
+            failed = row.passed < row.problems
+            top.text(row.build_solve_sgm * 1e6 * 1.08, y, f"{100 * row.success_rate:.0f}% pass",
+                     va="center", fontsize=8, color="#b2182b" if failed else "#333333",
+                     fontweight="bold" if failed else "normal")
+    top.set_yticks(range(len(order)))
+    top.set_yticklabels([f"{n}  (default)" if n == default_qp else n for n in order])
+    top.invert_yaxis()
+    top.set_xscale("log")
+    top.set_xlim(right=largest * 1e6 * 6)
+    top.set_xlabel("build + solve time, shifted geometric mean (µs, shift 10 µs, log scale)")
+    top.set_title(f"Step QPs: {qp_rows[0].problems} recorded problems (Experiment 1, towel roll, bottles)\n"
+                  "label = share of answers passing graspqp's re-check (red: some failed)", fontsize=10)
+    top.legend(loc="lower right", fontsize=8)
+    top.grid(axis="x", which="both", alpha=0.3)
+
+    lp_order = sorted(lp_rows, key=lambda r: r.solve_sgm)
+    for i, row in enumerate(lp_order):
+        bottom.barh(i, row.build_solve_sgm * 1e6, height=0.6, color="#41ab5d")
+        failed = row.passed < row.lps
+        bottom.text(row.build_solve_sgm * 1e6 * 1.08, i, f"{100 * row.success_rate:.0f}% pass", va="center", fontsize=8,
+                    color="#b2182b" if failed else "#333333")
+    bottom.set_yticks(range(len(lp_order)))
+    bottom.set_yticklabels([f"{r.backend}  (default)" if r.backend == default_lp else r.backend for r in lp_order])
+    bottom.invert_yaxis()
+    bottom.set_xscale("log")
+    if lp_order:
+        bottom.set_xlim(right=max(r.build_solve_sgm for r in lp_order) * 1e6 * 6)
+    bottom.set_xlabel("build + solve time, shifted geometric mean (µs, log scale)")
+    bottom.set_title(f"Force-closure LPs: {lp_rows[0].lps if lp_rows else 0} LPs (final and random grasps, 8 edges)",
+                     fontsize=10)
+    bottom.grid(axis="x", which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def settings_table(backends: Sequence[str]) -> str:
+    lines = ["| backend | default: solver's own tolerances (options set) | high_accuracy: graspqp's settings |",
+             "|---|---|---|"]
+    for name in backends:
+        default = bench.default_tolerances(name)
+        options = bench.backend_settings(name, "default")
+        if options:
+            default += " (" + ", ".join(f"{k}={v}" for k, v in options.items()) + ")"
+        high = ", ".join(f"{k}={v}" for k, v in bench.backend_settings(name, "high_accuracy").items()) or "none"
+        lines.append(f"| {name} | {default} | {high} |")
+    return "\n".join(lines)
+
+
+def per_set_table(rows: list[bench.QPRow], sets: Sequence[str]) -> str:
+    lines = ["| backend | accuracy | " + " | ".join(sets) + " | tight re-check (100x) |",
+             "|---|---|" + "---:|" * (len(sets) + 1)]
+    for row in rows:
+        cells = [f"{row.per_set[s]['passed']}/{row.per_set[s]['problems']}" for s in sets]
+        lines.append(f"| {row.backend} | {row.accuracy} | " + " | ".join(cells) + f" | {row.tight_passed}/{row.problems} |")
+    return "\n".join(lines)
+
+
+def verdict(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> list[str]:
+    lines = []
+    high = [r for r in qp_rows if r.accuracy == "high_accuracy"]
+    clean = [r for r in high if r.passed == r.problems]
+    fastest = min(clean, key=lambda r: r.build_solve_sgm) if clean else None
+    chosen = default_solver()
+    default_row = next((r for r in high if r.backend == chosen), None)
+    if default_row is not None:
+        lines.append(
+            f"- Default QP backend (`default_solver()`): **{chosen}**: {default_row.passed}/{default_row.problems} "
+            f"answers pass the re-check, build+solve {bench._us(default_row.build_solve_sgm)} µs shifted geometric "
+            f"mean (solve alone {bench._us(default_row.solve_sgm)} µs), worst primal residual "
+            f"{bench._sci(default_row.worst_primal_residual)}, max distance to the reference "
+            f"{bench._sci(default_row.max_distance)}."
+        )
+    if fastest is not None:
+        same = "the same backend" if fastest.backend == chosen else "NOT the coded default: revisit DEFAULT_PREFERENCE"
+        lines.append(f"- Fastest backend with every answer passing (high accuracy): **{fastest.backend}** "
+                     f"({bench._us(fastest.build_solve_sgm)} µs), {same}.")
+    for accuracy in ("high_accuracy", "default"):
+        failing = [r for r in qp_rows if r.accuracy == accuracy and r.passed < r.problems]
+        if failing:
+            text = ", ".join(f"{r.backend} {r.passed}/{r.problems}" for r in sorted(failing, key=lambda r: r.success_rate))
+            lines.append(f"- {accuracy}: backends with rejected answers: {text}.")
+        else:
+            lines.append(f"- {accuracy}: every backend's every answer passed the re-check.")
+    lp_clean = [r for r in lp_rows if r.passed == r.lps]
+    if lp_rows:
+        lp_fastest = min(lp_clean, key=lambda r: r.build_solve_sgm) if lp_clean else None
+        lp_default = default_closure_backend()
+        row = next((r for r in lp_rows if r.backend == lp_default), None)
+        if row is not None:
+            lines.append(f"- Default LP backend (`default_closure_backend()`): **{lp_default}**: {row.passed}/{row.lps} "
+                         f"pass, solve {bench._us(row.solve_sgm)} µs; fastest with every answer passing: "
+                         f"**{lp_fastest.backend if lp_fastest else 'none'}**.")
+        failing = [r for r in lp_rows if r.passed < r.lps]
+        if failing:
+            lines.append("- LP backends with rejected answers: " + ", ".join(f"{r.backend} {r.passed}/{r.lps}" for r in failing)
+                         + ".")
+    return lines
+
+
+def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> str:
+    sets = report["problem_sets"]
+    lines = [
+        "# Solver comparison: the step QPs and force-closure LPs graspqp poses",
+        "",
+        "In the manner of [qpbenchmark](https://github.com/qpsolvers/qpbenchmark): a fixed test set of the "
+        "problems graspqp really solves, every installed backend at two settings, and a success rate that "
+        "counts an answer only when it passes graspqp's own re-check (`QPProblem.check` at the default "
+        "`Tolerance`: primal 1e-7, optimality 1e-6; for LPs `closure.recheck` at 1e-7) — a solver's "
+        "\"solved\" flag counts for nothing. Definitions: `graspqp/bench.py` (module docstring).",
+        "",
+        "## Test set",
+        "",
+        "| set | problems | variables | rows of G | kinds of step | trials | final grasps | file |",
+        "|---|---:|---|---|---|---:|---:|---|",
+    ]
+    for name, info in sets.items():
+        kinds = ", ".join(f"{k} {v}" for k, v in sorted(info["kinds"].items()))
+        rows = "-" if not info["inequality_rows"] else f"{info['inequality_rows'][0]}-{info['inequality_rows'][1]}"
+        lines.append(f"| {name} | {info['problems']} | {', '.join(map(str, info['variables']))} | {rows} | {kinds} | "
+                     f"{info['trials']} | {info['final_grasps']} | `{Path(info['file']).name}` |")
+    lines += [""] + [f"- {name}: {info['source']}." for name, info in sets.items()]
+    refs = report["references"]
+    lines += [
+        "- Kinds: *binding* (a limit row or bound binding at the answer), *relaxed* (a violated limit relaxed: "
+        "phase 2 of the step QP), *free* (nothing binding). Steps that no longer move (the converged tail) are "
+        "left out. Each set is solved in recorded order as one sequence, so backends that keep a workspace "
+        "warm-start from the previous problem.",
+        "- References (high accuracy): "
+        + "; ".join(f"{n}: {r['found']}/{r['problems']} found" for n, r in refs.items())
+        + ". Cross-checked against exhaustive active-set enumeration (no solver) on "
+        + ", ".join(f"{r['enumerated']} {n}" for n, r in refs.items() if r["enumerated"])
+        + " problems: largest difference "
+        + bench._sci(max((r["max_enumeration_gap"] or 0.0) for r in refs.values()))
+        + ".",
+        "",
+        "## Settings",
+        "",
+        "*default*: the solver's own tolerances (only options that do not change accuracy are set); "
+        "*high_accuracy*: the settings graspqp ships (`graspqp.solvers.make_backend`).",
+        "",
+        settings_table(list(dict.fromkeys(r.backend for r in qp_rows))),
+        "",
+        "## Step QPs",
+        "",
+        f"Times: per problem the median of {report['repeats']} passes; over problems the shifted geometric mean "
+        "exp(mean(log(t + s))) − s (qpbenchmark's `shgeom` formula) with shift s = 10 µs (qpbenchmark's s = 10 "
+        "in seconds would make every ratio 1.000 on microsecond solves). *build+solve* adds the backend's own "
+        "data conversion/update to its solve. *slowdown* follows qpbenchmark: a problem whose answer failed "
+        f"counts at a time limit of {bench.FAILURE_TIME * 1e3:g} ms (a missed step of a 100 Hz loop), divided by "
+        "the best backend's mean at the same settings (1.0 = best). *worst primal*: the largest constraint "
+        "violation among the answers with a point; *max |x−x_ref|*: ‖x − x_ref‖∞ over passed answers.",
+        "",
+        "### high_accuracy",
+        "",
+        bench.format_table([r for r in qp_rows if r.accuracy == "high_accuracy"], markdown=True),
+        "",
+        "### default",
+        "",
+        bench.format_table([r for r in qp_rows if r.accuracy == "default"], markdown=True),
+        "",
+        "### Success per problem set",
+        "",
+        per_set_table(qp_rows, list(sets)),
+        "",
+        "First rejected answers per backend (see `solvers.json` for all rows):",
+        "",
+    ]
+    for row in qp_rows:
+        if row.failures:
+            lines.append(f"- {row.backend} ({row.accuracy}): {row.failures[0]}")
+    lp_sets = report["lp_sets"]
+    lines += [
+        "",
+        "## Force-closure LPs",
+        "",
+        "The LP max t s.t. Wλ = 0, 1ᵀλ = 1, λ ≥ t of every grasp (μ = 0.5, 8 cone edges), built as "
+        "`force_closure_from_wrenches` builds it; LPs that the rank and equilibrium tests decide before any "
+        "solver are left out. Settings: as graspqp ships them (solver tolerance 1e-10; the LP backends take "
+        "no other settings). Success: the backend claims an optimum and every re-check residual ≤ 1e-7. "
+        "*build+solve* adds building the LP arrays (`build_closure_lp`) to the backend's `solve`. Reference "
+        "margin: the first answer (highspy, daqp, clarabel, ...) with every residual ≤ 1e-9.",
+        "",
+        "| grasps | grasps | LPs solved | decided before solving | references |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for name, info in lp_sets.items():
+        lines.append(f"| {name} | {info['grasps']} | {info['lps']} | {info['decided_before_solving']} | {info['references']} |")
+    lines += [
+        "",
+        bench.format_table(lp_rows, markdown=True),
+        "",
+        "The LPs run before the QPs in this process: once another HiGHS instance has run (qpsolvers' highs QP "
+        "backend), the `highspy` LP backend, which sets threads = 1 on its own instance, gets status \"Not Set\" "
+        "from every solve (0 of 20 LPs solved in a check run; the re-check rejects them and `force_closure` "
+        "falls back to the next backend).",
+        "",
+        "## Verdict",
+        "",
+        *verdict(qp_rows, lp_rows),
+        "",
+        "![build+solve time per backend, success rate annotated](solvers.png)",
+        "",
+        f"Load average (1, 5, 15 min) before the run {', '.join(f'{v:.1f}' for v in report['load_average_before'])}, "
+        f"after {', '.join(f'{v:.1f}' for v in report['load_average_after'])} (above 2: other jobs shared the 2 "
+        f"cores and times are pessimistic). Whole run: {report['wall_seconds']:.0f} s.",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reuse", action="store_true", help="compare on the recorded files instead of recording anew")
+    parser.add_argument("--seed", type=int, default=SEED)
+    parser.add_argument("--repeats", type=int, default=REPEATS)
+    args = parser.parse_args(argv)
+    started = time.perf_counter()
+    load_before = os.getloadavg()
+
+    if args.reuse:
+        sets = bench.load_problem_sets(DATA)
+        missing = set(bench.PROBLEM_SET_FILES) - set(sets)
+        if missing:
+            parser.error(f"no recorded {', '.join(sorted(missing))} in {DATA}: run without --reuse first")
+    else:
+        sets = record(args.seed)
+
+    backends = list(available_solvers())
+    with bench.quiet_stdout():
+        log("references ...")
+        references, reference_info = {}, {}
+        for name, problem_set in sets.items():
+            references[name], reference_info[name] = bench.reference_solutions(problem_set.problems)
+        log(f"LP backends {', '.join(closure_backends())} ...")
+        lp_rows, lp_sets = bench.closure_comparison(bench.lp_grasp_sets(sets, RANDOM_GRASPS, args.seed),
+                                                    repeats=args.repeats, progress=log)
+        log(f"QP backends {', '.join(backends)} ...")
+        qp_rows = bench.qp_comparison(sets, backends, bench.ACCURACIES, repeats=args.repeats, references=references,
+                                      progress=log)
+
+    report: dict[str, Any] = {
+        "problem_sets": {name: describe_set(s) for name, s in sets.items()},
+        "references": reference_info,
+        "repeats": args.repeats,
+        "shift_seconds": bench.SHIFT,
+        "failure_time_seconds": bench.FAILURE_TIME,
+        "default_solver": default_solver(),
+        "default_closure_backend": default_closure_backend(),
+        "settings": {name: {acc: bench.backend_settings(name, acc) for acc in bench.ACCURACIES} for name in backends},
+        "qp": [row.to_dict() for row in qp_rows],
+        "lp": [row.to_dict() for row in lp_rows],
+        "lp_sets": lp_sets,
+        "load_average_before": load_before,
+        "load_average_after": os.getloadavg(),
+        "wall_seconds": time.perf_counter() - started,
+    }
+    plot(qp_rows, lp_rows, RESULTS / "solvers.png", default_solver(), default_closure_backend())
+    json_path, md_path = write_results("solvers", report, markdown(report, qp_rows, lp_rows))
+    print(bench.format_table([r for r in qp_rows if r.accuracy == "high_accuracy"]))
+    print(bench.format_table(lp_rows))
+    print(f"wrote {json_path}, {md_path} and {RESULTS / 'solvers.png'} in {report['wall_seconds']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
