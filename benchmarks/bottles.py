@@ -81,11 +81,16 @@ def plot_figure(summaries: dict[str, dict[str, Any]], path: Path, title: str) ->
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.6))
-    for name, run in summaries.items():
+    for color, (name, run) in zip(("C0", "C1"), summaries.items()):
         curves = run["mean_residuals"]
-        label = f"{name.replace('_', ' ')} ({run['trials']} trials)"
-        axes[0].semilogy(curves["force"], label=label)
-        axes[1].semilogy(curves["moment"], label=label)
+        label = f"{name.replace('_', ' ')}, all {run['trials']} trials"
+        axes[0].semilogy(curves["force"], color=color, label=label)
+        axes[1].semilogy(curves["moment"], color=color, label=label)
+        low = run["mean_residuals_low_error"]
+        if low["trials_averaged"]:
+            label = f"{name.replace('_', ' ')}, {low['trials_averaged']} low-error trials"
+            axes[0].semilogy(low["force"], color=color, ls="--", label=label)
+            axes[1].semilogy(low["moment"], color=color, ls="--", label=label)
     axes[0].set_title("(a) average force residual ‖f‖")
     axes[1].set_title("(b) average moment residual ‖m‖/L")
     for axis in axes:
@@ -127,8 +132,9 @@ def markdown(report: dict[str, Any], max_steps: int) -> str:
                          f"pairs below zero: {entry[run]['penetrating_pairs'] or 'none'}")
     lines += [
         "",
-        "Figures: `bottles_fig9_squirt.png`, `bottles_fig10_detergent.png` (force and moment residuals averaged "
-        "over all trials of each run, each trial held at its final value after it stopped).",
+        "Figures: `bottles_fig9_squirt.png`, `bottles_fig10_detergent.png`: force and moment residuals averaged "
+        "over all trials of each run (solid) and over the trials ending at low error, ‖f‖ and ‖m‖/L ≤ 1e-2 "
+        "(dashed); each trial is held at its final value after it stopped.",
         "",
         "## Against the paper",
         "",

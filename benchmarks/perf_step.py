@@ -24,6 +24,7 @@ Run: ``python benchmarks/perf_step.py`` (about two minutes on 2 cores).
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -141,6 +142,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     repeats_fast, repeats_slow, repeats_step = (3, 1, 5) if args.quick else (15, 3, 21)
     config_count = 30 if args.quick else 120
 
+    load_at_start = os.getloadavg()
     problems, meta = load_problems(DATA)
     refs = references(problems)
     print(f"{len(problems)} recorded step problems ({meta.get('source')})")
@@ -170,6 +172,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ratio_checked = naive["build_solve_median"] / default_row["checked_median"]
     whole = steps["with collision limits"]["whole"]
     data = {
+        "load_average": {"start": load_at_start, "end": os.getloadavg()},
         "problems": len(problems),
         "problem_source": meta,
         "default_backend": default,
@@ -223,6 +226,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"{'met' if data['targets']['whole_step_met'] else 'NOT met'} ({us(whole)} µs). The collision limits "
         "dominate the build: FCL distance plus an exact Newton polish of the closest pair and one row per "
         "nearby box corner, for the palm and both links, in Python.",
+    ]
+    lines += [
+        "",
+        f"Load average (1, 5, 15 min) at start {tuple(round(v, 2) for v in load_at_start)}, at end "
+        f"{tuple(round(v, 2) for v in data['load_average']['end'])}: the machine is shared (2 cores, other jobs "
+        "running), so absolute times are inflated and noisy; ratios measured in the same run are more robust.",
     ]
     write_results("perf_step", data, "\n".join(lines))
     print("wrote benchmarks/results/perf_step.json and .md")

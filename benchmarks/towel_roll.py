@@ -223,6 +223,7 @@ def summarize(
     selected = np.abs(final_angles - np.pi / 2) <= NEAR_HALF_PI if near_half_pi else np.ones(len(results), bool)
     length = int(max(steps)) + 1
     curves = padded([r.history for r in results], length)
+    low_error = np.array([r.history[-1, 0] <= 1e-2 and r.history[-1, 1] <= 1e-2 for r in results])
     mean_sq = np.mean(curves[selected] ** 2, axis=0) if selected.any() else np.full((length, 2), np.nan)
     return {
         "trials": len(results),
@@ -240,7 +241,7 @@ def summarize(
         "trials_with_slack": int((slack_steps > 0).sum()),
         "max_slack": float(max(r.details.get("max_slack", 0.0) for r in results)),
         "trials_with_slack_over_0.1mm": int(sum(r.details.get("max_slack", 0.0) > 1e-4 for r in results)),
-        "low_error": int(sum(r.history[-1, 0] <= 1e-2 and r.history[-1, 1] <= 1e-2 for r in results)),
+        "low_error": int(low_error.sum()),
         "trials_with_collision_binding": int((binding_collision > 0).sum()),
         "collision_binding_steps_median": float(np.median(binding_collision)),
         "penetrating_pairs": bodies,
@@ -261,6 +262,11 @@ def summarize(
             "trials_averaged": len(results),
             "force": curves[:, :, 0].mean(axis=0).tolist(),
             "moment": curves[:, :, 1].mean(axis=0).tolist(),
+        },
+        "mean_residuals_low_error": {
+            "trials_averaged": int(low_error.sum()),
+            "force": (curves[low_error, :, 0].mean(axis=0) if low_error.any() else np.full(length, np.nan)).tolist(),
+            "moment": (curves[low_error, :, 1].mean(axis=0) if low_error.any() else np.full(length, np.nan)).tolist(),
         },
         "per_trial": [
             {"kind": k, "status": r.status, "steps": int(r.steps), "final_angle": float(a),

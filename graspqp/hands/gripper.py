@@ -218,6 +218,8 @@ class TwoFingerGripper(Hand):
         return self._fingertips(self.check_configuration(q))
 
     def _fingertips(self, q: Array) -> Array:
+        if q.ndim == 2 and q.shape[0] == 1:  # one grasp: the scalar rotation path is faster
+            return self._fingertips(q[0])[None]
         p, R, a = self._split(q)
         half = (0.5 * a)[..., None] * R[..., :, 1]
         return np.stack([p - half, p + half], axis=-2)

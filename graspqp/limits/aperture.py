@@ -19,8 +19,9 @@ class ApertureLimit(Limit):
         ∇a·Δq ≤ a_max − a(q)       label ``"aperture:max"``
         −∇a·Δq ≤ a(q) − a_min      label ``"aperture:min"``
 
-    Soft: when the hand is already outside the range (h < 0) the step QP may relax these
-    rows with a penalized slack rather than fail; the slack it needed is reported.
+    Soft: when the hand is already outside the range (h < 0) the step QP relaxes these rows
+    by the least amount the step limits force (:mod:`graspqp.step`) rather than fail, and
+    reports that slack.
 
     Args:
         aperture_range: (a_min, a_max) in metres; default the hand's own

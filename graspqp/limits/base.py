@@ -7,14 +7,14 @@ the rows
 
 on the step Δq (tangent coordinates of the hand, see :class:`graspqp.hands.Hand`), each
 row with a label ``"<group>:<detail>"`` (``"joint:aperture:max"``, ``"collision:palm/
-object"``...) so the step QP can report which limit was binding and soften groups by name.
+object"``...) so the step QP can report which limit was binding, by name and by group.
 
 Feasibility contract: every limit's rows are satisfied by Δq = 0 whenever the current
 configuration satisfies the limit itself (h ≥ 0 then). *Hard* limits (joint and step
 limits) go further and clip their rows so that Δq = 0 is always feasible; *soft* limits
 (``softenable``: aperture, collision) can have rows with h < 0 when the hand is already in
-violation, and only those rows can make the step QP infeasible, so only those are given a
-slack (:func:`graspqp.step.build_step`).
+violation, and only those rows can make the step QP infeasible, so only those are relaxed
+(by the least amount possible, :func:`graspqp.step.build_relaxation`).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ class Constraint:
         G: (m, n) row matrix.
         h: (m,) right-hand sides.
         labels: (m,) row names, ``"<group>:<detail>"``.
-        softenable: (m,) whether each row may be given a slack when it cannot be met.
+        softenable: (m,) whether each row may be relaxed when it cannot be met.
         info: limit-specific values behind the rows (e.g. ``{"distances": {...}}``).
     """
 
@@ -149,7 +149,7 @@ class Limit(ABC):
 
     Attributes:
         name: the label group of the rows ("joint", "step", "aperture", "collision").
-        softenable: whether rows of this limit may be relaxed (with a penalized slack)
+        softenable: whether rows of this limit may be relaxed (by the least amount possible)
             when the hand already violates it; hard limits keep Δq = 0 feasible instead.
     """
 

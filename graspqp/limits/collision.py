@@ -33,7 +33,7 @@ Obstacles:
 
 The limit is soft (``softenable``): when a pair is already closer than d_safe (h < 0) and
 the step limits keep the hand from clearing it in one step, the step QP relaxes that row
-with a penalized slack and reports it, instead of failing.
+by the least amount possible (:mod:`graspqp.step`) and reports it, instead of failing.
 """
 
 from __future__ import annotations
