@@ -188,32 +188,32 @@ def plot(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow], path: Path, def
             top.barh(y, row.build_solve_sgm * 1e6, height=height, color=colours[accuracy],
                      label=labels[accuracy] if i == 0 else None)
             failed = row.passed < row.problems
-            top.text(row.build_solve_sgm * 1e6 * 1.08, y, f"{100 * row.success_rate:.0f}% pass",
+            top.text(row.build_solve_sgm * 1e6 * 1.08, y, f"{row.passed}/{row.problems} pass",
                      va="center", fontsize=8, color="#b2182b" if failed else "#333333",
                      fontweight="bold" if failed else "normal")
     top.set_yticks(range(len(order)))
-    top.set_yticklabels([f"{n}  (default)" if n == default_qp else n for n in order])
+    top.set_yticklabels([f"{n}  [default]" if n == default_qp else n for n in order])
     top.invert_yaxis()
     top.set_xscale("log")
-    top.set_xlim(right=largest * 1e6 * 6)
+    top.set_xlim(left=2.0, right=largest * 1e6 * 8)
     top.set_xlabel("build + solve time, shifted geometric mean (µs, shift 10 µs, log scale)")
     top.set_title(f"Step QPs: {qp_rows[0].problems} recorded problems (Experiment 1, towel roll, bottles)\n"
-                  "label = share of answers passing graspqp's re-check (red: some failed)", fontsize=10)
-    top.legend(loc="lower right", fontsize=8)
+                  "label: answers passing graspqp's re-check (red: some failed)", fontsize=10)
+    top.legend(loc="upper right", fontsize=8)
     top.grid(axis="x", which="both", alpha=0.3)
 
     lp_order = sorted(lp_rows, key=lambda r: r.solve_sgm)
     for i, row in enumerate(lp_order):
         bottom.barh(i, row.build_solve_sgm * 1e6, height=0.6, color="#41ab5d")
         failed = row.passed < row.lps
-        bottom.text(row.build_solve_sgm * 1e6 * 1.08, i, f"{100 * row.success_rate:.0f}% pass", va="center", fontsize=8,
+        bottom.text(row.build_solve_sgm * 1e6 * 1.08, i, f"{row.passed}/{row.lps} pass", va="center", fontsize=8,
                     color="#b2182b" if failed else "#333333")
     bottom.set_yticks(range(len(lp_order)))
-    bottom.set_yticklabels([f"{r.backend}  (default)" if r.backend == default_lp else r.backend for r in lp_order])
+    bottom.set_yticklabels([f"{r.backend}  [default]" if r.backend == default_lp else r.backend for r in lp_order])
     bottom.invert_yaxis()
     bottom.set_xscale("log")
     if lp_order:
-        bottom.set_xlim(right=max(r.build_solve_sgm for r in lp_order) * 1e6 * 6)
+        bottom.set_xlim(left=10.0, right=max(r.build_solve_sgm for r in lp_order) * 1e6 * 8)
     bottom.set_xlabel("build + solve time, shifted geometric mean (µs, log scale)")
     bottom.set_title(f"Force-closure LPs: {lp_rows[0].lps if lp_rows else 0} LPs (final and random grasps, 8 edges)",
                      fontsize=10)
@@ -305,7 +305,8 @@ def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[b
     ]
     for name, info in sets.items():
         kinds = ", ".join(f"{k} {v}" for k, v in sorted(info["kinds"].items()))
-        rows = "-" if not info["inequality_rows"] else f"{info['inequality_rows'][0]}-{info['inequality_rows'][1]}"
+        low, high = info["inequality_rows"] or (0, 0)
+        rows = "none (bounds only)" if high == 0 else f"{low}-{high}"
         lines.append(f"| {name} | {info['problems']} | {', '.join(map(str, info['variables']))} | {rows} | {kinds} | "
                      f"{info['trials']} | {info['final_grasps']} | `{Path(info['file']).name}` |")
     lines += [""] + [f"- {name}: {info['source']}." for name, info in sets.items()]
@@ -338,7 +339,7 @@ def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[b
         "data conversion/update to its solve. *slowdown* follows qpbenchmark: a problem whose answer failed "
         f"counts at a time limit of {bench.FAILURE_TIME * 1e3:g} ms (a missed step of a 100 Hz loop), divided by "
         "the best backend's mean at the same settings (1.0 = best). *worst primal*: the largest constraint "
-        "violation among the answers with a point; *max |x−x_ref|*: ‖x − x_ref‖∞ over passed answers.",
+        "violation among the answers with a point; *max ‖x−x_ref‖∞*: over passed answers; *max Δt vs ref* (LPs): the largest |margin − reference margin|.",
         "",
         "### high_accuracy",
         "",

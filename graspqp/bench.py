@@ -894,30 +894,40 @@ def _sci(value: float) -> str:
     return "-" if value != value else ("0" if value == 0 else f"{value:.1e}")
 
 
+def _rate(passed: int, total: int) -> str:
+    """'300/300 (100%)', '299/300 (99.7%)': never rounded up to 100% while something failed."""
+    if not total:
+        return "0/0"
+    share = 100.0 * passed / total
+    text = f"{share:.0f}" if passed in (0, total) else f"{min(share, 99.9):.1f}"
+    return f"{passed}/{total} ({text}%)"
+
+
 def format_table(rows: Sequence[QPRow | LPRow], markdown: bool = False) -> str:
-    """The rows as a fixed-width text table (or a Markdown table)."""
+    """The rows as a fixed-width ASCII table (or a Markdown table, with Unicode headers)."""
     if not rows:
         return ""
     if isinstance(rows[0], QPRow):
         header = ["backend", "accuracy", "success", "solve µs", "build+solve µs", "slowdown", "worst primal",
-                  "max |x-x_ref|"]
-        body = [[r.backend, r.accuracy, f"{r.passed}/{r.problems} ({100 * r.success_rate:.0f}%)", _us(r.solve_sgm),
+                  "max ‖x−x_ref‖∞" if markdown else "max |x-x_ref|"]
+        body = [[r.backend, r.accuracy, _rate(r.passed, r.problems), _us(r.solve_sgm),
                  _us(r.build_solve_sgm), f"{r.slowdown:.1f}" if r.slowdown == r.slowdown else "-",
                  _sci(r.worst_primal_residual), _sci(r.max_distance)] for r in rows]
     else:
         header = ["LP backend", "success", "solve µs", "build+solve µs", "slowdown", "worst residual",
-                  "max |margin-ref|"]
-        body = [[r.backend, f"{r.passed}/{r.lps} ({100 * r.success_rate:.0f}%)", _us(r.solve_sgm),
+                  "max Δt vs ref" if markdown else "max |t-t_ref|"]
+        body = [[r.backend, _rate(r.passed, r.lps), _us(r.solve_sgm),
                  _us(r.build_solve_sgm), f"{r.slowdown:.1f}" if r.slowdown == r.slowdown else "-",
                  _sci(r.worst_residual), _sci(r.max_margin_distance)] for r in rows]
+    text_columns = 2 if isinstance(rows[0], QPRow) else 1
+    if not markdown:  # plain text stays ASCII: a terminal may not be UTF-8
+        header = [h.replace("µs", "us") for h in header]
     if markdown:
-        lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] * 2 + ["---:"] * (len(header) - 2)) + "|"]
-        if isinstance(rows[0], LPRow):
-            lines[1] = "|---|" + "|".join(["---:"] * (len(header) - 1)) + "|"
+        lines = ["| " + " | ".join(header) + " |",
+                 "|" + "|".join(["---"] * text_columns + ["---:"] * (len(header) - text_columns)) + "|"]
         lines += ["| " + " | ".join(cells) + " |" for cells in body]
         return "\n".join(lines)
     widths = [max(len(h), *(len(cells[i]) for cells in body)) for i, h in enumerate(header)]
-    text_columns = 2 if isinstance(rows[0], QPRow) else 1
 
     def line(cells: Sequence[str]) -> str:
         return "  ".join(c.ljust(w) if i < text_columns else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths)))

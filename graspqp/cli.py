@@ -8,6 +8,10 @@
     Project given contacts onto OBJECT and report force closure and ε.
 ``mesh-grasp solvers``
     The QP and LP backends installed here and the default of each.
+``mesh-grasp bench``
+    A quick solver comparison: a few recorded step QPs and closure LPs solved by every
+    installed backend, re-checked and timed (:mod:`graspqp.bench`; the full report is
+    ``benchmarks/solvers.py``).
 
 OBJECT is a mesh file (STL/OBJ/PLY/GLB), a bundled mesh name (``towel_roll``) or an
 analytic spec (``sphere:R``, ``ellipsoid:a,b,c``, ``box:x,y,z``, ``cylinder:R,H``, metres).
@@ -820,6 +824,62 @@ def _solvers(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Te
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------- bench
+
+
+def _bench(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
+    from . import bench
+    from .solvers import available_solvers, backend_names
+
+    for name in args.backend or ():
+        if name not in backend_names():
+            raise CommandError(f"unknown --backend {name!r}; choose one of: {', '.join(backend_names())}", EXIT_USAGE)
+        if name not in available_solvers():
+            raise CommandError(f"--backend {name!r} is not installed here (see mesh-grasp solvers)", EXIT_SOLVER)
+    _check_output_paths(args.json)
+    accuracies = bench.ACCURACIES if args.accuracy == "both" else (args.accuracy,)
+    started = time.perf_counter()
+    result = bench.quick_bench(
+        problems=args.problems, repeats=args.repeats, accuracies=accuracies,
+        backends=list(dict.fromkeys(args.backend)) if args.backend else None,
+        lp_grasps=args.lp_grasps, generate=args.generate, seed=args.seed,
+    )
+    wall = time.perf_counter() - started
+    info = result.info
+    default = next((r for r in reversed(result.qp) if r.backend == info["default_solver"]), None)  # high_accuracy last
+    if default is None and result.qp:
+        default = result.qp[0]
+    clean = [r.backend for r in result.qp if r.passed == r.problems]
+    summary = (
+        f"{len(result.qp)} QP runs on {sum(v['problems'] for v in info['problem_sets'].values())} problems: "
+        f"{len(clean)} with every answer passing the re-check"
+    )
+    if default is not None:
+        summary += (f"; {default.backend} ({default.accuracy}) {default.passed}/{default.problems}, "
+                    f"{default.build_solve_sgm * 1e6:.1f} us build+solve")
+    if result.lp:
+        lp_default = next((r for r in result.lp if r.backend == info["default_closure_backend"]), result.lp[0])
+        summary += f"; LP {lp_default.backend} {lp_default.passed}/{lp_default.lps}, {lp_default.solve_sgm * 1e6:.1f} us"
+    summary += f" ({wall:.1f} s)"
+    if not args.quiet:
+        sets = ", ".join(f"{name} {v['problems']}" for name, v in info["problem_sets"].items())
+        print(f"mesh-grasp bench: {info['source_note']}; problems per set: {sets}; {info['repeats']} repeats", file=out)
+        print("times: shifted geometric mean (shift 10 us) of per-problem medians; success: answers passing "
+              "graspqp's re-check; slowdown: failures at 10 ms, 1.0 = best", file=out)
+        print(bench.format_table(result.qp), file=out)
+        if result.lp:
+            print(file=out)
+            print(bench.format_table(result.lp), file=out)
+    print(summary, file=out)
+    report = None
+    if args.json is not None:
+        report = {**_header("bench", argv), **result.to_dict(), "wall_time": wall}
+    _write_outputs(args.json, report, None, None)
+    if not args.quiet and args.json is not None:
+        print(f"wrote report {args.json}", file=out)
+    return EXIT_OK
+
+
 # --------------------------------------------------------------------------- parser
 
 
@@ -845,6 +905,7 @@ EXAMPLES = """examples:
   mesh-grasp check sphere:0.05 --points 0.06,0,0 -0.06,0,0 --contact hard
   mesh-grasp check mustard_bottle --points-json grasps.json --trial 3
   mesh-grasp solvers
+  mesh-grasp bench --json bench.json                  quick solver comparison
 """
 
 
@@ -883,7 +944,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_epilog(examples=True),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{refine,check,solvers}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{refine,check,solvers,bench}")
     refine = commands.add_parser(
         "refine",
         help="refine grasps from random starts on an object",
@@ -937,6 +998,37 @@ def build_parser() -> argparse.ArgumentParser:
     )
     solvers.add_argument("--json", type=_output_path, metavar="PATH", help="write the list as JSON")
     solvers.set_defaults(handler=_solvers)
+
+    bench = commands.add_parser(
+        "bench",
+        help="quick solver comparison on recorded step QPs and closure LPs",
+        description=(
+            "Solve a few recorded step QPs (Experiment 1, towel roll, bottles: benchmarks/data) with every installed "
+            "QP backend, and closure LPs with every LP backend; an answer counts as a success only if it passes "
+            "graspqp's own re-check. Times are shifted geometric means (shift 10 us). Without the repository's "
+            "benchmarks/data the problem sets are generated on the fly (the output says so). The full report: "
+            "python benchmarks/solvers.py."
+        ),
+        epilog=_epilog(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    bench.add_argument("--problems", type=_positive_int, default=10, metavar="N", help="problems per problem set (default 10)")
+    bench.add_argument("--repeats", type=_positive_int, default=3, help="timing passes; per problem the median (default 3)")
+    bench.add_argument(
+        "--accuracy", choices=("high_accuracy", "default", "both"), default="high_accuracy",
+        help="high_accuracy: graspqp's solver settings (default); default: each solver's own tolerances; both",
+    )
+    bench.add_argument(
+        "--backend", action="append", metavar="NAME",
+        help="QP backend to compare (repeat for several; default: every installed one, see mesh-grasp solvers)",
+    )
+    bench.add_argument("--lp-grasps", type=_nonnegative_int, default=20, metavar="N",
+                       help="random grasps per contact count for the LP comparison (default 20; 0: no LPs)")
+    bench.add_argument("--generate", action="store_true", help="generate the problem sets on the fly even if recorded ones exist")
+    bench.add_argument("--seed", type=_nonnegative_int, default=0, help="seed of generated problems and random grasps (default 0)")
+    bench.add_argument("--json", type=_output_path, metavar="PATH", help="write the comparison as JSON")
+    bench.add_argument("--quiet", "-q", action="store_true", help="print only the summary line")
+    bench.set_defaults(handler=_bench)
     return parser
 
 
