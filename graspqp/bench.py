@@ -415,7 +415,9 @@ def _towel_roll_starts(hand: Any, surface: Any, watcher: Any, count: int, rng: n
     radius = surface.radius + surface.fingertip_radius
     low, high = hand.aperture_range
     starts: list[Array] = []
-    while len(starts) < count:
+    for _ in range(200 * count):
+        if len(starts) == count:
+            break
         theta = rng.uniform(0.0, 2.0 * np.pi)
         other = theta + np.pi + rng.uniform(-0.8, 0.8)
         z1, z2 = rng.uniform(0.05, 0.15, size=2)
@@ -433,6 +435,8 @@ def _towel_roll_starts(hand: Any, surface: Any, watcher: Any, count: int, rng: n
             if min(watcher.clearances(hand, q).values()) > 0.004:
                 starts.append(q)
                 break
+    if len(starts) < count:
+        raise RuntimeError(f"found only {len(starts)} of {count} collision-free gripper starts on the roll")
     return np.stack(starts)
 
 
