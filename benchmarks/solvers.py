@@ -255,15 +255,15 @@ def verdict(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> list[str]
     if default_row is not None:
         lines.append(
             f"- Default QP backend (`default_solver()`): **{chosen}**: {default_row.passed}/{default_row.problems} "
-            f"answers pass the re-check, build+solve {bench._us(default_row.build_solve_sgm)} µs shifted geometric "
-            f"mean (solve alone {bench._us(default_row.solve_sgm)} µs), worst primal residual "
-            f"{bench._sci(default_row.worst_primal_residual)}, max distance to the reference "
-            f"{bench._sci(default_row.max_distance)}."
+            f"answers pass the re-check, build+solve {bench.format_us(default_row.build_solve_sgm)} µs shifted geometric "
+            f"mean (solve alone {bench.format_us(default_row.solve_sgm)} µs), worst primal residual "
+            f"{bench.format_sci(default_row.worst_primal_residual)}, max distance to the reference "
+            f"{bench.format_sci(default_row.max_distance)}."
         )
     if fastest is not None:
         same = "the same backend" if fastest.backend == chosen else "NOT the coded default: revisit DEFAULT_PREFERENCE"
         lines.append(f"- Fastest backend with every answer passing (high accuracy): **{fastest.backend}** "
-                     f"({bench._us(fastest.build_solve_sgm)} µs), {same}.")
+                     f"({bench.format_us(fastest.build_solve_sgm)} µs), {same}.")
     for accuracy in ("high_accuracy", "default"):
         failing = [r for r in qp_rows if r.accuracy == accuracy and r.passed < r.problems]
         if failing:
@@ -271,6 +271,13 @@ def verdict(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> list[str]
             lines.append(f"- {accuracy}: backends with rejected answers: {text}.")
         else:
             lines.append(f"- {accuracy}: every backend's every answer passed the re-check.")
+    highs = next((r for r in high if r.backend == "qpsolvers:highs"), None)
+    if highs is not None and "experiment1" in highs.per_set and highs.per_set["experiment1"]["passed"] < highs.per_set[
+            "experiment1"]["problems"]:
+        lines.append(f"- qpsolvers:highs passes {highs.per_set['experiment1']['passed']}/"
+                     f"{highs.per_set['experiment1']['problems']} of the bound-only Experiment 1 steps at either setting: "
+                     "its QP solver returns \"solved\" with components of ~1e-5 set to exactly 0 (the gradient there is "
+                     "not 0); tightening its feasibility tolerances to 1e-10 did not change that in a check run.")
     lp_clean = [r for r in lp_rows if r.passed == r.lps]
     if lp_rows:
         lp_fastest = min(lp_clean, key=lambda r: r.build_solve_sgm) if lp_clean else None
@@ -278,7 +285,7 @@ def verdict(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> list[str]
         row = next((r for r in lp_rows if r.backend == lp_default), None)
         if row is not None:
             lines.append(f"- Default LP backend (`default_closure_backend()`): **{lp_default}**: {row.passed}/{row.lps} "
-                         f"pass, solve {bench._us(row.solve_sgm)} µs; fastest with every answer passing: "
+                         f"pass, solve {bench.format_us(row.solve_sgm)} µs; fastest with every answer passing: "
                          f"**{lp_fastest.backend if lp_fastest else 'none'}**.")
         failing = [r for r in lp_rows if r.passed < r.lps]
         if failing:
@@ -321,7 +328,7 @@ def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[b
         + ". Cross-checked against exhaustive active-set enumeration (no solver) on "
         + ", ".join(f"{r['enumerated']} {n}" for n, r in refs.items() if r["enumerated"])
         + " problems: largest difference "
-        + bench._sci(max((r["max_enumeration_gap"] or 0.0) for r in refs.values()))
+        + bench.format_sci(max((r["max_enumeration_gap"] or 0.0) for r in refs.values()))
         + ".",
         "",
         "## Settings",

@@ -93,7 +93,9 @@ __all__ = [
     "closure_comparison",
     "data_directory",
     "final_grasps",
+    "format_sci",
     "format_table",
+    "format_us",
     "generate_problem_sets",
     "load_problem_sets",
     "make_bench_backend",
@@ -562,7 +564,19 @@ class _Recorder(Backend):
 class QPRow:
     """One QP backend at one accuracy over all problem sets (times in seconds).
 
-    ``slowdown`` is filled by :func:`qp_comparison` (it needs every row of the accuracy).
+    Attributes:
+        backend, accuracy, settings: what ran, with which options.
+        problems, passed: answers passing the re-check at the default tolerance;
+            ``tight_passed`` at :data:`TIGHT_TOLERANCE`.
+        errors, no_point: calls that raised; answers without a point.
+        solve_sgm, build_solve_sgm: shifted geometric means over problems of the per-problem
+            medians; ``checked_sgm`` of the whole checked call (build, solve, re-check).
+        worst_primal_residual: the largest violation among answers with a point.
+        max_distance: the largest ‖x − x_ref‖∞ among passed answers (NaN: no reference).
+        per_set: problems and passed per problem set.
+        failures: the first few rejected answers, with the re-check's reason.
+        penalized_sgm, slowdown: qpbenchmark's convention (failures at :data:`FAILURE_TIME`),
+            and that mean over the best one at the same accuracy (filled by :func:`qp_comparison`).
     """
 
     backend: str
@@ -590,6 +604,15 @@ class QPRow:
         return asdict(self)
 
 
+def _combined_sgm(parts: Sequence[tuple[int, float]]) -> float:
+    """The shifted geometric mean of a union of sets from each set's (size, mean): exact, as
+    log(mean + s) is the average of log(t + s) over the set."""
+    total = sum(size for size, _ in parts)
+    if not total:
+        return math.nan
+    return math.exp(sum(size * math.log(mean + SHIFT) for size, mean in parts) / total) - SHIFT
+
+
 def _measure_qp(name: str, accuracy: str, sets: Mapping[str, ProblemSet], references: Mapping[str, list[Array | None]],
                 repeats: int) -> QPRow:
     from .solvers.compare import measure_backend, shifted_geometric_mean
@@ -599,7 +622,7 @@ def _measure_qp(name: str, accuracy: str, sets: Mapping[str, ProblemSet], refere
     build_solve: dict[int, list[float]] = {}
     first: dict[int, BackendAnswer] = {}
     per_set: dict[str, dict[str, int]] = {}
-    checked_logs: list[float] = []
+    checked_parts: list[tuple[int, float]] = []
     passed = tight = errors = no_point = 0
     worst, distance = 0.0, math.nan
     failures: list[str] = []
@@ -608,7 +631,8 @@ def _measure_qp(name: str, accuracy: str, sets: Mapping[str, ProblemSet], refere
         recorder.calls.clear()
         stats = measure_backend(recorder, problem_set.problems, repeats=repeats, references=references[set_name])
         errors += stats.errors
-        checked_logs += [math.log(stats.checked_sgm + SHIFT)] * len(problem_set.problems) if stats.checked_sgm == stats.checked_sgm else []
+        if stats.checked_sgm == stats.checked_sgm:
+            checked_parts.append((len(problem_set.problems), stats.checked_sgm))
         for key, answer in recorder.calls:
             solve.setdefault(key, []).append(answer.solve_time)
             build_solve.setdefault(key, []).append(answer.build_time + answer.solve_time)
@@ -649,7 +673,7 @@ def _measure_qp(name: str, accuracy: str, sets: Mapping[str, ProblemSet], refere
 
     solve_sgm, solve_median = summary(solve)
     build_sgm, build_median = summary(build_solve)
-    checked = math.exp(sum(checked_logs) / len(checked_logs)) - SHIFT if checked_logs else math.nan
+    checked = _combined_sgm(checked_parts)
     row = QPRow(
         backend=name, accuracy=accuracy, settings=backend_settings(name, accuracy), problems=count, passed=passed,
         tight_passed=int(tight), errors=errors, no_point=no_point, success_rate=passed / count if count else math.nan,
@@ -754,7 +778,16 @@ def _closure_lps(grasps: GraspSet) -> _LPBatch:
 
 @dataclass
 class LPRow:
-    """One closure LP backend over all grasp sets (times in seconds)."""
+    """One closure LP backend over all grasp sets (times in seconds).
+
+    Attributes:
+        lps, passed, errors: LPs solved; answers claimed optimal that pass the re-check; raises.
+        solve_sgm, build_solve_sgm, solve_median: per-LP medians over the repeats, then the
+            shifted geometric mean (``build`` is ``build_closure_lp``).
+        worst_residual: the largest re-check residual among answers with a point.
+        max_margin_distance: the largest |margin − reference margin| among passed answers.
+        per_set, failures, penalized_sgm, slowdown: as for :class:`QPRow`.
+    """
 
     backend: str
     lps: int
@@ -887,14 +920,16 @@ def closure_comparison(
 # --------------------------------------------------------------------------- tables
 
 
-def _us(seconds: float) -> str:
+def format_us(seconds: float) -> str:
+    """Seconds as microseconds for a table: '3.1', '1,056', '-' for NaN."""
     if seconds != seconds:
         return "-"
     value = seconds * 1e6
     return f"{value:,.0f}" if value >= 100 else f"{value:.1f}"
 
 
-def _sci(value: float) -> str:
+def format_sci(value: float) -> str:
+    """A residual for a table: '2.8e-18', '0', '-' for NaN."""
     return "-" if value != value else ("0" if value == 0 else f"{value:.1e}")
 
 
@@ -914,15 +949,15 @@ def format_table(rows: Sequence[QPRow | LPRow], markdown: bool = False) -> str:
     if isinstance(rows[0], QPRow):
         header = ["backend", "accuracy", "success", "solve µs", "build+solve µs", "slowdown", "worst primal",
                   "max ‖x−x_ref‖∞" if markdown else "max |x-x_ref|"]
-        body = [[r.backend, r.accuracy, _rate(r.passed, r.problems), _us(r.solve_sgm),
-                 _us(r.build_solve_sgm), f"{r.slowdown:.1f}" if r.slowdown == r.slowdown else "-",
-                 _sci(r.worst_primal_residual), _sci(r.max_distance)] for r in rows]
+        body = [[r.backend, r.accuracy, _rate(r.passed, r.problems), format_us(r.solve_sgm),
+                 format_us(r.build_solve_sgm), f"{r.slowdown:.1f}" if r.slowdown == r.slowdown else "-",
+                 format_sci(r.worst_primal_residual), format_sci(r.max_distance)] for r in rows]
     else:
         header = ["LP backend", "success", "solve µs", "build+solve µs", "slowdown", "worst residual",
                   "max Δt vs ref" if markdown else "max |t-t_ref|"]
-        body = [[r.backend, _rate(r.passed, r.lps), _us(r.solve_sgm),
-                 _us(r.build_solve_sgm), f"{r.slowdown:.1f}" if r.slowdown == r.slowdown else "-",
-                 _sci(r.worst_residual), _sci(r.max_margin_distance)] for r in rows]
+        body = [[r.backend, _rate(r.passed, r.lps), format_us(r.solve_sgm),
+                 format_us(r.build_solve_sgm), f"{r.slowdown:.1f}" if r.slowdown == r.slowdown else "-",
+                 format_sci(r.worst_residual), format_sci(r.max_margin_distance)] for r in rows]
     text_columns = 2 if isinstance(rows[0], QPRow) else 1
     if not markdown:  # plain text stays ASCII: a terminal may not be UTF-8
         header = [h.replace("µs", "us") for h in header]
