@@ -386,11 +386,7 @@ def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[b
         "",
         bench.format_table(lp_rows, markdown=True),
         "",
-        "The LPs run before the QPs in this process: once another HiGHS instance has run (qpsolvers' highs QP "
-        "backend), the `highspy` LP backend, which sets threads = 1 on its own instance, gets status \"Not Set\" "
-        "from every solve (0 of 20 LPs solved in a check run; the re-check rejects them and `force_closure` "
-        "falls back to the next backend).",
-        "",
+
         "## Verdict",
         "",
         *verdict(qp_rows, lp_rows),

@@ -977,12 +977,6 @@ def format_table(rows: Sequence[QPRow | LPRow], markdown: bool = False) -> str:
 # --------------------------------------------------------------------------- the quick run
 
 
-#: Why the LP comparison runs before the QP one: once any other HiGHS instance has run in
-#: the process (qpsolvers' highs QP backend), the closure LP backend ``highspy``, which sets
-#: ``threads = 1`` on its own instance, gets status "Not Set" from every run() (measured:
-#: 0 of 20 LPs solved after one qpsolvers highs call, 20 of 20 before it; the re-check
-#: rejects those answers and force_closure falls back to the next backend).
-LP_BEFORE_QP = True
 
 
 def lp_grasp_sets(sets: Mapping[str, ProblemSet], random_count: int, seed: int) -> list[GraspSet]:
@@ -1069,7 +1063,7 @@ def quick_bench(
     lp_summary: dict[str, Any] = {}
     with quiet_stdout():
         references = {name: reference_solutions(s.problems, enumerate_small=False) for name, s in sets.items()}
-        if lp_grasps:  # before the QPs: see LP_BEFORE_QP
+        if lp_grasps:
             lp_rows, lp_summary = closure_comparison(lp_grasp_sets(sets, lp_grasps, seed), repeats=repeats)
         rows = qp_comparison(sets, chosen, accuracies, repeats=repeats,
                              references={name: refs for name, (refs, _) in references.items()})

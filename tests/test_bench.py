@@ -37,19 +37,6 @@ KNOWN_FAILURES = {
 }
 
 
-@pytest.fixture(scope="module", autouse=True)
-def highspy_lp_backend_runs_first() -> None:
-    """Known interaction (graspqp.bench.LP_BEFORE_QP): once qpsolvers' highs QP backend has run
-    in a process, the closure LP backend highspy returns "Not Set" from every solve unless it
-    had already solved an LP. This module runs qpsolvers:highs, so it lets highspy solve one LP
-    first and does not break the closure tests that run later in the same process."""
-    from graspqp.closure import closure_backends, force_closure
-
-    if "highspy" in closure_backends():
-        force_closure([[1.0, 0, 0], [-1.0, 0, 0]], [[1.0, 0, 0], [-1.0, 0, 0]], contact="soft", backend="highspy",
-                      fallback=False)
-
-
 @pytest.fixture(scope="module")
 def recorded() -> dict[str, bench.ProblemSet]:
     return bench.load_problem_sets()

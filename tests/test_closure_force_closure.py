@@ -360,3 +360,22 @@ def test_missing_backend_package_raises_solver_not_available(monkeypatch):
 
 def test_margin_tolerance_is_documented_value():
     assert MARGIN_TOL == 1e-7
+
+
+def test_highspy_backend_still_solves_after_another_highs_instance_ran() -> None:
+    """Regression: HiGHS keeps one thread pool per process; an instance that asked for a
+    different thread count than a pool already started returned "Not Set" from every run."""
+    pytest.importorskip("highspy")
+    qpsolvers = pytest.importorskip("qpsolvers")
+    if "highs" not in qpsolvers.available_solvers:
+        pytest.skip("qpsolvers has no highs backend here")
+    from graspqp.closure.backends import highspy_backend
+
+    qpsolvers.solve_qp(np.eye(3), np.ones(3), np.ones((1, 3)), np.ones(1), solver="highs")
+    fresh = highspy_backend.HighspyBackend()  # a new instance after HiGHS has run
+    wrench = np.hstack([np.eye(6), -np.eye(6)])
+    from graspqp.closure import build_closure_lp
+
+    answer = fresh.solve(build_closure_lp(wrench))
+    assert answer.optimal, answer.status
+    assert np.isclose(answer.x[-1], 1 / 12, atol=1e-9)  # t* of W = [I, -I]

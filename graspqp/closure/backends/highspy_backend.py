@@ -4,9 +4,10 @@ The constraint matrix [A_eq; A_ub] is passed column-wise with a fixed sparsity p
 per problem size (W's block stored dense, explicit zeros included), so each solve only
 refills the values. Options that matter for speed on LPs this small (measured here on
 random 3-contact LPs, 25 variables and 31 rows): ``presolve = "off"`` (1.2 ms → 0.55 ms
-a solve) and ``simplex_strategy = 4``, primal simplex (→ 0.35 ms); ``threads = 1`` is set
-before the first run (changing it on an instance that has already run made every later
-``run()`` return without solving, status "Not Set": the re-check would reject those).
+a solve) and ``simplex_strategy = 4``, primal simplex (→ 0.35 ms). ``threads`` is left
+alone: HiGHS keeps one thread pool per process, and an instance asking for another thread
+count than the pool already running (e.g. after a qpsolvers "highs" QP) returns from every
+``run()`` without solving, status "Not Set" (the re-check rejected those answers).
 The raw ``highspy._core._Highs`` is used when present because the ``highspy.Highs``
 wrapper prints a banner when constructed.
 """
@@ -48,7 +49,6 @@ class HighspyBackend(ClosureBackend):
         self._highs = _new_highs()
         for option, value in (
             ("output_flag", False),
-            ("threads", 1),
             ("presolve", "off"),
             ("simplex_strategy", 4),
             ("primal_feasibility_tolerance", SOLVER_TOL),
