@@ -148,8 +148,9 @@ def markdown(report: dict[str, Any], max_steps: int) -> str:
             f"{-wo['deepest_penetration'] * 1e3:.1f} mm): the law alone does not keep this hand clear, unlike what "
             f"the paper saw. With collision limits: 0 expected, {w['penetrations']} seen (min clearance "
             f"{w['min_clearance'] * 1e3:.2f} mm); {w['converged']}/{w['trials']} converge and {w['low_error']} reach "
-            "low error — the others end held by a limit (the table under a fingertip heading for the bottom, or a "
-            "link against the object) with the law still asking to move."
+            f"low error; of the {w['trials'] - w['converged']} that do not converge, "
+            f"{w['unconverged_held_by_a_limit']} end held by a limit (a link against the object's hull, the palm or "
+            "a fingertip at the table) with the law still asking to move, the rest stall as without limits."
         )
     lines += [
         "- The scans are not convex (the law's convergence results assume convexity) and scan noise makes the "

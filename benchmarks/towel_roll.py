@@ -242,6 +242,9 @@ def summarize(
         "max_slack": float(max(r.details.get("max_slack", 0.0) for r in results)),
         "trials_with_slack_over_0.1mm": int(sum(r.details.get("max_slack", 0.0) > 1e-4 for r in results)),
         "low_error": int(low_error.sum()),
+        # Trials that did not converge with a limit (collision or joint) binding in their last 50 steps.
+        "unconverged_held_by_a_limit": int(sum(
+            (not r.converged) and any(labels for labels in r.details["binding"][-50:]) for r in results)),
         "trials_with_collision_binding": int((binding_collision > 0).sum()),
         "collision_binding_steps_median": float(np.median(binding_collision)),
         "penetrating_pairs": bodies,
@@ -450,12 +453,23 @@ def markdown(summaries: dict[str, dict[str, Any]], surface, gripper, trials: int
         f"one fingertip on top): without collision limits {wo['penetrations']} of {trials} trials penetrate "
         f"({wo['penetrations_object']} palm/link vs roll, {wo['penetrations_table']} vs the table); with them "
         f"{w['penetrations']}, min clearance {w['min_clearance'] * 1e3:.2f} mm.",
+        f"- Where the paper's operator would have stopped the penetrating trials (their first penetrating step), "
+        f"the fingertip line was at {_angle_range(wo)} rad from the axis (histogram above), against the paper's small "
+        f"peak at 0.45 rad; the offending bodies were {wo['penetrating_pairs']} (trials), i.e. mostly a finger link "
+        "sweeping over the rim as a fingertip slid from the top onto the side, and in fewer trials the palm.",
         "- Differences in set-up: a simulated floating gripper (no arm kinematics, no object motion, exact "
         "normals) instead of Dexter's WAM + Barrett hand with load cells; our trials are never stopped by an "
         "operator, so a penetration shows as a trial that went through the object rather than one that ended "
         "near 0.45 rad. Fig. 8's horizontal axis is controller steps here (the paper's 20 s ≈ 1000 steps).",
     ]
     return "\n".join(lines)
+
+
+def _angle_range(run: dict[str, Any]) -> str:
+    """'a to b' over the trials that penetrated, at their first penetrating step."""
+    angles = [a for a, t in zip(run["angle_if_stopped_at_first_penetration"], run["per_trial"])
+              if t["min_clearance_object"] < 0 or t["min_clearance_table"] < 0]
+    return f"{min(angles):.2f} to {max(angles):.2f}" if angles else "(none)"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
