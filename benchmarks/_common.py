@@ -92,3 +92,43 @@ def median_time(function: Callable[[], Any], repeats: int = 200, inner: int = 1)
             function()
         samples.append((time.perf_counter() - start) / inner)
     return float(np.median(samples))
+
+
+CLOSURE_MUS = (0.05, 0.2, 0.5)
+
+
+def closure_fractions(surface: Any, results: list, mus: tuple[float, ...] = CLOSURE_MUS) -> dict[str, Any]:
+    """Fraction of final grasps that are force closure (soft contacts, 8 edges), per μ.
+
+    Judged as ``graspqp.refine`` does: at the physical contacts, torques about the object's
+    centroid over its characteristic length. Also counts converged grasps that are not
+    force closure (Lemma 1 says there should be none).
+    """
+    import graspqp as gq
+
+    points = np.stack([result.contacts for result in results])
+    normals = np.stack([result.normals for result in results])
+    converged = np.array([result.converged for result in results])
+    report = {}
+    for mu in mus:
+        verdicts = gq.force_closure_batch(
+            points, normals, mu=mu, contact="soft",
+            center=surface.centroid, characteristic_length=surface.characteristic_length,
+        )
+        flags = np.asarray(verdicts.is_force_closure)
+        report[f"mu={mu:g}"] = {
+            "force_closure_fraction": float(flags.mean()),
+            "force_closure": int(flags.sum()),
+            "converged_and_not_closure": int(np.sum(converged & ~flags)),
+        }
+    return report
+
+
+def closure_markdown(report: dict[str, Any], trials: int) -> str:
+    """'μ = 0.05: 58/58, μ = 0.2: ...' for one run's closure_fractions."""
+    parts = []
+    for key, value in report.items():
+        exception = value["converged_and_not_closure"]
+        parts.append(f"{key.replace('mu=', 'μ = ')}: {value['force_closure']}/{trials}"
+                     + (f" ({exception} converged but not closure)" if exception else ""))
+    return ", ".join(parts)

@@ -31,7 +31,7 @@ from typing import Any, Sequence
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import RESULTS, write_results  # noqa: E402
+from _common import RESULTS, closure_markdown, write_results  # noqa: E402
 from towel_roll import place_hand, run_experiment, watcher_for  # noqa: E402
 
 import graspqp.objects as objects  # noqa: E402
@@ -125,6 +125,11 @@ def markdown(report: dict[str, Any], max_steps: int) -> str:
                 f"{r['final_force_median']:.1e} | {r['final_moment_median']:.1e} | "
                 f"{r['trials_with_collision_binding']} | {r['trials_with_slack']}; {r['max_slack'] * 1e3:.3f} mm | "
                 f"{r['wall_seconds']:.0f} |")
+    lines += ["", "Force closure of the final grasps (soft contacts, 8 edges):", ""]
+    for name, entry in report["objects"].items():
+        for run in ("without_limits", "with_limits"):
+            lines.append(f"- {name.replace('_', ' ')}, {run.replace('_', ' ')}: "
+                         f"{closure_markdown(entry[run]['force_closure_soft'], entry[run]['trials'])}")
     lines += ["", "Statuses:", ""]
     for name, entry in report["objects"].items():
         for run in ("without_limits", "with_limits"):

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import RESULTS, write_results  # noqa: E402
+from _common import RESULTS, closure_fractions, closure_markdown, write_results  # noqa: E402
 
 import graspqp as gq  # noqa: E402
 
@@ -90,26 +90,6 @@ def three_contact_report(results: list[gq.RefineResult]) -> dict[str, Any]:
         "max_abs_det_normals": float(np.max(coplanarity)),
         "max_line_distance_to_common_point": float(np.max(concurrency)),
     }
-
-
-def closure_fractions(results: list[gq.RefineResult], mus: tuple[float, ...]) -> dict[str, Any] | None:
-    """Fraction of final grasps that are force closure (soft contacts), per μ."""
-    try:
-        from graspqp.closure import force_closure_batch
-    except ImportError:
-        return None
-    points = np.stack([result.contacts for result in results])
-    normals = np.stack([result.normals for result in results])
-    converged = np.array([result.converged for result in results])
-    report = {}
-    for mu in mus:
-        verdicts = force_closure_batch(points, normals, mu=mu, contact="soft")
-        flags = np.array([verdict.is_force_closure for verdict in verdicts])
-        report[f"mu={mu:g}"] = {
-            "force_closure_fraction": float(flags.mean()),
-            "converged_and_not_closure": int(np.sum(converged & ~flags)),
-        }
-    return report
 
 
 def _figure(histories: dict[str, np.ndarray], column: int, ylabel: str, title: str, path: Path) -> None:
@@ -185,7 +165,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "ended_at_a_principal_axis_pair": int(sum(_end_axis(result, semi_axes) is not None for result in force_only)),
     }
 
-    closure = {name: closure_fractions(results, (0.05, 0.2, 0.5)) for name, results in runs.items()}
+    closure = {name: closure_fractions(surface, results) for name, results in runs.items()}
 
     # Fig. 5: the representative run is the trial whose exact-law step count is the median.
     exact_steps = np.array([result.steps for result in runs["exact"]])
@@ -299,18 +279,8 @@ def _markdown(data: dict[str, Any]) -> str:
             f"| {name} | {summary['converged']}/{summary['trials']} | {summary['steps_median']} | "
             f"{summary['max_abs_det_normals']:.2e} | {summary['max_line_distance_to_common_point']:.2e} |"
         )
-    closure_lines = []
-    for name, report in data["force_closure_soft"].items():
-        if report is None:
-            closure_lines.append(f"- {name}: closure module not available")
-        else:
-            closure_lines.append(
-                f"- {name}: " + ", ".join(
-                    f"{mu}: {value['force_closure_fraction']:.0%} force closure "
-                    f"({value['converged_and_not_closure']} converged but not closure)"
-                    for mu, value in report.items()
-                )
-            )
+    closure_lines = [f"- {name}: {closure_markdown(report, data['setup']['trials'])}"
+                     for name, report in data["force_closure_soft"].items()]
     setup = data["setup"]
     force_alone = data["force_law_alone"]
     figures = "\n".join(f"![Fig. 5({key})]({Path(path).name})" for key, path in data["figures"].items())

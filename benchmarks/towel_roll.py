@@ -43,7 +43,7 @@ from typing import Any, Sequence
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import RESULTS, write_results  # noqa: E402
+from _common import RESULTS, closure_fractions, closure_markdown, write_results  # noqa: E402
 
 import graspqp as gq  # noqa: E402
 from graspqp.hands import TwoFingerGripper  # noqa: E402
@@ -379,6 +379,7 @@ def run_experiment(
                                     record_problems=record and name == "with_limits")
         wall = time.perf_counter() - started
         summaries[name] = summarize(gripper, watcher, results, initial, kinds, wall, near_half_pi)
+        summaries[name]["force_closure_soft"] = closure_fractions(surface, results)
         if record and name == "with_limits":
             problems = record_problems(results)
         print(f"{name}: {summaries[name]['converged']}/{len(results)} converged, "
@@ -418,6 +419,10 @@ def markdown(summaries: dict[str, dict[str, Any]], surface, gripper, trials: int
         row("trials that needed slack (a violated row relaxed)", "trials_with_slack"),
         row("largest slack (m)", "max_slack", "{:.1e}"),
         row("wall time (s)", "wall_seconds", "{:.1f}"),
+        "",
+        "Force closure of the final grasps (soft contacts, 8 edges): without collision limits "
+        f"{closure_markdown(wo['force_closure_soft'], wo['trials'])}; with them "
+        f"{closure_markdown(w['force_closure_soft'], w['trials'])}.",
         "",
         "Per start kind:",
         "",

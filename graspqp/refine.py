@@ -85,7 +85,7 @@ class RefineResult:
 
     Attributes:
         converged: ‖f‖ ≤ tol and ‖m‖/L ≤ tol were reached within ``max_steps``.
-        status: "converged" or "max_steps".
+        status: "converged", "max_steps", or a stepper's own ("solver_failed", "off_surface").
         points: (k, 3) final fingertip centres (on the surface the centres move on).
         contacts: (k, 3) final physical contact points on the object.
         normals: (k, 3) final outward normals.
@@ -165,6 +165,14 @@ class Stepper(ABC):
             desired: (b, k, 3) the law's displacement Δx* for each contact (tangent).
         """
 
+    def halted(self, indices: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """(b,) which of these grasps the stepper could not move and has stopped (none by default)."""
+        return np.zeros(indices.shape[0], dtype=bool)
+
+    def halt_status(self, index: int) -> str:
+        """The status a halted grasp ends with (e.g. "solver_failed")."""
+        return "halted"
+
     def details(self, index: int) -> dict[str, Any]:
         """Stepper-specific records for grasp ``index`` (empty by default)."""
         return {}
@@ -220,7 +228,8 @@ def run_refinement(
 ) -> list[RefineResult]:
     """The loop shared by every stepper, for a (B, n) batch of configurations.
 
-    Grasps that converge are frozen; the rest go on until ``max_steps``.
+    Grasps that converge are frozen; so are grasps the stepper halts
+    (:meth:`Stepper.halted`); the rest go on until ``max_steps``.
     """
     batch = state.shape[0]
     count = stepper.contact_count
@@ -229,6 +238,7 @@ def run_refinement(
     configurations = np.full((batch, max_steps + 1, state.shape[1]), np.nan)
     steps_taken = np.full(batch, max_steps)
     converged = np.zeros(batch, dtype=bool)
+    statuses = np.full(batch, "max_steps", dtype=object)
     final: dict[str, NDArray[np.float64]] = {
         name: np.zeros((batch, count, 3)) for name in ("points", "contacts", "normals")
     }
@@ -248,17 +258,24 @@ def run_refinement(
         history[active, iteration, 1] = moment_error
         trajectory[active, iteration] = residuals.points
         configurations[active, iteration] = current
+        contacts = query.contact.reshape(active.size, count, 3)
+
+        def finish(rows: NDArray[np.bool_]) -> None:
+            """Freeze the grasps in ``rows`` (a mask over the active ones) at this iteration."""
+            finished = active[rows]
+            steps_taken[finished] = iteration
+            final["points"][finished] = residuals.points[rows]
+            final["contacts"][finished] = contacts[rows]
+            final["normals"][finished] = residuals.normals[rows]
+            final_force[finished] = residuals.force[rows]
+            final_moment[finished] = residuals.moment[rows]
+
         done = (force_error <= tol) & (moment_error <= tol)
         finishing = done | (iteration == max_steps)
         if np.any(finishing):
-            finished = active[finishing]
-            converged[finished] = done[finishing]
-            steps_taken[finished] = iteration
-            final["points"][finished] = residuals.points[finishing]
-            final["contacts"][finished] = query.contact.reshape(active.size, count, 3)[finishing]
-            final["normals"][finished] = residuals.normals[finishing]
-            final_force[finished] = residuals.force[finishing]
-            final_moment[finished] = residuals.moment[finishing]
+            converged[active[done]] = True
+            statuses[active[done]] = "converged"
+            finish(finishing)
         keep = ~finishing
         if not np.any(keep):
             break
@@ -268,6 +285,15 @@ def run_refinement(
         desired *= np.minimum(1.0, move_cap / np.maximum(lengths, 1e-300))[..., None]
         distance = query.distance.reshape(active.size, count)
         advanced = stepper.advance(current, active, residuals, distance, desired)
+        # A stepper may stop a grasp it cannot move (e.g. no QP backend solved its step):
+        # it ends here, where it is, with the stepper's status.
+        halted = stepper.halted(active) & keep
+        if np.any(halted):
+            statuses[active[halted]] = [stepper.halt_status(int(index)) for index in active[halted]]
+            finish(halted)
+            keep &= ~halted
+            if not np.any(keep):
+                break
         active = active[keep]
         current = advanced[keep]
         hint = query.feature.reshape(-1, count)[keep].reshape(-1)
@@ -277,7 +303,7 @@ def run_refinement(
         results.append(
             RefineResult(
                 converged=bool(converged[index]),
-                status="converged" if converged[index] else "max_steps",
+                status=str(statuses[index]),
                 points=final["points"][index],
                 contacts=final["contacts"][index],
                 normals=final["normals"][index],
@@ -314,6 +340,25 @@ def evaluate_closure(surface: Surface, results: list[RefineResult], settings: Cl
     for index, result in enumerate(results):
         result.closure = verdicts[index]
         result.quality = qualities[index]
+
+
+def check_near_surface(
+    surface: Surface, fingertips: NDArray[np.float64], scale: float, what: str, advice: str, argument: str
+) -> None:
+    """Refuse (B, k, 3) starting fingertips farther than MAX_INITIAL_OFFSET · L from the surface.
+
+    Raises:
+        InvalidInputError: naming the first such fingertip, its distance, and ``advice``.
+    """
+    distance = surface.signed_distance(fingertips.reshape(-1, 3)).reshape(fingertips.shape[:2])
+    far = np.abs(distance) > MAX_INITIAL_OFFSET * scale
+    if np.any(far):
+        grasp, contact = (int(i) for i in np.argwhere(far)[0])
+        raise InvalidInputError(
+            f"{what} {contact} of grasp {grasp} is {distance[grasp, contact]:.4g} m from the surface "
+            f"(more than {MAX_INITIAL_OFFSET:g} x L = {MAX_INITIAL_OFFSET * scale:.4g} m); {advice}",
+            argument,
+        )
 
 
 def _check_settings(step: float, max_move: float, tol: float, max_steps: int) -> int:
@@ -357,16 +402,10 @@ def refine_batch(
     max_steps = _check_settings(step, max_move, tol, max_steps)
     scale = surface.characteristic_length if length_scale is None else as_positive(length_scale, "length_scale")
     law_instance = get_law(law)
-    distance = surface.signed_distance(points.reshape(-1, 3)).reshape(points.shape[:2])
-    far = np.abs(distance) > MAX_INITIAL_OFFSET * scale
-    if np.any(far):
-        grasp, contact = (int(i) for i in np.argwhere(far)[0])
-        raise InvalidInputError(
-            f"initial contact {contact} of grasp {grasp} is {distance[grasp, contact]:.4g} m from the "
-            f"surface (more than {MAX_INITIAL_OFFSET:g} x L = {MAX_INITIAL_OFFSET * scale:.4g} m); give "
-            "contacts on or near the surface (surface.project(points) puts them on it)",
-            "initial",
-        )
+    check_near_surface(
+        surface, points, scale, "initial contact", "give contacts on or near the surface "
+        "(surface.project(points) puts them on it)", "initial",
+    )
     stepper = FreeContactStepper(points.shape[1])
     results = run_refinement(
         surface,

@@ -73,7 +73,7 @@ from .refine import (
     DEFAULT_MAX_STEPS,
     DEFAULT_STEP,
     DEFAULT_TOL,
-    MAX_INITIAL_OFFSET,
+    check_near_surface,
     RefineResult,
     Stepper,
     _check_settings,
@@ -480,10 +480,12 @@ class QPStepper(Stepper):
             )
         return advanced
 
-    def stopped(self, index: int) -> tuple[str, int | None]:
-        """(status, step at which it stopped) of grasp ``index``."""
-        record = self._record(index)
-        return record.status, record.stopped_at
+    def halted(self, indices: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Grasps whose last step no backend solved: the loop stops them where they are."""
+        return np.array([self._record(int(index)).status != "running" for index in indices], dtype=bool)
+
+    def halt_status(self, index: int) -> str:
+        return self._record(index).status
 
     def details(self, index: int) -> dict[str, Any]:
         """Per-step records of grasp ``index``: binding limits, slack used, solver statistics."""
@@ -538,17 +540,11 @@ def refine_hand_batch(
     chosen_limits = default_limits(hand, surface) if limits is None else list(limits)
     stepper = QPStepper(hand, chosen_limits, solver, settings, record_problems)
     state = stepper.initial_state(initial_configuration)
-    tips = stepper.fingertips(state)
-    distance = surface.signed_distance(tips.reshape(-1, 3)).reshape(tips.shape[:2])
-    far = np.abs(distance) > MAX_INITIAL_OFFSET * scale
-    if np.any(far):
-        grasp, contact = (int(i) for i in np.argwhere(far)[0])
-        raise InvalidInputError(
-            f"fingertip {contact} of configuration {grasp} is {distance[grasp, contact]:.4g} m from the surface "
-            f"(more than {MAX_INITIAL_OFFSET:g} x L = {MAX_INITIAL_OFFSET * scale:.4g} m); start with the "
-            "fingertips on or near the object (e.g. TwoFingerGripper.from_contacts)",
-            "initial_configuration",
-        )
+    check_near_surface(
+        surface, stepper.fingertips(state), scale, "fingertip",
+        "start with the fingertips on or near the object (e.g. TwoFingerGripper.from_contacts)",
+        "initial_configuration",
+    )
     touch = 0.01 * scale if contact_tolerance is None else as_positive(contact_tolerance, "contact_tolerance")
     results = run_refinement(
         surface, stepper, state, law_instance, step=step, max_move=max_move, tol=tol, max_steps=max_steps,
@@ -558,21 +554,7 @@ def refine_hand_batch(
 
 
 def _finish(result: RefineResult, stepper: QPStepper, index: int, surface: Surface, touch: float) -> RefineResult:
-    """Apply the stepper's verdict: cut a stopped grasp's records at its stop, check contact."""
-    status, stopped_at = stepper.stopped(index)
-    if status == "solver_failed" and stopped_at is not None and stopped_at < result.steps:
-        # The loop kept the stopped grasp in place until max_steps: drop those rows.
-        keep = stopped_at + 1
-        result.history = result.history[:keep]
-        result.trajectory = result.trajectory[:keep]
-        if result.configuration is not None:
-            result.configuration = result.configuration[:keep]
-        result.steps = stopped_at
-        result.converged = False
-        result.status = "solver_failed"
-    elif status == "solver_failed":
-        result.converged = False
-        result.status = "solver_failed"
+    """Check that a converged grasp's fingertips really touch the surface."""
     final_config = result.configuration[-1] if result.configuration is not None else None
     if final_config is not None:
         tips = stepper.hand.fingertips(final_config)
