@@ -31,28 +31,47 @@ from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, 
 
 __version__ = "0.1.0"
 
-# The closure module pulls in scipy.spatial (qhull) and LP solvers, about a second of
-# import time: load it on first use so `import graspqp` (and the CLI) start fast.
+# Loaded on first use so that `import graspqp` (and the CLI) start fast: the closure module
+# pulls in scipy.spatial (qhull) and LP solvers, the limits FCL and trimesh.
 _LAZY = {
-    name: "closure"
-    for name in (
-        "ForceClosureBatch",
-        "ForceClosureResult",
-        "HardFinger",
-        "QualityBatch",
-        "QualityResult",
-        "SoftFinger",
-        "closure_backends",
-        "default_closure_backend",
-        "ferrari_canny",
-        "ferrari_canny_batch",
-        "ferrari_canny_from_wrench",
-        "force_closure",
-        "force_closure_batch",
-        "force_closure_from_wrench",
-        "primitive_wrench_matrix",
-        "primitive_wrench_matrix_batch",
-    )
+    **{
+        name: "closure"
+        for name in (
+            "ForceClosureBatch",
+            "ForceClosureResult",
+            "HardFinger",
+            "QualityBatch",
+            "QualityResult",
+            "SoftFinger",
+            "closure_backends",
+            "default_closure_backend",
+            "ferrari_canny",
+            "ferrari_canny_batch",
+            "ferrari_canny_from_wrench",
+            "force_closure",
+            "force_closure_batch",
+            "force_closure_from_wrench",
+            "primitive_wrench_matrix",
+            "primitive_wrench_matrix_batch",
+        )
+    },
+    **{name: "hands" for name in ("Body", "FreeContacts", "Hand", "TwoFingerGripper")},
+    **{
+        name: "limits"
+        for name in (
+            "ApertureLimit",
+            "CollisionLimit",
+            "Constraint",
+            "JointLimit",
+            "Limit",
+            "ObjectObstacle",
+            "StepLimit",
+            "TablePlane",
+            "default_limits",
+        )
+    },
+    **{name: "step" for name in ("QPStepper", "StepSettings", "build_step", "refine_hand", "refine_hand_batch", "solve_step")},
+    **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
 }
 
 
@@ -65,31 +84,45 @@ def __getattr__(name: str):
         return value
     raise AttributeError(f"module 'graspqp' has no attribute {name!r}")
 
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 __all__ = [
+    "ApertureLimit",
     "ApproximateNullSpace",
+    "Body",
     "Box",
     "ClosureSettings",
+    "CollisionLimit",
+    "Constraint",
     "Cylinder",
     "Ellipsoid",
     "ExactNullSpace",
     "ForceClosureBatch",
     "ForceClosureResult",
     "ForceResidual",
+    "FreeContacts",
     "GraspQPError",
     "GraspQPWarning",
+    "Hand",
     "HardFinger",
     "InvalidInputError",
+    "JointLimit",
     "LAWS",
     "Law",
+    "Limit",
     "MeshError",
     "MomentResidual",
     "NoSolutionFound",
+    "ObjectObstacle",
     "OffsetSurface",
     "QPCheck",
     "QPDuals",
     "QPProblem",
     "QPSolution",
     "QPSolver",
+    "QPStepper",
     "QualityBatch",
     "QualityResult",
     "RefineResult",
@@ -98,15 +131,22 @@ __all__ = [
     "SoftFinger",
     "SolverNotAvailable",
     "Sphere",
+    "StepLimit",
+    "StepSettings",
     "Surface",
     "SurfacePoint",
     "Switching",
+    "TablePlane",
     "Tolerance",
+    "TwoFingerGripper",
     "UnknownNameError",
     "available_solvers",
+    "build_step",
+    "bundled_meshes",
     "closure_backends",
     "compute_residuals",
     "default_closure_backend",
+    "default_limits",
     "default_solver",
     "ferrari_canny",
     "ferrari_canny_batch",
@@ -116,12 +156,19 @@ __all__ = [
     "force_closure_from_wrench",
     "force_residual",
     "get_law",
+    "load_mesh",
+    "load_surface",
     "make_solver",
     "moment_residual",
+    "parse_spec",
     "primitive_wrench_matrix",
     "primitive_wrench_matrix_batch",
     "refine",
     "refine_batch",
+    "refine_hand",
+    "refine_hand_batch",
+    "repair_mesh",
     "soften",
     "solve_qp",
+    "solve_step",
 ]
