@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import RESULTS, closure_fractions, closure_markdown, write_results  # noqa: E402
 
 import graspqp as gq  # noqa: E402
+import graspqp.closure  # noqa: E402,F401  (imported here so its ~0.6 s load is not timed as the first law's)
 
 AXIS_NAMES = ("a1 = 1 (shortest)", "a2 = 2", "a3 = 3 (longest)")
 MOMENT_THRESHOLDS = (1e-1, 1e-2, 1e-3)

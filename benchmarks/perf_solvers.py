@@ -27,10 +27,8 @@ Writes benchmarks/results/perf_solvers.md and .json.
 from __future__ import annotations
 
 import argparse
-import importlib.metadata
 import json
 import os
-import platform
 import statistics
 import sys
 import time
@@ -42,6 +40,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _common import machine as common_machine  # noqa: E402
 from graspqp.qp import QPProblem  # noqa: E402
 from graspqp.solvers import available_solvers, default_solver, make_solver  # noqa: E402
 from graspqp.solvers.base import Backend, BackendAnswer  # noqa: E402
@@ -56,8 +55,6 @@ from graspqp.solvers.cvxpy_backend import CvxpyBackend  # noqa: E402
 
 SIZES = ((6, 6), (7, 10), (9, 12))  # (n, rows of G); plus 2n box rows
 RESULTS = ROOT / "benchmarks" / "results"
-PACKAGES = ("numpy", "scipy", "qpsolvers", "daqp", "osqp", "clarabel", "proxsuite", "piqp", "highspy", "quadprog",
-            "cvxpy")
 
 
 class NaiveQpsolvers(Backend):
@@ -82,24 +79,9 @@ class NaiveQpsolvers(Backend):
 
 
 def machine() -> dict:
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    versions = {}
-    for package in PACKAGES:
-        try:
-            versions[package] = importlib.metadata.version(package)
-        except importlib.metadata.PackageNotFoundError:
-            versions[package] = None
-    return {
-        "nproc": os.cpu_count(), "cpu": cpu, "python": platform.python_version(), "platform": platform.platform(),
-        "load_average_at_start": os.getloadavg(), "packages": versions,
-    }
+    """_common.machine() plus the load average at the start (this run's timings are load-sensitive)."""
+    info = common_machine()
+    return {**info, "nproc": info["cores"], "load_average_at_start": os.getloadavg()}
 
 
 RECORDED = ROOT / "benchmarks" / "data" / "step_problems.npz"

@@ -211,7 +211,7 @@ def test_table_rows_per_corner_and_gradient():
         detail = label.split(":")[2] if label.count(":") == 2 else None
         body = bodies[name]
         if detail is None:
-            point_index, function = None, lambda c, n=name: next(
+            function = lambda c, n=name: next(  # noqa: E731
                 b for b in gripper.bodies(c, include_fingertips=True) if b.name == n).lowest_point()[2]
         else:
             index = int(detail[1:])

@@ -124,44 +124,6 @@ class _CylinderField(_Field):
         distance = np.where(outside, out_length, np.maximum(gap_r, gap_z))
         return distance, np.stack([n_r * cx, n_r * cy, n_z], axis=1)
 
-    def signed_point(self, x: Array) -> tuple[float, Array]:
-        """(signed distance, outward normal) of one point (scalar fast path of :meth:`signed`)."""
-        ox, oy, oz = float(x[0] - self.centre[0]), float(x[1] - self.centre[1]), float(x[2] - self.centre[2])
-        radial = math.hypot(ox, oy)
-        cx, cy = (ox / radial, oy / radial) if radial > 1e-300 else (1.0, 0.0)
-        gap_r, gap_z = radial - self.radius, abs(oz) - self.half
-        up = 1.0 if oz >= 0 else -1.0
-        if gap_r > 0 or gap_z > 0:
-            out_r, out_z = max(gap_r, 0.0), max(gap_z, 0.0)
-            length = math.hypot(out_r, out_z)
-            n_r, n_z = out_r / length, out_z / length * up
-            return length, np.array([n_r * cx, n_r * cy, n_z])
-        if gap_r >= gap_z:
-            return gap_r, np.array([cx, cy, 0.0])
-        return gap_z, np.array([0.0, 0.0, up])
-
-    def signed(self, points: Array) -> tuple[Array, Array]:
-        offset = points - self.centre
-        radial = np.hypot(offset[:, 0], offset[:, 1])
-        direction = np.zeros_like(offset)
-        direction[:, 0] = 1.0
-        away = radial > 1e-300
-        direction[away, :2] = offset[away, :2] / radial[away, None]
-        gap_r = radial - self.radius
-        gap_z = np.abs(offset[:, 2]) - self.half
-        up = np.where(offset[:, 2] >= 0, 1.0, -1.0)
-        outside = (gap_r > 0) | (gap_z > 0)
-        out_r, out_z = np.maximum(gap_r, 0.0), np.maximum(gap_z, 0.0)
-        out_length = np.hypot(out_r, out_z)
-        inside_side = gap_r >= gap_z  # nearer the side than a cap (both gaps negative)
-        distance = np.where(outside, out_length, np.maximum(gap_r, gap_z))
-        safe = np.maximum(out_length, 1e-300)
-        n_r = np.where(outside, out_r / safe, np.where(inside_side, 1.0, 0.0))
-        n_z = np.where(outside, out_z / safe, np.where(inside_side, 0.0, 1.0)) * up
-        normal = n_r[:, None] * direction
-        normal[:, 2] = n_z
-        return distance, normal
-
 
 class _BoxField(_Field):
     """Solid axis-aligned box: faces (flat), edges (distance to a line), corners (a point)."""

@@ -49,7 +49,7 @@ from .._validate import as_positive
 from ..errors import InvalidInputError, MeshError
 from ..hands.base import BODY_KINDS, Body
 from ._distance import field_for, polish_box_distance
-from .base import Constraint, Limit, labelled_rows
+from .base import Constraint, Limit
 
 __all__ = [
     "Proximity",
