@@ -16,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._linalg import cross
 from .._validate import as_positive, as_vector
 from ..errors import InvalidInputError
 from .base import Surface, SurfacePoint, tangent_frame
@@ -42,8 +41,8 @@ def _shape_operator_in_frame(
     shape_operator: NDArray[np.float64], tangent1: NDArray[np.float64], tangent2: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """(N, 2, 2) K = Tᵀ S T for (N, 3, 3) ambient shape operators S and tangents T = (t₁, t₂)."""
-    tangents = np.stack([tangent1, tangent2], axis=-1)
-    return np.swapaxes(tangents, 1, 2) @ shape_operator @ tangents
+    rows = np.concatenate((tangent1[:, None], tangent2[:, None]), axis=1)  # (N, 2, 3)
+    return rows @ shape_operator @ np.swapaxes(rows, 1, 2)
 
 
 def _finish(
@@ -352,43 +351,38 @@ class Cylinder(Surface):
 
     def _query(self, points: NDArray[np.float64], hint: NDArray[np.int64] | None) -> SurfacePoint:
         radius, half_height, rho = self.radius, self.height / 2.0, self.fingertip_radius
+        tiny = _ON_SURFACE * max(radius, half_height)
         offset = points - self.center
         radial_length = np.hypot(offset[:, 0], offset[:, 1])
         axial = offset[:, 2]
-        scale = max(radius, half_height)
-        centred = radial_length < _ON_SURFACE * scale
         radial_dir = np.zeros_like(offset)
         radial_dir[:, 0] = 1.0
-        radial_dir[~centred, :2] = offset[~centred, :2] / radial_length[~centred, None]
-        around = cross(np.array([0.0, 0.0, 1.0]), radial_dir)  # ê_θ
-        # Closest point in the (r, z) half-plane: the solid is the rectangle [0, R] x [-h, h].
-        closest_r = np.minimum(radial_length, radius)
-        closest_z = np.clip(axial, -half_height, half_height)
-        gap_r = radial_length - closest_r
-        gap_z = axial - closest_z
-        gap_length = np.hypot(gap_r, gap_z)
-        outside = gap_length > _ON_SURFACE * scale
-        side_depth = radius - radial_length
-        cap_depth = half_height - np.abs(axial)
-        to_side = side_depth <= cap_depth
-        axial_sign = np.where(axial >= 0, 1.0, -1.0)
-        # Normal in (r, z) components.
-        normal_r = np.where(outside, gap_r / np.where(outside, gap_length, 1.0), np.where(to_side, 1.0, 0.0))
-        normal_z = np.where(outside, gap_z / np.where(outside, gap_length, 1.0), np.where(to_side, 0.0, axial_sign))
-        contact_r = np.where(outside, closest_r, np.where(to_side, radius, radial_length))
-        contact_z = np.where(outside, closest_z, np.where(to_side, axial, axial_sign * half_height))
-        distance = np.where(outside, gap_length, -np.minimum(side_depth, cap_depth)) - rho
-        normal = normal_r[:, None] * radial_dir + normal_z[:, None] * np.array([0.0, 0.0, 1.0])
-        contact = contact_r[:, None] * radial_dir
-        contact[:, 2] = contact_z
-        # Curvatures: meridian (in the r-z plane) and circumferential.
-        # cos φ / (R + ρ cos φ) around the axis covers side (φ = 0), caps (φ = ±π/2) and rim.
-        on_rim = outside & (gap_r > _ON_SURFACE * scale) & (np.abs(gap_z) > _ON_SURFACE * scale)
-        meridian_curvature = np.where(on_rim, 1.0 / rho, 0.0)
+        away = radial_length >= tiny
+        radial_dir[away, :2] = offset[away, :2] / radial_length[away, None]
+        # In the (r, z) half-plane the solid is the rectangle [0, R] x [-h, h].
+        gap_r = radial_length - radius
+        gap_z = np.abs(axial) - half_height
+        out_r, out_z = np.maximum(gap_r, 0.0), np.maximum(gap_z, 0.0)
+        out_length = np.hypot(out_r, out_z)
+        outside = out_length > tiny
+        to_side = gap_r >= gap_z  # inside: nearer the side than a cap
+        safe = np.where(outside, out_length, 1.0)
+        normal_r = np.where(outside, out_r / safe, to_side)
+        normal_z = np.where(outside, out_z / safe, ~to_side) * np.where(axial >= 0, 1.0, -1.0)
+        solid_distance = np.where(outside, out_length, np.maximum(gap_r, gap_z))
+        normal = normal_r[:, None] * radial_dir
+        normal[:, 2] = normal_z
+        contact = offset - solid_distance[:, None] * normal  # the closest point of the solid
+        # Curvatures: cos φ / (R + ρ cos φ) around the axis covers side (φ = 0), caps
+        # (φ = ±π/2) and rim; the rim (a torus of tube radius ρ) adds 1/ρ in the meridian.
+        around = np.stack([-radial_dir[:, 1], radial_dir[:, 0], np.zeros_like(axial)], axis=1)  # ê_θ
+        meridian = -normal_z[:, None] * radial_dir
+        meridian[:, 2] = normal_r
+        on_rim = outside & (gap_r > tiny) & (gap_z > tiny)
+        shape_operator = (on_rim / rho)[:, None, None] * (meridian[:, :, None] * meridian[:, None, :])
         circumferential = normal_r / (radius + rho * normal_r)
-        meridian = -normal_z[:, None] * radial_dir + normal_r[:, None] * np.array([0.0, 0.0, 1.0])
-        shape_operator = meridian_curvature[:, None, None] * np.einsum("ni,nj->nij", meridian, meridian)
-        shape_operator += circumferential[:, None, None] * np.einsum("ni,nj->nij", around, around)
+        shape_operator += circumferential[:, None, None] * (around[:, :, None] * around[:, None, :])
+        distance = solid_distance - rho
         return _finish(self.center + contact, normal, rho, distance, shape_operator)
 
     @property

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._linalg import cross, norm
 from .._validate import as_points
 
 __all__ = ["Surface", "SurfacePoint", "tangent_frame"]
@@ -69,30 +68,30 @@ class SurfacePoint:
         return np.stack([self.tangent1, self.tangent2], axis=-1)
 
 
-def tangent_frame(normals: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Right-handed tangents (t₁, t₂) for (N, 3) unit normals, so that t₁ × t₂ = n̂.
+# (e_k × n) = _AXIS_CROSS[k] n: the cross-product matrices of the coordinate axes.
+_AXIS_CROSS = np.array(
+    [
+        [[0.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]],
+        [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
+        [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+    ]
+)
+_AXES = np.eye(3)
 
-    t₁ is the normalized cross product of n̂ with the coordinate axis least aligned with
-    it (never degenerate). The control laws and closure tests are invariant to this
-    choice; tests check that.
+
+def tangent_frame(normals: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Right-handed tangents (t₁, t₂) for (..., 3) unit normals, so that t₁ × t₂ = n̂.
+
+    With e the coordinate axis least aligned with n̂ (never degenerate):
+    t₁ = e × n̂ / ‖e × n̂‖ and t₂ = n̂ × t₁ = (e − n̂ (n̂·e)) / ‖e × n̂‖, ‖e × n̂‖ = √(1 − (n̂·e)²).
+    The control laws and closure tests are invariant to this choice; tests check that.
     """
     normals = np.asarray(normals, dtype=np.float64)
-    nx, ny, nz = normals[..., 0], normals[..., 1], normals[..., 2]
-    ax, ay, az = np.abs(nx), np.abs(ny), np.abs(nz)
-    use_x = (ax <= ay) & (ax <= az)
-    use_y = ~use_x & (ay <= az)
-    zero = np.zeros_like(nx)
-    # e_x × n = (0, -nz, ny); e_y × n = (nz, 0, -nx); e_z × n = (-ny, nx, 0)
-    tangent1 = np.stack(
-        [
-            np.where(use_x, zero, np.where(use_y, nz, -ny)),
-            np.where(use_x, -nz, np.where(use_y, zero, nx)),
-            np.where(use_x, ny, np.where(use_y, -nx, zero)),
-        ],
-        axis=-1,
-    )
-    tangent1 /= norm(tangent1)[..., None]
-    tangent2 = cross(normals, tangent1)
+    axis = np.argmin(np.abs(normals), axis=-1)
+    along = np.take_along_axis(normals, axis[..., None], axis=-1)
+    length = np.sqrt(1.0 - along * along)
+    tangent1 = (_AXIS_CROSS[axis] @ normals[..., None])[..., 0] / length
+    tangent2 = (_AXES[axis] - normals * along) / length
     return tangent1, tangent2
 
 
