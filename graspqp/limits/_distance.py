@@ -28,25 +28,59 @@ Array = NDArray[np.float64]
 __all__ = ["field_for", "polish_box_distance"]
 
 
+Vec = tuple[float, float, float]
+Mat = tuple[float, float, float, float, float, float, float, float, float]  # row-major 3 x 3
+
+_ZERO3x3: Mat = (0.0,) * 9
+
+
 class _Field:
-    """Shared helpers of the distance fields."""
+    """Shared helpers of the distance fields.
+
+    The Newton polish runs on Python floats (:meth:`closest3`, :meth:`hessian3`): on
+    3-vectors each numpy call costs ~1-7 µs, several times the arithmetic. Fields with a
+    closed form implement those two; the array methods :meth:`closest` and
+    :meth:`hessian` wrap them (one formula per field). A field without a scalar form
+    (the ellipsoid) implements the array methods and inherits scalar wrappers of them.
+    """
 
     def signed_point(self, x: Array) -> tuple[float, Array]:
         """(signed distance, outward normal) of one point."""
         values, normals = self.signed(x[None, :])
         return float(values[0]), normals[0]
 
+    def closest3(self, x: Vec) -> Vec:
+        """The object point closest to x, on floats."""
+        return tuple(self.closest(np.array(x)).tolist())  # type: ignore[return-value]
+
+    def hessian3(self, x: Vec, p: Vec, d: float, n: Vec) -> Mat:
+        """The distance field's Hessian at x (p its closest point, d = |x − p|, n̂), row-major."""
+        return tuple(self.hessian(np.array(x), np.array(p), d, np.array(n)).ravel().tolist())  # type: ignore[return-value]
+
+    def closest(self, x: Array) -> Array:
+        return np.array(self.closest3(tuple(x.tolist())))
+
+    def hessian(self, x: Array, p: Array, d: float, n: Array) -> Array:
+        return np.array(self.hessian3(tuple(x.tolist()), tuple(p.tolist()), d, tuple(n.tolist()))).reshape(3, 3)
+
 
 class _SphereField(_Field):
     def __init__(self, centre: Array, radius: float) -> None:
         self.centre, self.radius = centre, radius
+        self._c = tuple(float(v) for v in centre)
 
-    def closest(self, x: Array) -> Array:
-        offset = x - self.centre
-        return self.centre + offset * (self.radius / max(math.sqrt(float(offset @ offset)), 1e-300))
+    def closest3(self, x: Vec) -> Vec:
+        c0, c1, c2 = self._c
+        o0, o1, o2 = x[0] - c0, x[1] - c1, x[2] - c2
+        scale = self.radius / max(math.sqrt(o0 * o0 + o1 * o1 + o2 * o2), 1e-300)
+        return (c0 + o0 * scale, c1 + o1 * scale, c2 + o2 * scale)
 
-    def hessian(self, x: Array, p: Array, d: float, n: Array) -> Array:
-        return (np.eye(3) - np.outer(n, n)) / (d + self.radius)
+    def hessian3(self, x: Vec, p: Vec, d: float, n: Vec) -> Mat:
+        k = 1.0 / (d + self.radius)
+        n0, n1, n2 = n
+        return ((1.0 - n0 * n0) * k, -n0 * n1 * k, -n0 * n2 * k,
+                -n1 * n0 * k, (1.0 - n1 * n1) * k, -n1 * n2 * k,
+                -n2 * n0 * k, -n2 * n1 * k, (1.0 - n2 * n2) * k)
 
     def signed(self, points: Array) -> tuple[Array, Array]:
         offset = points - self.centre
@@ -60,31 +94,40 @@ class _CylinderField(_Field):
 
     def __init__(self, centre: Array, radius: float, height: float) -> None:
         self.centre, self.radius, self.half = centre, radius, height / 2.0
+        self._c = tuple(float(v) for v in centre)
 
-    def closest(self, x: Array) -> Array:
-        offset = x - self.centre
-        radial = math.hypot(offset[0], offset[1])
+    def closest3(self, x: Vec) -> Vec:
+        c0, c1, c2 = self._c
+        o0, o1, o2 = x[0] - c0, x[1] - c1, x[2] - c2
+        radial = math.hypot(o0, o1)
         scale = 1.0 if radial <= self.radius else self.radius / radial
-        axial = min(max(float(offset[2]), -self.half), self.half)
-        return self.centre + np.array([offset[0] * scale, offset[1] * scale, axial])
+        axial = min(max(o2, -self.half), self.half)
+        return (c0 + o0 * scale, c1 + o1 * scale, c2 + axial)
 
-    def hessian(self, x: Array, p: Array, d: float, n: Array) -> Array:
-        offset = x - self.centre
-        radial = math.hypot(offset[0], offset[1])
+    def hessian3(self, x: Vec, p: Vec, d: float, n: Vec) -> Mat:
+        c0, c1, c2 = self._c
+        o0, o1, o2 = x[0] - c0, x[1] - c1, x[2] - c2
+        radial = math.hypot(o0, o1)
         if radial <= 1e-300:
-            return np.zeros((3, 3))
+            return _ZERO3x3
         outside_radially = radial > self.radius
-        beyond_cap = abs(offset[2]) > self.half
-        around = np.array([-offset[1] / radial, offset[0] / radial, 0.0])
-        H = np.zeros((3, 3))
-        if outside_radially:
-            # Distance to the side line or the rim circle: curvature around the axis.
-            H += (float(n[0] * offset[0] + n[1] * offset[1]) / radial / radial) * np.outer(around, around)
-        if outside_radially and beyond_cap:
+        if not outside_radially:
+            return _ZERO3x3
+        # Distance to the side line or the rim circle: curvature around the axis (ê_θ).
+        a0, a1 = -o1 / radial, o0 / radial
+        k = (n[0] * o0 + n[1] * o1) / radial / radial
+        h00, h01, h11 = k * a0 * a0, k * a0 * a1, k * a1 * a1
+        h02 = h12 = h22 = 0.0
+        if abs(o2) > self.half:
             # Rim: distance to a circle also curves in the meridian plane: m = ê_θ × n̂.
-            meridian = np.array([around[1] * n[2], -around[0] * n[2], around[0] * n[1] - around[1] * n[0]])
-            H += np.outer(meridian, meridian) / d
-        return H
+            m0, m1, m2 = a1 * n[2], -a0 * n[2], a0 * n[1] - a1 * n[0]
+            h00 += m0 * m0 / d
+            h01 += m0 * m1 / d
+            h02 += m0 * m2 / d
+            h11 += m1 * m1 / d
+            h12 += m1 * m2 / d
+            h22 += m2 * m2 / d
+        return (h00, h01, h02, h01, h11, h12, h02, h12, h22)
 
     def signed_point(self, x: Array) -> tuple[float, Array]:
         """(signed distance, outward normal) of one point (scalar fast path of :meth:`signed`)."""
@@ -130,18 +173,22 @@ class _BoxField(_Field):
 
     def __init__(self, centre: Array, half: Array) -> None:
         self.centre, self.half = centre, half
+        self._c = tuple(float(v) for v in centre)
+        self._h = tuple(float(v) for v in half)
 
-    def closest(self, x: Array) -> Array:
-        return self.centre + np.clip(x - self.centre, -self.half, self.half)
+    def closest3(self, x: Vec) -> Vec:
+        c, h = self._c, self._h
+        return tuple(c[i] + min(max(x[i] - c[i], -h[i]), h[i]) for i in range(3))  # type: ignore[return-value]
 
-    def hessian(self, x: Array, p: Array, d: float, n: Array) -> Array:
-        offset = x - self.centre
-        clamped = np.abs(offset) > self.half
-        count = int(clamped.sum())
-        if count <= 1:
-            return np.zeros((3, 3))
-        free = np.diag((~clamped).astype(np.float64))  # along an edge, the free axis
-        return (np.eye(3) - np.outer(n, n) - free) / d
+    def hessian3(self, x: Vec, p: Vec, d: float, n: Vec) -> Mat:
+        c, h = self._c, self._h
+        clamped = [abs(x[i] - c[i]) > h[i] for i in range(3)]
+        if sum(clamped) <= 1:
+            return _ZERO3x3
+        # (I − n̂n̂ᵀ − the free axis along an edge) / d.
+        return tuple(  # type: ignore[return-value]
+            ((1.0 if (i == j and clamped[i]) else 0.0) - n[i] * n[j]) / d for i in range(3) for j in range(3)
+        )
 
     def signed(self, points: Array) -> tuple[Array, Array]:
         offset = points - self.centre
@@ -201,6 +248,26 @@ def field_for(shape: Any):
     return None
 
 
+def _solve3(H: list[float], g: list[float]) -> list[float]:
+    """x with H x = g for a row-major 3 x 3 H (Gaussian elimination, partial pivoting)."""
+    rows = [[H[0], H[1], H[2], g[0]], [H[3], H[4], H[5], g[1]], [H[6], H[7], H[8], g[2]]]
+    for column in range(3):
+        pivot = max(range(column, 3), key=lambda r: abs(rows[r][column]))
+        rows[column], rows[pivot] = rows[pivot], rows[column]
+        top = rows[column]
+        for r in range(column + 1, 3):
+            factor = rows[r][column] / top[column]
+            if factor:
+                row = rows[r]
+                for c in range(column, 4):
+                    row[c] -= factor * top[c]
+    x = [0.0, 0.0, 0.0]
+    for r in (2, 1, 0):
+        row = rows[r]
+        x[r] = (row[3] - sum(row[c] * x[c] for c in range(r + 1, 3))) / row[r]
+    return x
+
+
 def polish_box_distance(
     field: Any,
     rotation: Array,
@@ -212,6 +279,10 @@ def polish_box_distance(
 ) -> tuple[float, Array, Array] | None:
     """(d, body point, object point) of a box clear of a convex object, by projected Newton.
 
+    Runs on Python floats (the field's :meth:`_Field.closest3` and
+    :meth:`_Field.hessian3`): a few dozen flops per iteration, where numpy's per-call
+    overhead on 3-vectors cost ~30 µs.
+
     Args:
         field: the object's distance field (:func:`field_for`).
         rotation, translation: the box pose; half: its half side lengths.
@@ -221,63 +292,90 @@ def polish_box_distance(
         the exact pair, or None if the iteration met the object (the box touches or
         penetrates it: the caller keeps FCL's signed answer).
     """
-    low = -half
-    y = np.minimum(np.maximum(rotation.T @ (start - translation), low), half)
-    x = translation + rotation @ y
-    p = field.closest(x)
-    gap = x - p
-    d = math.sqrt(float(gap @ gap))
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation.tolist()
+    t0, t1, t2 = translation.tolist()
+    hi = half.tolist()
+    lo = [-v for v in hi]
+    s0, s1, s2 = start[0] - t0, start[1] - t1, start[2] - t2
+    closest, hessian = field.closest3, field.hessian3
+
+    def clip(values: list[float]) -> list[float]:
+        return [min(max(values[i], lo[i]), hi[i]) for i in range(3)]
+
+    def world(y: list[float]) -> Vec:
+        return (t0 + r00 * y[0] + r01 * y[1] + r02 * y[2],
+                t1 + r10 * y[0] + r11 * y[1] + r12 * y[2],
+                t2 + r20 * y[0] + r21 * y[1] + r22 * y[2])
+
+    y = clip([r00 * s0 + r10 * s1 + r20 * s2, r01 * s0 + r11 * s1 + r21 * s2, r02 * s0 + r12 * s1 + r22 * s2])
+    x = world(y)
+    p = closest(x)
+    gap = (x[0] - p[0], x[1] - p[1], x[2] - p[2])
+    d = math.sqrt(gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2])
     for _ in range(iterations):
         if d <= 1e-12:
             return None
-        n = gap / d
-        gradient = rotation.T @ n
+        n = (gap[0] / d, gap[1] / d, gap[2] / d)
+        gradient = [r00 * n[0] + r10 * n[1] + r20 * n[2],
+                    r01 * n[0] + r11 * n[1] + r21 * n[2],
+                    r02 * n[0] + r12 * n[1] + r22 * n[2]]
         # Coordinates held at a bound by a gradient pushing outwards are fixed.
-        free = [
-            not ((y[i] <= low[i] + 1e-15 and gradient[i] > 0.0) or (y[i] >= half[i] - 1e-15 and gradient[i] < 0.0))
-            for i in range(3)
+        index = [
+            i for i in range(3)
+            if not ((y[i] <= lo[i] + 1e-15 and gradient[i] > 0.0) or (y[i] >= hi[i] - 1e-15 and gradient[i] < 0.0))
         ]
-        count = sum(free)
+        count = len(index)
         if count == 0:
             break
-        H = rotation.T @ field.hessian(x, p, d, n) @ rotation
+        # H = Rᵀ H_world R.
+        w = hessian(x, p, d, n)
+        a = (w[0] * r00 + w[1] * r10 + w[2] * r20, w[0] * r01 + w[1] * r11 + w[2] * r21,
+             w[0] * r02 + w[1] * r12 + w[2] * r22,
+             w[3] * r00 + w[4] * r10 + w[5] * r20, w[3] * r01 + w[4] * r11 + w[5] * r21,
+             w[3] * r02 + w[4] * r12 + w[5] * r22,
+             w[6] * r00 + w[7] * r10 + w[8] * r20, w[6] * r01 + w[7] * r11 + w[8] * r21,
+             w[6] * r02 + w[7] * r12 + w[8] * r22)  # H_world R
+        H = [r00 * a[0] + r10 * a[3] + r20 * a[6], r00 * a[1] + r10 * a[4] + r20 * a[7],
+             r00 * a[2] + r10 * a[5] + r20 * a[8],
+             r01 * a[0] + r11 * a[3] + r21 * a[6], r01 * a[1] + r11 * a[4] + r21 * a[7],
+             r01 * a[2] + r11 * a[5] + r21 * a[8],
+             r02 * a[0] + r12 * a[3] + r22 * a[6], r02 * a[1] + r12 * a[4] + r22 * a[7],
+             r02 * a[2] + r12 * a[5] + r22 * a[8]]
         # Flat directions (a face over a face) have zero curvature and zero gradient: the
         # small ridge only keeps the solve defined there.
         ridge = 1e-9 / max(d, 1e-9)
-        step = np.zeros(3)
+        step = [0.0, 0.0, 0.0]
         if count == 3:
-            H[0, 0] += ridge
-            H[1, 1] += ridge
-            H[2, 2] += ridge
-            step = -np.linalg.solve(H, gradient)
+            H[0] += ridge
+            H[4] += ridge
+            H[8] += ridge
+            step = [-v for v in _solve3(H, gradient)]
+        elif count == 1:
+            i = index[0]
+            step[i] = -gradient[i] / (H[4 * i] + ridge)
         else:
-            index = [i for i in range(3) if free[i]]
-            if count == 1:
-                i = index[0]
-                step[i] = -gradient[i] / (H[i, i] + ridge)
-            else:
-                i, j = index
-                a, b, c = H[i, i] + ridge, H[i, j], H[j, j] + ridge
-                det = a * c - b * b
-                step[i] = -(c * gradient[i] - b * gradient[j]) / det
-                step[j] = -(a * gradient[j] - b * gradient[i]) / det
+            i, j = index
+            a_, b_, c_ = H[4 * i] + ridge, H[3 * i + j], H[4 * j] + ridge
+            det = a_ * c_ - b_ * b_
+            step[i] = -(c_ * gradient[i] - b_ * gradient[j]) / det
+            step[j] = -(a_ * gradient[j] - b_ * gradient[i]) / det
         # Backtracking on the projected step: f is convex, so this terminates.
         scale = 1.0
         for _ in range(40):
-            y_new = np.minimum(np.maximum(y + scale * step, low), half)
-            x_new = translation + rotation @ y_new
-            p_new = field.closest(x_new)
-            gap_new = x_new - p_new
-            d_new = math.sqrt(float(gap_new @ gap_new))
+            y_new = clip([y[0] + scale * step[0], y[1] + scale * step[1], y[2] + scale * step[2]])
+            x_new = world(y_new)
+            p_new = closest(x_new)
+            gap_new = (x_new[0] - p_new[0], x_new[1] - p_new[1], x_new[2] - p_new[2])
+            d_new = math.sqrt(gap_new[0] * gap_new[0] + gap_new[1] * gap_new[1] + gap_new[2] * gap_new[2])
             if d_new <= d + 1e-15:
                 break
             scale *= 0.5
         else:
             break
-        moved = float(np.max(np.abs(y_new - y)))
+        moved = max(abs(y_new[0] - y[0]), abs(y_new[1] - y[1]), abs(y_new[2] - y[2]))
         y, x, p, gap, d = y_new, x_new, p_new, gap_new, d_new
         if moved <= tolerance:
             break
     if d <= 1e-12:
         return None
-    return d, x, p
+    return d, np.array(x), np.array(p)
