@@ -371,7 +371,10 @@ def test_highspy_backend_still_solves_after_another_highs_instance_ran() -> None
         pytest.skip("qpsolvers has no highs backend here")
     from graspqp.closure.backends import highspy_backend
 
-    qpsolvers.solve_qp(np.eye(3), np.ones(3), np.ones((1, 3)), np.ones(1), solver="highs")
+    from scipy import sparse
+
+    qpsolvers.solve_qp(sparse.csc_matrix(np.eye(3)), np.ones(3), sparse.csc_matrix(np.ones((1, 3))), np.ones(1),
+                       solver="highs")
     fresh = highspy_backend.HighspyBackend()  # a new instance after HiGHS has run
     wrench = np.hstack([np.eye(6), -np.eye(6)])
     from graspqp.closure import build_closure_lp
