@@ -102,6 +102,10 @@ class Obstacle(ABC):
     def proximities(self, body: Body, within: float) -> list[Proximity]:
         """The rows' data for ``body``: every distance below ``within`` (m), possibly none."""
 
+    def proximities_of(self, bodies: Sequence[Body], within: float) -> list[list[Proximity]]:
+        """:meth:`proximities` of several bodies at once, in order (obstacles may batch)."""
+        return [self.proximities(body, within) for body in bodies]
+
     @abstractmethod
     def distance(self, body: Body) -> float:
         """The exact signed distance (m) between ``body`` and this obstacle."""
@@ -382,42 +386,70 @@ class ObjectObstacle(Obstacle):
         contact): the closest pair then jumps between the face's corners, and one row for
         the current witness does not stop a rotation from dipping another corner in.
         """
-        centre, radius = body.translation, body.radius
-        candidates = []
-        for piece, bounds in enumerate(self._piece_bounds):
-            # Broad phase: the body's bounding sphere against the piece's bounding box, then
-            # a separating half-space of the (convex) piece.
-            gap = float(np.linalg.norm(centre - np.clip(centre, bounds[0], bounds[1]))) - radius
-            if gap < within and self._lower_bound(body, piece) < within:
-                candidates.append(piece)
-        if not candidates:
-            return []
-        body_object = self._body_object(body)
-        found = []
-        for piece in candidates:
-            distance, body_point, obstacle_point = self._piece_distance(body_object, piece)
-            if self._field is not None and distance > _DEGENERATE:
-                exact = self._refine(body, body_point)
-                if exact is not None:
-                    distance, body_point, obstacle_point = exact
-            if distance >= within:
+        return self.proximities_of((body,), within)[0]
+
+    def proximities_of(self, bodies: Sequence[Body], within: float) -> list[list[Proximity]]:
+        """:meth:`proximities` of several bodies, in order; on a primitive the corner
+        distances of every body are evaluated in one call of the distance field (each
+        call costs tens of µs of numpy overhead whatever the number of points)."""
+        found: list[list[Proximity]] = []
+        # (body index, insert position, label, corners, witness point) of the corner
+        # rows still to evaluate on the primitive.
+        pending: list[tuple[int, int, str, Array, Array]] = []
+        for index, body in enumerate(bodies):
+            rows: list[Proximity] = []
+            found.append(rows)
+            centre, radius = body.translation, body.radius
+            candidates = []
+            for piece, bounds in enumerate(self._piece_bounds):
+                # Broad phase: the body's bounding sphere against the piece's bounding box,
+                # then a separating half-space of the (convex) piece.
+                gap = float(np.linalg.norm(centre - np.clip(centre, bounds[0], bounds[1]))) - radius
+                if gap < within and self._lower_bound(body, piece) < within:
+                    candidates.append(piece)
+            if not candidates:
                 continue
-            label = f"{body.name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
-            normal = self._normal(body_point, obstacle_point, distance, piece)
-            found.append(Proximity(distance, body_point, normal, label))
-            if body.shape != "box":
-                continue
-            corners = body.vertices()
-            values, normals = self._corner_distances(corners, piece)
-            near = values < within
-            if not near.any():
-                continue
-            offsets = corners - body_point
-            # Skip the corner that is the closest pair's witness already (same row twice).
-            near &= np.einsum("ij,ij->i", offsets, offsets) >= 1e-18
-            for index in np.flatnonzero(near):
-                found.append(Proximity(float(values[index]), corners[index], normals[index], f"{label}:c{index}"))
+            body_object = self._body_object(body)
+            for piece in candidates:
+                distance, body_point, obstacle_point = self._piece_distance(body_object, piece)
+                if self._field is not None and distance > _DEGENERATE:
+                    exact = self._refine(body, body_point)
+                    if exact is not None:
+                        distance, body_point, obstacle_point = exact
+                if distance >= within:
+                    continue
+                label = f"{body.name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
+                normal = self._normal(body_point, obstacle_point, distance, piece)
+                rows.append(Proximity(distance, body_point, normal, label))
+                if body.shape != "box":
+                    continue
+                if self._field is not None:
+                    pending.append((index, len(rows), label, body.vertices(), body_point))
+                else:
+                    corners = body.vertices()
+                    values, normals = self._corner_distances(corners, piece)
+                    rows.extend(self._corner_rows(corners, values, normals, within, body_point, label))
+        if pending:
+            values, normals = self._field.signed(np.concatenate([item[3] for item in pending]))
+            # Later insertions first, so the earlier positions stay valid.
+            for number in range(len(pending) - 1, -1, -1):
+                index, position, label, corners, body_point = pending[number]
+                chunk = slice(8 * number, 8 * number + 8)
+                rows = self._corner_rows(corners, values[chunk], normals[chunk], within, body_point, label)
+                found[index][position:position] = rows
         return found
+
+    @staticmethod
+    def _corner_rows(corners: Array, values: Array, normals: Array, within: float, body_point: Array,
+                     label: str) -> list[Proximity]:
+        """The corner rows of a box: each corner closer than ``within``, except the closest
+        pair's witness itself (the same row twice)."""
+        near = values < within
+        if not near.any():
+            return []
+        offsets = corners - body_point
+        near &= np.einsum("ij,ij->i", offsets, offsets) >= 1e-18
+        return [Proximity(float(values[i]), corners[i], normals[i], f"{label}:c{i}") for i in np.flatnonzero(near)]
 
     def approximate_distance(self, body: Body) -> float:
         """Signed distance to the union of the convex pieces (exact for primitives; a lower
@@ -528,11 +560,16 @@ class CollisionLimit(Limit):
     def proximities(self, hand, q: Array, within: float | None = None) -> list[tuple[Body, Proximity]]:
         """Every watched (body, proximity) closer than ``within`` (default the detection distance)."""
         limit = self.detection_distance if within is None else within
+        bodies = hand.bodies(q, include_fingertips=self._needs_fingertips)
+        per_obstacle = []
+        for obstacle in self.obstacles:
+            watched = [body for body in bodies if body.kind in obstacle.watches]
+            per_obstacle.append(dict(zip((body.name for body in watched), obstacle.proximities_of(watched, limit))))
         found = []
-        for body in hand.bodies(q, include_fingertips=self._needs_fingertips):
-            for obstacle in self.obstacles:
-                if body.kind in obstacle.watches:
-                    found.extend((body, proximity) for proximity in obstacle.proximities(body, limit))
+        # Rows body by body, then obstacle by obstacle.
+        for body in bodies:
+            for rows in per_obstacle:
+                found.extend((body, proximity) for proximity in rows.get(body.name, ()))
         return found
 
     def compute(self, hand, q: Array) -> Constraint:
