@@ -18,6 +18,7 @@ vectors: see :meth:`Hand.integrate`). For a configuration it gives
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Sequence
@@ -77,7 +78,8 @@ class Body:
         """Bounding-sphere radius about the centre (metres)."""
         if self.shape == "sphere":
             return float(self.size[0])
-        return float(np.linalg.norm(self.size) / 2.0)
+        e0, e1, e2 = self.size.tolist()
+        return math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) / 2.0
 
 
 class Hand(ABC):

@@ -38,6 +38,7 @@ by the least amount possible (:mod:`graspqp.step`) and reports it, instead of fa
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
@@ -141,11 +142,15 @@ class TablePlane(Obstacle):
 
     def proximities(self, body: Body, within: float) -> list[Proximity]:
         if body.shape == "sphere":
+            if float(body.translation[2]) - float(body.size[0]) - self.height >= within:
+                return []  # the same test as below, without building the point
             bottom = body.lowest_point()
             gap = float(bottom[2] - self.height)
             return [Proximity(gap, bottom, self._UP, f"{body.name}/{self.name}")] if gap < within else []
         # The lowest corner is at z_c − Σ hᵢ |Rzᵢ|: most bodies are far above the table.
-        lowest = float(body.translation[2] - np.abs(body.rotation[2]) @ (body.size / 2.0))
+        r0, r1, r2 = body.rotation[2].tolist()
+        e0, e1, e2 = body.size.tolist()
+        lowest = float(body.translation[2]) - (abs(r0) * (e0 / 2.0) + abs(r1) * (e1 / 2.0) + abs(r2) * (e2 / 2.0))
         if lowest - self.height >= within:
             return []
         corners = body.vertices()
@@ -251,6 +256,7 @@ class ObjectObstacle(Obstacle):
             self._piece_bounds = [bounds]
             self._piece_centres = [centre]
             self.kind = "primitive"
+            self._piece_limits = self._limits_of(self._piece_bounds)
             return
         mesh = getattr(shape, "mesh", shape)
         if not hasattr(mesh, "vertices") or not hasattr(mesh, "faces"):
@@ -275,6 +281,12 @@ class ObjectObstacle(Obstacle):
             self._piece_bounds.append(np.stack([vertices.min(axis=0), vertices.max(axis=0)]))
             self._piece_centres.append(vertices.mean(axis=0))
         self.kind = "mesh"
+        self._piece_limits = self._limits_of(self._piece_bounds)
+
+    @staticmethod
+    def _limits_of(bounds: list[Array]) -> list[tuple[list[float], list[float]]]:
+        """The pieces' bounding boxes as float lists (the broad phase runs on floats)."""
+        return [(low.tolist(), high.tolist()) for low, high in bounds]
 
     @classmethod
     def from_surface(cls, surface: Any, **options: Any) -> "ObjectObstacle":
@@ -361,7 +373,11 @@ class ObjectObstacle(Obstacle):
             value, normal = self._field.signed_point(centre)
             if body.shape == "sphere":
                 return value - float(body.size[0])
-            return value - float(np.abs(normal @ body.rotation) @ (body.size / 2.0))
+            n0, n1, n2 = normal.tolist()
+            (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = body.rotation.tolist()
+            e0, e1, e2 = body.size.tolist()
+            return value - 0.5 * (e0 * abs(n0 * r00 + n1 * r10 + n2 * r20) + e1 * abs(n0 * r01 + n1 * r11 + n2 * r21)
+                                  + e2 * abs(n0 * r02 + n1 * r12 + n2 * r22))
         normals, offsets = self._piece_planes[piece]
         if body.shape == "sphere":
             support = np.full(normals.shape[0], float(body.size[0]))
@@ -399,12 +415,13 @@ class ObjectObstacle(Obstacle):
         for index, body in enumerate(bodies):
             rows: list[Proximity] = []
             found.append(rows)
-            centre, radius = body.translation, body.radius
+            centre, radius = body.translation.tolist(), body.radius
             candidates = []
-            for piece, bounds in enumerate(self._piece_bounds):
+            for piece, (low, high) in enumerate(self._piece_limits):
                 # Broad phase: the body's bounding sphere against the piece's bounding box,
                 # then a separating half-space of the (convex) piece.
-                gap = float(np.linalg.norm(centre - np.clip(centre, bounds[0], bounds[1]))) - radius
+                outside = [c - min(max(c, lo), hi) for c, lo, hi in zip(centre, low, high)]
+                gap = math.sqrt(outside[0] * outside[0] + outside[1] * outside[1] + outside[2] * outside[2]) - radius
                 if gap < within and self._lower_bound(body, piece) < within:
                     candidates.append(piece)
             if not candidates:
@@ -430,26 +447,36 @@ class ObjectObstacle(Obstacle):
                     values, normals = self._corner_distances(corners, piece)
                     rows.extend(self._corner_rows(corners, values, normals, within, body_point, label))
         if pending:
-            values, normals = self._field.signed(np.concatenate([item[3] for item in pending]))
+            corners = np.concatenate([item[3] for item in pending])
+            witnesses = np.repeat(np.array([item[4] for item in pending]), 8, axis=0)
+            values, normals = self._field.signed(corners)
+            rows_by_body: dict[int, list[Proximity]] = {}
+            for i in self._near_corners(corners, values, within, witnesses).tolist():
+                number, corner = divmod(i, 8)
+                rows_by_body.setdefault(number, []).append(
+                    Proximity(float(values[i]), corners[i], normals[i], f"{pending[number][2]}:c{corner}"))
             # Later insertions first, so the earlier positions stay valid.
-            for number in range(len(pending) - 1, -1, -1):
-                index, position, label, corners, body_point = pending[number]
-                chunk = slice(8 * number, 8 * number + 8)
-                rows = self._corner_rows(corners, values[chunk], normals[chunk], within, body_point, label)
-                found[index][position:position] = rows
+            for number in sorted(rows_by_body, reverse=True):
+                index, position = pending[number][0], pending[number][1]
+                found[index][position:position] = rows_by_body[number]
         return found
+
+    @staticmethod
+    def _near_corners(corners: Array, values: Array, within: float, witnesses: Array) -> Array:
+        """Indices of the corners closer than ``within``, except each closest pair's witness
+        itself (the same row twice)."""
+        near = values < within
+        offsets = corners - witnesses
+        near &= np.einsum("ij,ij->i", offsets, offsets) >= 1e-18
+        return np.flatnonzero(near)
 
     @staticmethod
     def _corner_rows(corners: Array, values: Array, normals: Array, within: float, body_point: Array,
                      label: str) -> list[Proximity]:
         """The corner rows of a box: each corner closer than ``within``, except the closest
         pair's witness itself (the same row twice)."""
-        near = values < within
-        if not near.any():
-            return []
-        offsets = corners - body_point
-        near &= np.einsum("ij,ij->i", offsets, offsets) >= 1e-18
-        return [Proximity(float(values[i]), corners[i], normals[i], f"{label}:c{i}") for i in np.flatnonzero(near)]
+        near = ObjectObstacle._near_corners(corners, values, within, body_point)
+        return [Proximity(float(values[i]), corners[i], normals[i], f"{label}:c{i}") for i in near.tolist()]
 
     def approximate_distance(self, body: Body) -> float:
         """Signed distance to the union of the convex pieces (exact for primitives; a lower
