@@ -382,3 +382,17 @@ def test_highspy_backend_still_solves_after_another_highs_instance_ran() -> None
     answer = fresh.solve(build_closure_lp(wrench))
     assert answer.optimal, answer.status
     assert np.isclose(answer.x[-1], 1 / 12, atol=1e-9)  # t* of W = [I, -I]
+
+
+def test_nearly_rank_deficient_grasp_gets_a_certified_verdict_not_an_error() -> None:
+    """Two contacts on one face, normals 1e-3 rad apart: the LP needs weights ~10², its gap
+    stays above 1e-7 on every backend, but the dual bound certifies t* < 0 (not closure).
+    (Found on refined grasps of the cracker-box scan; it used to raise NoSolutionFound.)"""
+    points = np.array([[0.0, 0.0, 0.1], [0.03, 0.02, 0.1]])
+    normals = np.array([[0.0, 0.0, 1.0], [1e-3, 0.0, 1.0]])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    result = force_closure(points, normals, mu=0.5, contact="soft", center=(0.0, 0.0, 0.0), characteristic_length=0.15)
+    assert result.rank == 6 and not result.is_force_closure
+    assert result.status == "margin_not_positive"
+    assert result.residuals.gap > 1e-7  # not closed to the absolute tolerance...
+    assert result.margin + result.residuals.gap < 0  # ...but the dual bound decides it

@@ -19,7 +19,8 @@ from ._inputs import validate_grasps
 from .backends import LPAnswer, backend_order, get_backend
 from .contacts import DEFAULT_EDGES, ContactModel, contact_model
 from .lp import RANK_RTOL, build_closure_lp, closure_lp_unchecked, equilibrium_feasible_given_rank, reduce_rows, wrench_ranks
-from .recheck import RECHECK_TOL, LPResiduals, recheck_answers, RESIDUAL_NAMES
+from .recheck import RECHECK_TOL, RESIDUAL_NAMES, LPResiduals, recheck_answers
+from .recheck import accepted as answers_accepted
 from .results import ForceClosureBatch, ForceClosureResult
 from .wrench import wrench_matrix
 
@@ -115,7 +116,7 @@ def force_closure_from_wrenches(
                 duals[j] = answer.bound_duals
             claimed[j] = answer.optimal
         certified, rows = recheck_answers(lp_wrench[pending], x, duals)
-        accepted = claimed & (rows.max(axis=1) <= RECHECK_TOL)  # NaN compares False
+        accepted = claimed & answers_accepted(certified, rows, margin_tol)
         done = pending[accepted]
         margin[done] = certified[accepted]
         residuals[done] = rows[accepted]

@@ -14,6 +14,14 @@ reports, the answer is accepted only if every residual below is ≤ :data:`RECHE
 
 Together they certify t* to within the tolerance, so a solver that says "optimal" on a
 wrong (infeasible or sub-optimal) point is caught. The certified margin is min λ.
+
+:func:`accepted` turns the residuals into a yes/no. The feasibility residuals (the first
+five) must always pass. The gap must pass relative to max(1, |min λ|) — except where the
+verdict is certified anyway: a feasible primal point with min λ > margin tolerance proves
+force closure (t* ≥ min λ), and a feasible dual with bound min λ + gap ≤ margin tolerance
+proves its absence (t* ≤ z). Nearly rank-deficient grasps (two contacts on one face) have
+LPs with weights of order 10³ whose gap no solver closes to 1e-7, although every backend
+agrees on the verdict; this keeps them decidable without trusting any solver's flag.
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["RECHECK_TOL", "RESIDUAL_NAMES", "LPResiduals", "recheck_answers"]
+__all__ = ["RECHECK_TOL", "RESIDUAL_NAMES", "LPResiduals", "accepted", "recheck_answers"]
 
 RECHECK_TOL = 1e-7
 """Largest accepted residual (W is dimensionless with entries of order 1)."""
@@ -93,6 +101,15 @@ def recheck_answers(
     residuals[:, 4] = dual
     residuals[:, 5] = np.abs(yz[:, -1] - margin)
     return margin, residuals
+
+
+def accepted(margin: NDArray[np.float64], residuals: NDArray[np.float64], margin_tol: float) -> NDArray[np.bool_]:
+    """(n,) which answers certify their verdict (module docstring); NaN residuals fail."""
+    feasible = residuals[:, :5].max(axis=1) <= RECHECK_TOL
+    gap = residuals[:, 5]
+    exact = gap <= RECHECK_TOL * np.maximum(1.0, np.abs(margin))
+    decided = (margin > margin_tol) | (margin + gap <= margin_tol)
+    return feasible & (exact | decided)
 
 
 def _least_squares_normal(fit: NDArray[np.float64], s: NDArray[np.float64]) -> NDArray[np.float64]:
