@@ -214,6 +214,32 @@ def _raise_first_bad(P: Array, q: Array, G: Array | None, h: Array | None, A: Ar
 # --------------------------------------------------------------------------- the problem
 
 
+def _stack(P: Array, q: Array, G: Array | None, h: Array | None, A: Array | None, b: Array | None,
+           lb: Array | None, ub: Array | None) -> tuple[Array, Array, Array, int, int, int]:
+    """(M = [P; qᵀ; C], lo, up, n_box, n_ineq, n_eq) of converted arrays (:class:`StackedRows`)."""
+    n = P.shape[0]
+    m = 0 if G is None else G.shape[0]
+    p = 0 if A is None else A.shape[0]
+    n_box = n if (lb is not None or ub is not None) else 0
+    blocks, lows, ups = [P, q[None, :]], [], []
+    if n_box:
+        blocks.append(_identity(n))
+        lows.append(lb if lb is not None else _constant(-math.inf, n))
+        ups.append(ub if ub is not None else _constant(math.inf, n))
+    if m:
+        blocks.append(G)
+        lows.append(_constant(-math.inf, m))
+        ups.append(h)
+    if p:
+        blocks.append(A)
+        lows.append(b)
+        ups.append(b)
+    M = np.concatenate(blocks)
+    lo = np.concatenate(lows) if lows else np.empty(0)
+    up = np.concatenate(ups) if ups else np.empty(0)
+    return M, lo, up, n_box, m, p
+
+
 class StackedRows(NamedTuple):
     """All constraints of a problem as ``lo ≤ C x ≤ up`` (rows: box, G, A), plus [P; qᵀ; C].
 
@@ -296,25 +322,7 @@ class QPProblem:
             if not all(isinstance(label, str) for label in labels):
                 raise InvalidInputError("row_labels must be strings", "row_labels")
 
-        m = 0 if G is None else G.shape[0]
-        p = 0 if A is None else A.shape[0]
-        n_box = n if (lb is not None or ub is not None) else 0
-        blocks, lows, ups = [P, q[None, :]], [], []
-        if n_box:
-            blocks.append(_identity(n))
-            lows.append(lb if lb is not None else _constant(-math.inf, n))
-            ups.append(ub if ub is not None else _constant(math.inf, n))
-        if m:
-            blocks.append(G)
-            lows.append(_constant(-math.inf, m))
-            ups.append(h)
-        if p:
-            blocks.append(A)
-            lows.append(b)
-            ups.append(b)
-        M = np.concatenate(blocks)
-        lo = np.concatenate(lows) if lows else np.empty(0)
-        up = np.concatenate(ups) if ups else np.empty(0)
+        M, lo, up, n_box, m, p = _stack(P, q, G, h, A, b, lb, ub)
 
         # Two reductions validate everything: [P; q; G; A] must be finite, and
         # min(up - lo) >= 0 fails (is NaN or negative) exactly when a bound is NaN, b is
@@ -332,6 +340,12 @@ class QPProblem:
             if asymmetry > 1e-10 * max(1.0, float(np.max(np.abs(P)))):
                 raise InvalidInputError(f"P must be symmetric; max |P - Pᵀ| = {asymmetry:.3g} (pass (P + P.T) / 2)", "P")
             M[:n] = 0.5 * (P + P.T)  # rounding-level asymmetry: solvers disagree on which half they read
+        self._set(M, lo, up, n_box, m, p, G, h, A, b, lb, ub, labels)
+
+    def _set(self, M: Array, lo: Array, up: Array, n_box: int, m: int, p: int, G: Array | None, h: Array | None,
+             A: Array | None, b: Array | None, lb: Array | None, ub: Array | None,
+             labels: tuple[str, ...] | None) -> None:
+        n = M.shape[1]
         setattr_ = object.__setattr__
         setattr_(self, "P", M[:n])
         setattr_(self, "q", M[n])
@@ -343,6 +357,42 @@ class QPProblem:
         setattr_(self, "ub", ub)
         setattr_(self, "row_labels", labels)
         setattr_(self, "stacked", StackedRows(M, M[n + 1 :], lo, up, n_box, m, p))
+
+    @classmethod
+    def trusted(
+        cls,
+        P: Array,
+        q: Array,
+        G: Array | None = None,
+        h: Array | None = None,
+        *,
+        lb: Array | None = None,
+        ub: Array | None = None,
+        row_labels: tuple[str, ...] | None = None,
+    ) -> "QPProblem":
+        """The same problem as ``QPProblem(P, q, G, h, lb=lb, ub=ub, row_labels=row_labels)``,
+        built without validating its arguments (no equality rows).
+
+        Only for arrays a graspqp builder made itself: float64 arrays of the right
+        shapes, P symmetric up to rounding, ``row_labels`` a tuple with one string per row
+        of G. Their conversions and shape checks are skipped (about half of the
+        constructor's cost, ~10 µs on a step QP); the two reductions that catch bad
+        *values* still run — NaN or infinite P, q, G, NaN or −inf in h, lb > ub — and on
+        failure the validating constructor is called, which raises its usual
+        :class:`~graspqp.errors.InvalidInputError`. A rounding-level asymmetric P is
+        symmetrized the same way, so the stacked form is identical; nothing changes for
+        the solvers or for the re-check of their answers, which every solve still runs.
+        """
+        M, lo, up, n_box, m, p = _stack(P, q, G, h, None, None, lb, ub)
+        with np.errstate(invalid="ignore"):
+            bounds_ok = float((up - lo).min()) >= 0.0 if lo.size else True
+        if not (bounds_ok and _isfinite(float(_add_reduce(M, axis=None)))):
+            return cls(P, q, G, h, lb=lb, ub=ub, row_labels=row_labels)  # raises, naming the argument
+        if (P != P.T).any():
+            return cls(P, q, G, h, lb=lb, ub=ub, row_labels=row_labels)  # the constructor's symmetry check
+        self = object.__new__(cls)
+        self._set(M, lo, up, n_box, m, p, G, h, None, None, lb, ub, row_labels)
+        return self
 
     stacked: StackedRows = field(init=False, repr=False)
 

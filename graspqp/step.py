@@ -213,14 +213,14 @@ def _build(
 ) -> tuple[QPProblem, StepMetadata]:
     """build_step on validated arrays (the stepper's fast path)."""
     n = hand.dof
-    J = hand.jacobian(q)
+    J = hand._jacobian(q)
     tangent = desired.reshape(-1)
     target = tangent - settings.normal_gain * (distance[:, None] * normals).reshape(-1)
     P = J.T @ J
     if settings.damping:
         P[np.diag_indices(n)] += settings.damping * hand.step_metric
     if settings.null_damping:
-        basis = hand.null_space(q)
+        basis = hand._null_space(q)
         if basis.shape[1]:
             P += settings.null_damping * (basis @ basis.T)
     linear = -(J.T @ target)
@@ -236,10 +236,13 @@ def _build(
     has_box = bool(np.isfinite(box.lower).any() or np.isfinite(box.upper).any())
     lower = box.lower if has_box else None
     upper = box.upper if has_box else None
+    # Arrays built here (float64, right shapes, symmetric P): the trusted constructor skips
+    # their conversions but still rejects bad values; every answer is re-checked as usual.
     if constraint.rows:
-        problem = QPProblem(P, linear, constraint.G, constraint.h, lb=lower, ub=upper, row_labels=constraint.labels)
+        problem = QPProblem.trusted(P, linear, constraint.G, constraint.h, lb=lower, ub=upper,
+                                    row_labels=constraint.labels)
     else:
-        problem = QPProblem(P, linear, lb=lower, ub=upper)
+        problem = QPProblem.trusted(P, linear, lb=lower, ub=upper)
     # A row met to within rounding (a pair resting exactly at d_safe) is not a conflict.
     violated = np.flatnonzero(constraint.softenable & (constraint.h < -_MET))
     metadata = StepMetadata(n, J, target, tangent, constraint, box, tuple(int(i) for i in violated), settings,

@@ -146,6 +146,15 @@ class Hand(ABC):
         """
         return np.ones(self.dof)
 
+    def _jacobian(self, q: Array) -> Array:
+        """:meth:`jacobian` of a configuration the caller has validated ((n,) float64,
+        finite): the step builder's fast path. Hands may skip their checks here."""
+        return self.jacobian(q)
+
+    def _null_space(self, q: Array) -> Array:
+        """:meth:`null_space` of a validated configuration (see :meth:`_jacobian`)."""
+        return self.null_space(q)
+
     def null_space(self, q: ArrayLike) -> Array:
         """(n, r) orthonormal basis of the steps that leave every fingertip in place (J N = 0).
 

@@ -247,8 +247,10 @@ class TwoFingerGripper(Hand):
 
     def null_space(self, q: ArrayLike) -> Array:
         """(7, 1): the spin (v, ω, Δa) = (0, ŷ, 0) about the fingertip line (p is on it)."""
-        array = self.check_configuration(q)
-        _, R, _ = self._split(array)
+        return self._null_space(self.check_configuration(q))
+
+    def _null_space(self, q: Array) -> Array:
+        _, R, _ = self._split(q)
         basis = np.zeros((7, 1))
         basis[3:6, 0] = R[:, 1]
         return basis

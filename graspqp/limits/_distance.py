@@ -296,19 +296,14 @@ def polish_box_distance(
     t0, t1, t2 = translation.tolist()
     hi = half.tolist()
     lo = [-v for v in hi]
-    s0, s1, s2 = start[0] - t0, start[1] - t1, start[2] - t2
+    h0, h1, h2 = hi
+    s0, s1, s2 = (start - translation).tolist()
     closest, hessian = field.closest3, field.hessian3
-
-    def clip(values: list[float]) -> list[float]:
-        return [min(max(values[i], lo[i]), hi[i]) for i in range(3)]
-
-    def world(y: list[float]) -> Vec:
-        return (t0 + r00 * y[0] + r01 * y[1] + r02 * y[2],
-                t1 + r10 * y[0] + r11 * y[1] + r12 * y[2],
-                t2 + r20 * y[0] + r21 * y[1] + r22 * y[2])
-
-    y = clip([r00 * s0 + r10 * s1 + r20 * s2, r01 * s0 + r11 * s1 + r21 * s2, r02 * s0 + r12 * s1 + r22 * s2])
-    x = world(y)
+    y = [min(max(r00 * s0 + r10 * s1 + r20 * s2, -h0), h0), min(max(r01 * s0 + r11 * s1 + r21 * s2, -h1), h1),
+         min(max(r02 * s0 + r12 * s1 + r22 * s2, -h2), h2)]
+    x = (t0 + r00 * y[0] + r01 * y[1] + r02 * y[2],
+         t1 + r10 * y[0] + r11 * y[1] + r12 * y[2],
+         t2 + r20 * y[0] + r21 * y[1] + r22 * y[2])
     p = closest(x)
     gap = (x[0] - p[0], x[1] - p[1], x[2] - p[2])
     d = math.sqrt(gap[0] * gap[0] + gap[1] * gap[1] + gap[2] * gap[2])
@@ -362,8 +357,13 @@ def polish_box_distance(
         # Backtracking on the projected step: f is convex, so this terminates.
         scale = 1.0
         for _ in range(40):
-            y_new = clip([y[0] + scale * step[0], y[1] + scale * step[1], y[2] + scale * step[2]])
-            x_new = world(y_new)
+            y0 = min(max(y[0] + scale * step[0], -h0), h0)
+            y1 = min(max(y[1] + scale * step[1], -h1), h1)
+            y2 = min(max(y[2] + scale * step[2], -h2), h2)
+            y_new = [y0, y1, y2]
+            x_new = (t0 + r00 * y0 + r01 * y1 + r02 * y2,
+                     t1 + r10 * y0 + r11 * y1 + r12 * y2,
+                     t2 + r20 * y0 + r21 * y1 + r22 * y2)
             p_new = closest(x_new)
             gap_new = (x_new[0] - p_new[0], x_new[1] - p_new[1], x_new[2] - p_new[2])
             d_new = math.sqrt(gap_new[0] * gap_new[0] + gap_new[1] * gap_new[1] + gap_new[2] * gap_new[2])
