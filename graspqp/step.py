@@ -466,7 +466,8 @@ class QPStepper(Stepper):
         record.fell_back += outcome.fell_back
         if self.record_problems:
             record.problems.append(outcome.problem)
-        return self.hand.integrate(q, outcome.dq)
+        # q is the loop's own state and dq a re-checked (finite) step: no need to validate.
+        return self.hand._integrate_checked(q, outcome.dq)
 
     def advance(
         self,

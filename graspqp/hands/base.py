@@ -155,6 +155,11 @@ class Hand(ABC):
         """:meth:`null_space` of a validated configuration (see :meth:`_jacobian`)."""
         return self.null_space(q)
 
+    def _integrate_checked(self, q: Array, dq: Array) -> Array:
+        """:meth:`integrate` of a validated (n,) configuration and step (the stepper's
+        fast path; see :meth:`_jacobian`)."""
+        return self.integrate(q, dq)
+
     def null_space(self, q: ArrayLike) -> Array:
         """(n, r) orthonormal basis of the steps that leave every fingertip in place (J N = 0).
 

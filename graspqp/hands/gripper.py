@@ -260,6 +260,9 @@ class TwoFingerGripper(Hand):
         step = self.check_step(dq)
         return self._integrate(array, step)
 
+    def _integrate_checked(self, q: Array, dq: Array) -> Array:
+        return self._integrate(q, dq)
+
     @staticmethod
     def _integrate(q: Array, dq: Array) -> Array:
         if q.ndim == 1 and dq.ndim == 1:

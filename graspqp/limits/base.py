@@ -19,6 +19,7 @@ violation, and only those rows can make the step QP infeasible, so only those ar
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Iterable, Sequence
@@ -133,15 +134,17 @@ class Box:
     @staticmethod
     def intersect(boxes: "Sequence[Box]", dof: int) -> "Box":
         """The intersection of several boxes, each side labelled by the tighter one."""
-        lower, upper = np.full(dof, -np.inf), np.full(dof, np.inf)
+        # On Python floats: a handful of entries, where numpy's per-element indexing costs more.
+        lower, upper = [-math.inf] * dof, [math.inf] * dof
         lower_labels, upper_labels = [""] * dof, [""] * dof
         for box in boxes:
+            box_lower, box_upper = box.lower.tolist(), box.upper.tolist()
             for j in range(dof):
-                if box.lower[j] > lower[j]:
-                    lower[j], lower_labels[j] = box.lower[j], box.lower_labels[j]
-                if box.upper[j] < upper[j]:
-                    upper[j], upper_labels[j] = box.upper[j], box.upper_labels[j]
-        return Box(lower, upper, tuple(lower_labels), tuple(upper_labels))
+                if box_lower[j] > lower[j]:
+                    lower[j], lower_labels[j] = box_lower[j], box.lower_labels[j]
+                if box_upper[j] < upper[j]:
+                    upper[j], upper_labels[j] = box_upper[j], box.upper_labels[j]
+        return Box(np.array(lower), np.array(upper), tuple(lower_labels), tuple(upper_labels))
 
 
 class Limit(ABC):

@@ -318,7 +318,7 @@ class ObjectObstacle(Obstacle):
 
     def _body_object(self, body: Body):
         fcl = _fcl()
-        key = (body.name, body.shape, tuple(float(v) for v in body.size))
+        key = (body.name, body.shape, body.size.tobytes())
         cached = self._body_objects.get(key)
         if cached is None:
             geometry = fcl.Sphere(float(body.size[0])) if body.shape == "sphere" else fcl.Box(*body.size)
@@ -330,7 +330,8 @@ class ObjectObstacle(Obstacle):
 
     def _normal(self, body_point: Array, obstacle_point: Array, distance: float, piece: int) -> Array:
         gap = body_point - obstacle_point
-        if abs(distance) > _DEGENERATE and np.linalg.norm(gap) > _DEGENERATE:
+        g0, g1, g2 = gap.tolist()
+        if abs(distance) > _DEGENERATE and math.sqrt(g0 * g0 + g1 * g1 + g2 * g2) > _DEGENERATE:
             return gap / distance
         # Touching: the witness points coincide. The object's outward normal there is the
         # direction of increasing distance.
@@ -603,15 +604,19 @@ class CollisionLimit(Limit):
         found = self.proximities(hand, q)
         if not found:
             return Constraint(np.zeros((0, hand.dof)), np.zeros(0), (), np.zeros(0, dtype=bool), {"distances": {}})
-        names = [body.name for body, _ in found]
-        points = np.array([proximity.point for _, proximity in found])
-        normals = np.array([proximity.normal for _, proximity in found])
-        gradients = hand.point_gradients(q, names, points, normals)
-        distance = np.array([proximity.distance for _, proximity in found])
-        margin = np.array([self.safety_distance[body.kind] for body, _ in found])
-        labels = tuple(f"collision:{proximity.label}" for _, proximity in found)
-        return Constraint(-gradients, self.gain * (distance - margin), labels, np.ones(len(found), dtype=bool),
-                          {"distances": dict(zip(labels, distance.tolist()))})
+        names, points, normals, distances, margins, labels = [], [], [], [], [], []
+        for body, proximity in found:
+            names.append(body.name)
+            points.append(proximity.point)
+            normals.append(proximity.normal)
+            distances.append(proximity.distance)
+            margins.append(self.safety_distance[body.kind])
+            labels.append(f"collision:{proximity.label}")
+        gradients = hand.point_gradients(q, names, np.array(points), np.array(normals))
+        distance = np.array(distances)
+        labels_tuple = tuple(labels)
+        return Constraint(-gradients, self.gain * (distance - np.array(margins)), labels_tuple,
+                          np.ones(len(found), dtype=bool), {"distances": dict(zip(labels_tuple, distances))})
 
     def clearances(self, hand, q: ArrayLike, exact: bool = True) -> dict[str, float]:
         """Signed distance of every watched (body, obstacle) pair at q, however far.

@@ -52,13 +52,21 @@ class JointLimit(Limit):
         return labelled_rows(rows, hand.dof, softenable=False)
 
     def box(self, hand, q: Array) -> Box:
-        values = hand.coordinates(q)
-        lower, upper = hand.lower, hand.upper
-        with np.errstate(invalid="ignore"):
-            high = np.where(np.isfinite(upper), np.maximum(self.gain * (upper - values), 0.0), np.inf)
-            low = np.where(np.isfinite(lower), -np.maximum(self.gain * (values - lower), 0.0), -np.inf)
-        labels = self._labels(hand)
-        return Box(low, high, labels[0], labels[1])
+        values = hand.coordinates(q)  # finite: an infinite bound stays infinite below
+        lower, upper, lower_labels, upper_labels = self._bounds(hand)
+        high = np.maximum(self.gain * (upper - values), 0.0)
+        low = -np.maximum(self.gain * (values - lower), 0.0)
+        return Box(low, high, lower_labels, upper_labels)
+
+    def _bounds(self, hand) -> tuple[Array, Array, tuple[str, ...], tuple[str, ...]]:
+        """(lower, upper, their labels) of ``hand``, kept for the last hand asked about:
+        the bounds of a hand do not change, and this runs every control step."""
+        cached = getattr(self, "_bounds_cache", None)
+        if cached is None or cached[0] is not hand:
+            lower_labels, upper_labels = self._labels(hand)
+            cached = (hand, (hand.lower, hand.upper, lower_labels, upper_labels))
+            self._bounds_cache = cached
+        return cached[1]
 
     def _labels(self, hand) -> tuple[tuple[str, ...], tuple[str, ...]]:
         cached = getattr(self, "_label_cache", None)
