@@ -18,7 +18,7 @@ Measured in one run, on this machine:
 Targets (issue 3): the default backend ≤ 60 µs build+solve; the whole gripper step
 ≤ 150 µs median; the naive cvxpy path ≥ 20x slower than the default.
 
-Run: ``python benchmarks/perf_step.py`` (about two minutes on 2 cores).
+Run: ``python benchmarks/perf_step.py`` (about one minute on 2 cores).
 """
 
 from __future__ import annotations
@@ -125,8 +125,12 @@ def whole_step_timings(surface, gripper, limits, configurations: Sequence[np.nda
         outcome = solve_step(problem, metadata, solver)
         parts["sense"].append(median_of(lambda: runner.sense(q), repeats))
         parts["build"].append(median_of(lambda: runner.build(q, sensed), repeats))
-        parts["solve"].append(median_of(lambda: solve_step(problem, metadata, solver), repeats))
-        parts["integrate"].append(median_of(lambda: gripper.integrate(q, outcome.dq), repeats))
+        # A fresh problem per solve, as in the loop: the re-check caches per-problem scales
+        # and labels, so re-solving one problem object would time less than a step pays.
+        fresh = iter([runner.build(q, sensed) for _ in range(repeats)])
+        parts["solve"].append(median_of(lambda: solve_step(*next(fresh), solver), repeats))
+        # What the stepper calls: its state and the re-checked step need no validation.
+        parts["integrate"].append(median_of(lambda: gripper._integrate_checked(q, outcome.dq), repeats))
         parts["whole"].append(median_of(lambda: runner.whole(q), repeats))
     return {name: statistics.median(values) for name, values in parts.items()}
 
@@ -214,18 +218,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"## The whole gripper step ({len(chosen)} configurations from 12 towel-roll trials, medians)",
         "",
         "| limits | sense: query + residuals + law (µs) | build: Jacobian + limits + QPProblem (µs) | "
-        "solve, checked (µs) | integrate (µs) | whole step (µs) |",
+        "solve, checked, fresh problem (µs) | integrate (µs) | whole step (µs) |",
         "|---|---|---|---|---|---|",
     ]
     for name, parts in steps.items():
         lines.append(f"| {name} | {us(parts['sense'])} | {us(parts['build'])} | {us(parts['solve'])} | "
                      f"{us(parts['integrate'])} | {us(parts['whole'])} |")
+    collision_cost = steps["with collision limits"]["build"] - steps["joint and step limits only"]["build"]
     lines += [
         "",
         f"Target ≤ {TARGET_WHOLE_STEP * 1e6:.0f} µs for the whole step with collision limits: "
         f"{'met' if data['targets']['whole_step_met'] else 'NOT met'} ({us(whole)} µs). The collision limits "
-        "dominate the build: FCL distance plus an exact Newton polish of the closest pair and one row per "
-        "nearby box corner, for the palm and both links, in Python.",
+        f"still dominate the build ({us(collision_cost)} µs of it): per step, for the palm and both links, a "
+        "broad phase, one FCL distance per nearby body, an exact Newton polish of its closest pair (on Python "
+        "floats, ~40-50 µs per body), one distance-field call for the corners of every nearby box, and the "
+        "rows' bookkeeping. The solve is daqp (a few µs) plus graspqp's re-check and read-back; the sense part "
+        "is the surface query, residuals and law.",
     ]
     lines += [
         "",
