@@ -58,6 +58,10 @@ DEFAULT_LINK_THICKNESS = 0.016
 DEFAULT_PALM_EXTENTS = (0.08, 0.12, 0.05)
 DEFAULT_APERTURE_RANGE = (0.03, 0.20)
 
+#: ∓½ per unit aperture for the finger bodies (see TwoFingerGripper._aperture_direction);
+#: looked up per collision row each step. Absent names (the palm) give 0 through the method.
+_SPREAD = {"link1": -0.5, "fingertip1": -0.5, "link2": 0.5, "fingertip2": 0.5}
+
 
 class TwoFingerGripper(Hand):
     """Floating palm (position + orientation) with one aperture joint and two fingertips.
@@ -393,7 +397,7 @@ class TwoFingerGripper(Hand):
         p, R, _ = self._split(array)
         n = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
         r = np.asarray(points, dtype=np.float64).reshape(-1, 3) - p
-        spread = np.array([self._aperture_direction(body) for body in bodies])
+        spread = np.array([_SPREAD.get(body) or self._aperture_direction(body) for body in bodies])
         rows = np.empty((n.shape[0], 7))
         rows[:, 0:3] = n
         rows[:, 3] = r[:, 1] * n[:, 2] - r[:, 2] * n[:, 1]

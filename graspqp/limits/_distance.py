@@ -150,20 +150,21 @@ class _CylinderField(_Field):
         offset = points - self.centre
         ox, oy, oz = offset[:, 0], offset[:, 1], offset[:, 2]
         radial = np.sqrt(ox * ox + oy * oy)
-        safe = np.where(radial > 1e-300, radial, 1.0)
-        cx = np.where(radial > 1e-300, ox / safe, 1.0)
+        off_axis = radial > 1e-300
+        safe = np.where(off_axis, radial, 1.0)
+        cx = np.where(off_axis, ox / safe, 1.0)
         cy = oy / safe
         gap_r = radial - self.radius
         gap_z = np.abs(oz) - self.half
-        up = np.sign(oz) + (oz == 0)
+        up = np.where(oz < 0.0, -1.0, 1.0)  # sign(oz), +1 at 0 (finite points)
         out_r = np.maximum(gap_r, 0.0)
         out_z = np.maximum(gap_z, 0.0)
         out_length = np.sqrt(out_r * out_r + out_z * out_z)
         outside = out_length > 0
         inside_side = gap_r >= gap_z
         length = np.where(outside, out_length, 1.0)
-        n_r = np.where(outside, out_r / length, inside_side * 1.0)
-        n_z = np.where(outside, out_z / length, (~inside_side) * 1.0) * up
+        n_r = np.where(outside, out_r / length, inside_side)  # bool -> 1.0 / 0.0
+        n_z = np.where(outside, out_z / length, ~inside_side) * up
         distance = np.where(outside, out_length, np.maximum(gap_r, gap_z))
         return distance, np.stack([n_r * cx, n_r * cy, n_z], axis=1)
 
@@ -268,6 +269,23 @@ def _solve3(H: list[float], g: list[float]) -> list[float]:
     return x
 
 
+def _rotate_hessian(w: Mat, r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+                    r20: float, r21: float, r22: float) -> list[float]:
+    """Rᵀ W R, row-major, for a row-major W and R given by its entries."""
+    a = (w[0] * r00 + w[1] * r10 + w[2] * r20, w[0] * r01 + w[1] * r11 + w[2] * r21,
+         w[0] * r02 + w[1] * r12 + w[2] * r22,
+         w[3] * r00 + w[4] * r10 + w[5] * r20, w[3] * r01 + w[4] * r11 + w[5] * r21,
+         w[3] * r02 + w[4] * r12 + w[5] * r22,
+         w[6] * r00 + w[7] * r10 + w[8] * r20, w[6] * r01 + w[7] * r11 + w[8] * r21,
+         w[6] * r02 + w[7] * r12 + w[8] * r22)  # W R
+    return [r00 * a[0] + r10 * a[3] + r20 * a[6], r00 * a[1] + r10 * a[4] + r20 * a[7],
+            r00 * a[2] + r10 * a[5] + r20 * a[8],
+            r01 * a[0] + r11 * a[3] + r21 * a[6], r01 * a[1] + r11 * a[4] + r21 * a[7],
+            r01 * a[2] + r11 * a[5] + r21 * a[8],
+            r02 * a[0] + r12 * a[3] + r22 * a[6], r02 * a[1] + r12 * a[4] + r22 * a[7],
+            r02 * a[2] + r12 * a[5] + r22 * a[8]]
+
+
 def polish_box_distance(
     field: Any,
     rotation: Array,
@@ -322,20 +340,12 @@ def polish_box_distance(
         count = len(index)
         if count == 0:
             break
-        # H = Rᵀ H_world R.
+        # H = Rᵀ H_world R (zero over a flat face or inside a curved one: nothing to rotate).
         w = hessian(x, p, d, n)
-        a = (w[0] * r00 + w[1] * r10 + w[2] * r20, w[0] * r01 + w[1] * r11 + w[2] * r21,
-             w[0] * r02 + w[1] * r12 + w[2] * r22,
-             w[3] * r00 + w[4] * r10 + w[5] * r20, w[3] * r01 + w[4] * r11 + w[5] * r21,
-             w[3] * r02 + w[4] * r12 + w[5] * r22,
-             w[6] * r00 + w[7] * r10 + w[8] * r20, w[6] * r01 + w[7] * r11 + w[8] * r21,
-             w[6] * r02 + w[7] * r12 + w[8] * r22)  # H_world R
-        H = [r00 * a[0] + r10 * a[3] + r20 * a[6], r00 * a[1] + r10 * a[4] + r20 * a[7],
-             r00 * a[2] + r10 * a[5] + r20 * a[8],
-             r01 * a[0] + r11 * a[3] + r21 * a[6], r01 * a[1] + r11 * a[4] + r21 * a[7],
-             r01 * a[2] + r11 * a[5] + r21 * a[8],
-             r02 * a[0] + r12 * a[3] + r22 * a[6], r02 * a[1] + r12 * a[4] + r22 * a[7],
-             r02 * a[2] + r12 * a[5] + r22 * a[8]]
+        if w is _ZERO3x3:
+            H = [0.0] * 9
+        else:
+            H = _rotate_hessian(w, r00, r01, r02, r10, r11, r12, r20, r21, r22)
         # Flat directions (a face over a face) have zero curvature and zero gradient: the
         # small ridge only keeps the solve defined there.
         ridge = 1e-9 / max(d, 1e-9)
