@@ -15,14 +15,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, NoSolutionFound
-from ._inputs import validate_grasps
 from .backends import LPAnswer, backend_order, get_backend
-from .contacts import DEFAULT_EDGES, ContactModel, contact_model
+from .contacts import DEFAULT_EDGES, ContactModel
 from .lp import RANK_RTOL, build_closure_lp, closure_lp_unchecked, equilibrium_feasible_given_rank, reduce_rows, wrench_ranks
 from .recheck import RECHECK_TOL, RESIDUAL_NAMES, LPResiduals, recheck_answers
 from .recheck import accepted as answers_accepted
 from .results import ForceClosureBatch, ForceClosureResult
-from .wrench import wrench_matrix
+from .wrench import primitive_wrench_matrix, primitive_wrench_matrix_batch
 
 __all__ = [
     "MARGIN_TOL",
@@ -196,12 +195,11 @@ def force_closure_batch(
     Arguments as for :func:`force_closure`, with a leading batch axis on the arrays
     (``center`` (3,) or (B, 3), ``characteristic_length`` a number or (B,)).
     """
-    model = contact_model(contact, mu=mu, torsion=torsion, edges=edges, phase=phase)
-    grasps = validate_grasps(
-        points, normals, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length, batched=True,
+    wrenches = primitive_wrench_matrix_batch(
+        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
+        characteristic_length=characteristic_length,
     )
-    return force_closure_from_wrenches(wrench_matrix(grasps, model), backend=backend, fallback=fallback)
+    return force_closure_from_wrenches(wrenches, backend=backend, fallback=fallback)
 
 
 def force_closure(
@@ -242,9 +240,8 @@ def force_closure(
     Raises:
         InvalidInputError, UnknownNameError, SolverNotAvailable, NoSolutionFound.
     """
-    model = contact_model(contact, mu=mu, torsion=torsion, edges=edges, phase=phase)
-    grasps = validate_grasps(
-        points, normals, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length, batched=False,
+    wrench = primitive_wrench_matrix(
+        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
+        characteristic_length=characteristic_length,
     )
-    return force_closure_from_wrenches(wrench_matrix(grasps, model), backend=backend, fallback=fallback)[0]
+    return force_closure_from_wrenches(wrench, backend=backend, fallback=fallback)[0]

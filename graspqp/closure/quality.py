@@ -19,12 +19,11 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InvalidInputError
-from ._inputs import validate_grasps
-from .contacts import DEFAULT_EDGES, ContactModel, contact_model
+from .contacts import DEFAULT_EDGES, ContactModel
 from .force_closure import MARGIN_TOL, as_wrench_stack
 from .lp import RANK_RTOL, wrench_ranks
 from .results import QUALITY_STATUSES, QualityBatch, QualityResult
-from .wrench import wrench_matrix
+from .wrench import primitive_wrench_matrix, primitive_wrench_matrix_batch
 
 __all__ = [
     "QUALITY_TOL",
@@ -117,12 +116,11 @@ def ferrari_canny_batch(
     characteristic_length: ArrayLike | None = None,
 ) -> QualityBatch:
     """ε for B grasps: (B, k, 3) points and outward normals (arguments as :func:`ferrari_canny`)."""
-    model = contact_model(contact, mu=mu, torsion=torsion, edges=edges, phase=phase)
-    grasps = validate_grasps(
-        points, normals, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length, batched=True,
+    wrenches = primitive_wrench_matrix_batch(
+        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
+        characteristic_length=characteristic_length,
     )
-    return ferrari_canny_from_wrenches(wrench_matrix(grasps, model))
+    return ferrari_canny_from_wrenches(wrenches)
 
 
 def ferrari_canny(
@@ -149,9 +147,8 @@ def ferrari_canny(
     Returns:
         :class:`~graspqp.closure.results.QualityResult` (``epsilon``, ``status``, ...).
     """
-    model = contact_model(contact, mu=mu, torsion=torsion, edges=edges, phase=phase)
-    grasps = validate_grasps(
-        points, normals, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length, batched=False,
+    wrench = primitive_wrench_matrix(
+        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
+        characteristic_length=characteristic_length,
     )
-    return ferrari_canny_from_wrenches(wrench_matrix(grasps, model))[0]
+    return ferrari_canny_from_wrenches(wrench)[0]
