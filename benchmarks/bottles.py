@@ -32,11 +32,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import RESULTS, closure_markdown, write_results  # noqa: E402
-from towel_roll import place_hand, run_experiment, watcher_for  # noqa: E402
+from towel_roll import run_experiment, watcher_for  # noqa: E402
 
 import graspqp.objects as objects  # noqa: E402
 from graspqp.hands import TwoFingerGripper  # noqa: E402
 from graspqp.limits import ObjectObstacle  # noqa: E402
+from graspqp.refinement import bottle_starts  # noqa: E402
 
 OBJECTS = {
     "squirt_bottle": {"mesh": "mustard_bottle", "trials": 28, "figure": 9},
@@ -44,34 +45,6 @@ OBJECTS = {
 }
 SEED = 2010
 MAX_STEPS = 1500
-
-
-def bottle_starts(gripper, surface, watcher, count: int, seed: int) -> tuple[np.ndarray, list[str]]:
-    """``count`` seeded collision-free starts with both fingertips on the offset surface."""
-    rng = np.random.default_rng(seed)
-    low, high = gripper.aperture_range
-    rho = gripper.fingertip_radius
-    configurations: list[np.ndarray] = []
-    attempts = 0
-    while len(configurations) < count:
-        attempts += 1
-        if attempts > 200 * count:
-            raise RuntimeError(f"found only {len(configurations)} collision-free starts in {attempts} draws")
-        points = surface.sample(2, rng=rng)
-        p1, p2 = points
-        if min(p1[2], p2[2]) < 2.0 * rho:  # fingertips clear of the table
-            continue
-        if not low + 0.005 <= np.linalg.norm(p2 - p1) <= high - 0.005:
-            continue
-        normals = surface.query(points).normal
-        line = (p2 - p1) / np.linalg.norm(p2 - p1)
-        # A pinch: each fingertip approaches from its own side of the object.
-        if normals[0] @ line > -0.2 or normals[1] @ line < 0.2:
-            continue
-        q = place_hand(gripper, watcher, p1, p2, rng)
-        if q is not None:
-            configurations.append(q)
-    return np.stack(configurations), ["random"] * count
 
 
 def plot_figure(summaries: dict[str, dict[str, Any]], path: Path, title: str) -> None:

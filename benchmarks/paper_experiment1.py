@@ -31,6 +31,7 @@ from _common import RESULTS, closure_fractions, closure_markdown, write_results 
 
 import graspqp as gq  # noqa: E402
 import graspqp.closure  # noqa: E402,F401  (imported here so its ~0.6 s load is not timed as the first law's)
+from graspqp.refinement import free_contact_starts  # noqa: E402
 
 AXIS_NAMES = ("a1 = 1 (shortest)", "a2 = 2", "a3 = 3 (longest)")
 MOMENT_THRESHOLDS = (1e-1, 1e-2, 1e-3)
@@ -123,7 +124,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     semi_axes = np.array([1.0, 2.0, 3.0])
     surface = gq.Ellipsoid(semi_axes)
-    starts = surface.sample(2 * args.trials, rng=args.seed).reshape(args.trials, 2, 3)
+    starts = free_contact_starts(surface, args.trials, 2, args.seed)
     laws = {
         "exact": gq.ExactNullSpace(),
         "approximate": gq.ApproximateNullSpace(damping=0.01),
@@ -155,7 +156,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     }.items():
         sensitivity[label] = summarize(gq.refine_batch(surface, starts, law, length_scale=length_scale), semi_axes, 0.0)
 
-    three_starts = surface.sample(3 * args.trials, rng=args.seed + 1).reshape(args.trials, 3, 3)
+    three_starts = free_contact_starts(surface, args.trials, 3, args.seed + 1)
     three = {name: three_contact_report(gq.refine_batch(surface, three_starts, law, length_scale=length_scale))
              for name, law in laws.items()}
 

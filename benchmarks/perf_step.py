@@ -9,8 +9,9 @@ Measured in one run, on this machine:
    solve + graspqp's re-check, what a step pays), answers that passed the re-check, and the
    largest distance to a reference step (daqp polished on its active set). Baselines: a
    cvxpy problem rebuilt from constants every step (CLARABEL, OSQP), the naive path.
-2. Building the step QP (:func:`graspqp.step.build_step` internals: Jacobian, limits with
-   collision distances, the QPProblem), per configuration of a towel-roll trajectory.
+2. Building the step QP (:func:`graspqp.step.build_step_unchecked`, the stepper's path:
+   Jacobian, limits with collision distances, the QPProblem), per configuration of a
+   towel-roll trajectory.
 3. The whole gripper step, as the refinement loop runs it for one grasp: fingertips →
    surface query → residuals → approximate null-space law → build → solve (default backend,
    checked) → integrate; with and without the collision limits.
@@ -35,7 +36,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import write_results  # noqa: E402
-from towel_roll import HEIGHT, RADIUS, limit_sets, towel_roll_starts, watcher_for  # noqa: E402
+from towel_roll import HEIGHT, RADIUS, limit_sets, watcher_for  # noqa: E402
 
 import graspqp as gq  # noqa: E402
 from graspqp._linalg import norm  # noqa: E402
@@ -45,7 +46,8 @@ from graspqp.residuals import residuals_from_surface  # noqa: E402
 from graspqp.solvers import available_solvers, default_solver, make_solver  # noqa: E402
 from graspqp.solvers.compare import load_problems, measure_backend, polish  # noqa: E402
 from graspqp.solvers.cvxpy_backend import CvxpyBackend  # noqa: E402
-from graspqp.step import QPStepper, _build, _Record, refine_hand_batch, solve_step  # noqa: E402
+from graspqp.refinement import QPStepper, refine_batch, towel_roll_starts  # noqa: E402
+from graspqp.step import build_step_unchecked, solve_step, take_step  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data" / "step_problems.npz"
 TARGET_BUILD_SOLVE = 60e-6
@@ -108,11 +110,15 @@ class OneGraspStep:
 
     def build(self, q, sensed):
         normals, distance, desired = sensed
-        return _build(self.gripper, q, normals, distance, desired, self.stepper.limits, self.stepper.settings)
+        return build_step_unchecked(self.gripper, q, normals, distance, desired, self.stepper.limits,
+                                    self.stepper.settings)
 
     def whole(self, q):
         normals, distance, desired = self.sense(q)
-        return self.stepper.step(q, normals, distance, desired, _Record())
+        stepper = self.stepper
+        outcome = take_step(stepper.hand, q, normals, distance, desired, stepper.limits, stepper.settings,
+                            stepper.solver)
+        return stepper.hand.integrate_unchecked(q, outcome.dq)
 
 
 def whole_step_timings(surface, gripper, limits, configurations: Sequence[np.ndarray], repeats: int) -> dict[str, float]:
@@ -130,7 +136,7 @@ def whole_step_timings(surface, gripper, limits, configurations: Sequence[np.nda
         fresh = iter([runner.build(q, sensed) for _ in range(repeats)])
         parts["solve"].append(median_of(lambda: solve_step(*next(fresh), solver), repeats))
         # What the stepper calls: its state and the re-checked step need no validation.
-        parts["integrate"].append(median_of(lambda: gripper._integrate_checked(q, outcome.dq), repeats))
+        parts["integrate"].append(median_of(lambda: gripper.integrate_unchecked(q, outcome.dq), repeats))
         parts["whole"].append(median_of(lambda: runner.whole(q), repeats))
     return {name: statistics.median(values) for name, values in parts.items()}
 
@@ -160,7 +166,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     obstacle = ObjectObstacle(surface)
     starts, _ = towel_roll_starts(gripper, surface, watcher_for(obstacle), 12, 2010)
     sets = limit_sets(gripper, surface, obstacle)
-    results = refine_hand_batch(surface, gripper, starts, "approximate", limits=sets["with_limits"], max_steps=1500)
+    results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets["with_limits"], max_steps=1500,
+                           closure=None)
     configurations = np.concatenate([r.configuration[:-1] for r in results])
     rng = np.random.default_rng(0)
     chosen = configurations[np.sort(rng.choice(len(configurations), size=min(config_count, len(configurations)),

@@ -62,7 +62,6 @@ def log(message: str) -> None:
 
 def record_experiment1(seed: int) -> bench.ProblemSet:
     from graspqp.hands import FreeContacts
-    from graspqp.step import refine_hand_batch
 
     ellipsoid = gq.Ellipsoid((1.0, 2.0, 3.0))
     runs, labels = [], []
@@ -70,7 +69,8 @@ def record_experiment1(seed: int) -> bench.ProblemSet:
         (("exact", 2, 4), ("approximate", 2, 4), ("switching", 2, 4), ("exact", 3, 3))
     ):
         initial = ellipsoid.sample(contacts * starts, rng=seed + offset).reshape(starts, 3 * contacts)
-        results = refine_hand_batch(ellipsoid, FreeContacts(contacts), initial, law, record_problems=True)
+        results = gq.refine_batch(ellipsoid, initial, law, hand=FreeContacts(contacts), record_problems=True,
+                                  closure=None)
         runs.append((results, ellipsoid, "soft" if contacts == 2 else "hard"))
         labels.append(f"{law}, {contacts} contacts")
         log(f"experiment1 {labels[-1]}: {[r.status for r in results]}")
@@ -81,18 +81,19 @@ def record_experiment1(seed: int) -> bench.ProblemSet:
 
 
 def record_towel_roll(seed: int) -> bench.ProblemSet:
-    from towel_roll import HEIGHT, LAW, MAX_STEPS, RADIUS, limit_sets, towel_roll_starts, watcher_for
+    from towel_roll import HEIGHT, LAW, MAX_STEPS, RADIUS, limit_sets, watcher_for
 
     from graspqp.hands import TwoFingerGripper
     from graspqp.limits import ObjectObstacle
-    from graspqp.step import refine_hand_batch
+    from graspqp.refinement import towel_roll_starts
 
     gripper = TwoFingerGripper()
     surface = gq.Cylinder(RADIUS, HEIGHT, gripper.fingertip_radius, center=(0.0, 0.0, HEIGHT / 2))
     obstacle = ObjectObstacle(surface)
     starts, kinds = towel_roll_starts(gripper, surface, watcher_for(obstacle), 6, seed)
     limits = limit_sets(gripper, surface, obstacle)["with_limits"]
-    results = refine_hand_batch(surface, gripper, starts, LAW, limits=limits, max_steps=MAX_STEPS, record_problems=True)
+    results = gq.refine_batch(surface, starts, LAW, hand=gripper, limits=limits, max_steps=MAX_STEPS,
+                              record_problems=True, closure=None)
     log(f"towel_roll: {[r.status for r in results]}")
     return bench.problem_set_from_runs("towel_roll", [(results, surface, "soft")], PROBLEMS_PER_SET, seed, {
         "source": "benchmarks/solvers.py: gripper on the towel roll with collision limits (benchmarks/towel_roll.py "
@@ -103,13 +104,13 @@ def record_towel_roll(seed: int) -> bench.ProblemSet:
 
 
 def record_bottles(seed: int) -> bench.ProblemSet:
-    from bottles import MAX_STEPS, OBJECTS, bottle_starts
+    from bottles import MAX_STEPS, OBJECTS
     from towel_roll import LAW, limit_sets, watcher_for
 
     import graspqp.objects as objects
     from graspqp.hands import TwoFingerGripper
     from graspqp.limits import ObjectObstacle
-    from graspqp.step import refine_hand_batch
+    from graspqp.refinement import bottle_starts
 
     gripper = TwoFingerGripper()
     runs, labels = [], []
@@ -118,8 +119,8 @@ def record_bottles(seed: int) -> bench.ProblemSet:
         obstacle = ObjectObstacle(surface)
         starts, _ = bottle_starts(gripper, surface, watcher_for(obstacle), 3, seed + index)
         limits = limit_sets(gripper, surface, obstacle)["with_limits"]
-        results = refine_hand_batch(surface, gripper, starts, LAW, limits=limits, max_steps=MAX_STEPS,
-                                    record_problems=True)
+        results = gq.refine_batch(surface, starts, LAW, hand=gripper, limits=limits, max_steps=MAX_STEPS,
+                                  record_problems=True, closure=None)
         runs.append((results, surface, "soft"))
         labels.append(f"{name} (meshes/{spec['mesh']}.stl)")
         log(f"bottles {name}: {[r.status for r in results]}")

@@ -48,12 +48,11 @@ from _common import RESULTS, closure_fractions, closure_markdown, write_results 
 import graspqp as gq  # noqa: E402
 from graspqp.hands import TwoFingerGripper  # noqa: E402
 from graspqp.limits import CollisionLimit, JointLimit, ObjectObstacle, StepLimit, TablePlane  # noqa: E402
-from graspqp.step import refine_hand_batch  # noqa: E402
+from graspqp.refinement import refine_batch, towel_roll_starts  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 RADIUS, HEIGHT = 0.05, 0.20
 TRIALS = 58
-TOP_FRACTION = 0.25
 NEAR_HALF_PI = 0.25  # trials ending within this of π/2 form the Fig. 8 average (rad)
 SEED = 2010
 MAX_STEPS = 1500
@@ -73,67 +72,6 @@ def limit_sets(gripper: TwoFingerGripper, surface: gq.Surface, obstacle: ObjectO
 def watcher_for(obstacle: ObjectObstacle) -> CollisionLimit:
     """The clearances that count as penetrations: palm/links vs the object, all bodies vs the table."""
     return CollisionLimit([obstacle, TablePlane(0.0)], safety_distance=0.0, detection_distance=1e-3)
-
-
-def clear_start(gripper: TwoFingerGripper, watcher: CollisionLimit, q: np.ndarray, margin: float) -> bool:
-    """Every watched body at least its safety distance plus ``margin`` from the obstacles."""
-    reference = CollisionLimit(watcher.obstacles)  # default d_safe per body kind
-    for name, distance in watcher.clearances(gripper, q).items():
-        if distance < reference.safety_distance[name.split("/")[0].rstrip("12")] + margin:
-            return False
-    return True
-
-
-def place_hand(gripper, watcher, p1, p2, rng, margin=0.002, attempts=24) -> np.ndarray | None:
-    """A collision-free configuration with fingertips at p1, p2: random spin about their line."""
-    line = (p2 - p1) / np.linalg.norm(p2 - p1)
-    helper = np.array([0.0, 0.0, 1.0]) if abs(line[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    u = np.cross(line, helper)
-    u /= np.linalg.norm(u)
-    v = np.cross(line, u)
-    for _ in range(attempts):
-        angle = rng.uniform(0.0, 2.0 * np.pi)
-        approach = np.cos(angle) * u + np.sin(angle) * v
-        q = gripper.from_contacts(p1, p2, approach=approach)
-        if clear_start(gripper, watcher, q, margin):
-            return q
-    return None
-
-
-def roll_pair(rng: np.random.Generator, rho: float, top: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Fingertip centres on the roll's offset surface: side/side, or top/side."""
-    outer = RADIUS + rho
-    theta = rng.uniform(0.0, 2.0 * np.pi)
-    spread = rng.uniform(-1.3, 1.3)
-    if top:
-        r = rng.uniform(0.0, RADIUS - 0.005)
-        p1 = np.array([r * np.cos(theta), r * np.sin(theta), HEIGHT + rho])
-        z2 = rng.uniform(0.06, HEIGHT - 0.02)
-    else:
-        z1 = rng.uniform(0.03, HEIGHT - 0.03)
-        p1 = np.array([outer * np.cos(theta), outer * np.sin(theta), z1])
-        z2 = float(np.clip(z1 + rng.uniform(-0.08, 0.08), 0.03, HEIGHT - 0.03))
-    other = theta + np.pi + spread
-    p2 = np.array([outer * np.cos(other), outer * np.sin(other), z2])
-    return p1, p2
-
-
-def towel_roll_starts(gripper, surface, watcher, count: int, seed: int) -> tuple[np.ndarray, list[str]]:
-    """``count`` seeded collision-free starts, a quarter of them top/side."""
-    rng = np.random.default_rng(seed)
-    low, high = gripper.aperture_range
-    configurations, kinds = [], []
-    tops = int(round(TOP_FRACTION * count))
-    while len(configurations) < count:
-        top = len(configurations) < tops
-        p1, p2 = roll_pair(rng, gripper.fingertip_radius, top)
-        if not low + 0.005 <= np.linalg.norm(p2 - p1) <= high - 0.005:
-            continue
-        q = place_hand(gripper, watcher, p1, p2, rng)
-        if q is not None:
-            configurations.append(q)
-            kinds.append("top/side" if top else "side/side")
-    return np.stack(configurations), kinds
 
 
 # --------------------------------------------------------------------------- measurement
@@ -204,9 +142,10 @@ def summarize(
             bodies[name] = bodies.get(name, 0) + 1
     converged = np.array([r.converged for r in results])
     steps = np.array([r.steps for r in results])
-    slack_steps = np.array([r.details.get("slack_steps", 0) for r in results])
+    slack_steps = np.array([r.step_records.slack_steps for r in results])
     binding_collision = np.array(
-        [sum(any(label.startswith("collision") for label in labels) for labels in r.details["binding"]) for r in results]
+        [sum(any(label.startswith("collision") for label in labels) for labels in r.step_records.binding)
+         for r in results]
     )
     statuses: dict[str, int] = {}
     for r in results:
@@ -239,12 +178,12 @@ def summarize(
         "steps_median_converged": float(np.median(steps[converged])) if converged.any() else None,
         "steps_max": int(steps.max()),
         "trials_with_slack": int((slack_steps > 0).sum()),
-        "max_slack": float(max(r.details.get("max_slack", 0.0) for r in results)),
-        "trials_with_slack_over_0.1mm": int(sum(r.details.get("max_slack", 0.0) > 1e-4 for r in results)),
+        "max_slack": float(max(r.step_records.max_slack for r in results)),
+        "trials_with_slack_over_0.1mm": int(sum(r.step_records.max_slack > 1e-4 for r in results)),
         "low_error": int(low_error.sum()),
         # Trials that did not converge with a limit (collision or joint) binding in their last 50 steps.
         "unconverged_held_by_a_limit": int(sum(
-            (not r.converged) and any(labels for labels in r.details["binding"][-50:]) for r in results)),
+            (not r.converged) and any(labels for labels in r.step_records.binding[-50:]) for r in results)),
         "trials_with_collision_binding": int((binding_collision > 0).sum()),
         "collision_binding_steps_median": float(np.median(binding_collision)),
         "penetrating_pairs": bodies,
@@ -275,7 +214,7 @@ def summarize(
             {"kind": k, "status": r.status, "steps": int(r.steps), "final_angle": float(a),
              "final_force": float(r.history[-1, 0]), "final_moment": float(r.history[-1, 1]),
              "min_clearance_object": float(o), "min_clearance_table": float(t),
-             "max_slack": float(r.details.get("max_slack", 0.0))}
+             "max_slack": float(r.step_records.max_slack)}
             for k, r, a, o, t in zip(kinds, results, final_angles, object_min, table_min)
         ],
         "wall_seconds": wall,
@@ -291,7 +230,8 @@ def record_problems(results: list[gq.RefineResult], count: int = 48) -> list:
     """
     chosen, free, softened, binding = [], [], [], []
     for r in results:
-        for problem, labels, slack in zip(r.details["problems"], r.details["binding"], r.details["slack"]):
+        records = r.step_records
+        for problem, labels, slack in zip(records.problems, records.binding, records.slack):
             if float(np.max(np.abs(problem.q))) < 1e-5:
                 continue
             if slack:
@@ -375,8 +315,8 @@ def run_experiment(
     problems: list = []
     for name, limits in limit_sets(gripper, surface, obstacle).items():
         started = time.perf_counter()
-        results = refine_hand_batch(surface, gripper, starts, LAW, limits=limits, max_steps=max_steps,
-                                    record_problems=record and name == "with_limits")
+        results = refine_batch(surface, starts, LAW, hand=gripper, limits=limits, max_steps=max_steps,
+                               record_problems=record and name == "with_limits", closure=None)
         wall = time.perf_counter() - started
         summaries[name] = summarize(gripper, watcher, results, initial, kinds, wall, near_half_pi)
         summaries[name]["force_closure_soft"] = closure_fractions(surface, results)

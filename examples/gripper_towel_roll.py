@@ -18,7 +18,8 @@ result = gq.refine(roll, start, "approximate", hand=gripper, limits=limits, solv
 
 line = result.points[0] - result.points[1]
 angle = np.degrees(np.arccos(abs(line[2]) / np.linalg.norm(line)))
-collision_steps = sum(any(label.startswith("collision") for label in step) for step in result.details["binding"])
+records = result.step_records                    # per step: binding limits, slack, solver statistics
+collision_steps = sum(any(label.startswith("collision") for label in step) for step in records.binding)
 print(f"status {result.status} after {result.steps} steps; fingertip line at {angle:.1f} deg from the roll's axis")
 print(f"collision limits binding on {collision_steps} of {result.steps} steps; force closure: "
       f"{result.closure.is_force_closure}")

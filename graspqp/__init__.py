@@ -24,7 +24,7 @@ from .errors import (
 )
 from .laws import LAWS, ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching, get_law
 from .qp import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
-from .refine import ClosureSettings, RefineResult, refine, refine_batch
+from .refinement import ClosureSettings, RefineResult, StepRecords, refine, refine_batch
 from .residuals import Residuals, compute_residuals, force_residual, moment_residual
 from .solvers import QPSolver, available_solvers, default_solver, make_solver, solve_qp
 from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, SurfacePoint
@@ -70,7 +70,9 @@ _LAZY = {
             "default_limits",
         )
     },
-    **{name: "step" for name in ("QPStepper", "StepSettings", "build_step", "refine_hand", "refine_hand_batch", "solve_step")},
+    **{name: "step" for name in ("StepSettings", "build_step", "solve_step")},
+    # refine_hand(_batch): deprecated wrappers of refine(_batch)(..., hand=...), kept for one release.
+    **{name: "refinement" for name in ("QPStepper", "refine_hand", "refine_hand_batch")},
     **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
 }
 
@@ -132,6 +134,7 @@ __all__ = [
     "SolverNotAvailable",
     "Sphere",
     "StepLimit",
+    "StepRecords",
     "StepSettings",
     "Surface",
     "SurfacePoint",

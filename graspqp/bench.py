@@ -330,7 +330,7 @@ def select_step_problems(
 ) -> tuple[list[QPProblem], list[int], list[str]]:
     """Up to ``count`` recorded step QPs from refine results, spread over trials and kinds.
 
-    Each step of ``results[i].details`` (``refine_hand_batch(..., record_problems=True)``)
+    Each step of ``results[i].step_records`` (``refine_batch(..., record_problems=True)``)
     is one kind: ``relaxed`` (a violated limit was relaxed, phase 2 of the step QP),
     ``binding`` (some limit row or bound binding at the answer) or ``free``. Steps that no
     longer move — max |q| below ``moving`` times the largest of the run, the converged
@@ -344,15 +344,14 @@ def select_step_problems(
     generator = np.random.default_rng(rng)
     steps: list[tuple[int, int, str, QPProblem]] = []
     largest = 0.0
-    for trial, result in enumerate(results):
-        for problem in result.details.get("problems", []):
+    recorded = [result.step_records for result in results]
+    for records in recorded:
+        for problem in records.problems if records is not None else ():
             largest = max(largest, float(np.max(np.abs(problem.q))))
-    for trial, result in enumerate(results):
-        details = result.details
-        problems = details.get("problems", [])
-        binding = details.get("binding", [()] * len(problems))
-        slack = details.get("slack", [{}] * len(problems))
-        for step, (problem, labels, relaxed) in enumerate(zip(problems, binding, slack)):
+    for trial, records in enumerate(recorded):
+        if records is None:
+            continue
+        for step, (problem, labels, relaxed) in enumerate(zip(records.problems, records.binding, records.slack)):
             if float(np.max(np.abs(problem.q))) < moving * largest:
                 continue
             kind = "relaxed" if relaxed else ("binding" if labels else "free")
@@ -413,33 +412,13 @@ def problem_set_from_runs(
 
 
 def _towel_roll_starts(hand: Any, surface: Any, watcher: Any, count: int, rng: np.random.Generator) -> Array:
-    """Side/side fingertip pairs on the roll, palm spun about their line until it is clear."""
-    radius = surface.radius + surface.fingertip_radius
-    low, high = hand.aperture_range
-    starts: list[Array] = []
-    for _ in range(200 * count):
-        if len(starts) == count:
-            break
-        theta = rng.uniform(0.0, 2.0 * np.pi)
-        other = theta + np.pi + rng.uniform(-0.8, 0.8)
-        z1, z2 = rng.uniform(0.05, 0.15, size=2)
-        p1 = np.array([radius * np.cos(theta), radius * np.sin(theta), z1])
-        p2 = np.array([radius * np.cos(other), radius * np.sin(other), z2])
-        if not low + 0.005 <= np.linalg.norm(p2 - p1) <= high - 0.005:
-            continue
-        line = (p2 - p1) / np.linalg.norm(p2 - p1)
-        u = np.cross(line, [0.0, 0.0, 1.0])
-        u /= np.linalg.norm(u)
-        v = np.cross(line, u)
-        for _ in range(24):
-            angle = rng.uniform(0.0, 2.0 * np.pi)
-            q = hand.from_contacts(p1, p2, approach=np.cos(angle) * u + np.sin(angle) * v)
-            if min(watcher.clearances(hand, q).values()) > 0.004:
-                starts.append(q)
-                break
-    if len(starts) < count:
-        raise RuntimeError(f"found only {len(starts)} of {count} collision-free gripper starts on the roll")
-    return np.stack(starts)
+    """Side/side fingertip pairs on the roll, palm spun about their line until every body is 4 mm clear."""
+    from .refinement.starts import roll_side_pair, spun_starts
+
+    def clear(q: Array) -> bool:
+        return min(watcher.clearances(hand, q).values()) > 0.004
+
+    return spun_starts(hand, roll_side_pair(surface), clear, count, rng)
 
 
 def generate_problem_sets(seed: int = 0, count: int = 40, trials: int = 2, max_steps: int = 400) -> dict[str, ProblemSet]:
@@ -453,7 +432,7 @@ def generate_problem_sets(seed: int = 0, count: int = 40, trials: int = 2, max_s
     """
     from .hands import FreeContacts, TwoFingerGripper
     from .limits import CollisionLimit, JointLimit, ObjectObstacle, StepLimit, TablePlane
-    from .step import refine_hand_batch
+    from .refinement import refine_batch
     from .surfaces.analytic import Cylinder, Ellipsoid
 
     rng = np.random.default_rng(seed)
@@ -461,7 +440,8 @@ def generate_problem_sets(seed: int = 0, count: int = 40, trials: int = 2, max_s
     runs = []
     for law in ("exact", "approximate", "switching"):
         starts = ellipsoid.sample(2, rng=rng).reshape(1, 6)
-        results = refine_hand_batch(ellipsoid, FreeContacts(2), starts, law, max_steps=max_steps, record_problems=True)
+        results = refine_batch(ellipsoid, starts, law, hand=FreeContacts(2), max_steps=max_steps, record_problems=True,
+                               closure=None)
         runs.append((results, ellipsoid, "soft"))
     sets = {"experiment1": problem_set_from_runs("experiment1", runs, count, seed, {
         "source": "graspqp.bench.generate_problem_sets (free contacts, ellipsoid 1, 2, 3)",
@@ -472,8 +452,8 @@ def generate_problem_sets(seed: int = 0, count: int = 40, trials: int = 2, max_s
     obstacles = [ObjectObstacle(roll), TablePlane(0.0)]
     limits = [JointLimit(), StepLimit(length=0.2 * roll.characteristic_length, angle=0.2), CollisionLimit(obstacles)]
     starts = _towel_roll_starts(gripper, roll, CollisionLimit(obstacles, safety_distance=0.0), trials, rng)
-    results = refine_hand_batch(roll, gripper, starts, "approximate", limits=limits, max_steps=max_steps,
-                                record_problems=True)
+    results = refine_batch(roll, starts, "approximate", hand=gripper, limits=limits, max_steps=max_steps,
+                           record_problems=True, closure=None)
     sets["towel_roll"] = problem_set_from_runs("towel_roll", [(results, roll, "soft")], count, seed, {
         "source": "graspqp.bench.generate_problem_sets (gripper, analytic towel roll, collision limits)",
         "labels": ["towel roll"]})

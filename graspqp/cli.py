@@ -36,12 +36,14 @@ import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any, Callable, Iterator, Sequence, TextIO
 
 import numpy as np
 
 from .errors import GraspQPError, GraspQPWarning, InvalidInputError, MeshError, NoSolutionFound, SolverNotAvailable
+# gripper_starts is named here by the report schema (settings.seed); it lives with the other starts.
+from .refinement.closure import grasp_closure
+from .refinement.starts import free_contact_starts, gripper_starts
 
 __all__ = ["EXIT_CODES", "CommandError", "build_parser", "main"]
 
@@ -242,18 +244,9 @@ def _progress_enabled(args: argparse.Namespace, stream: TextIO) -> bool:
 
 
 def _closure_settings(args: argparse.Namespace) -> Any:
-    from .refine import ClosureSettings
+    from .refinement import ClosureSettings
 
     return ClosureSettings(mu=args.mu, contact=args.contact, edges=args.edges)
-
-
-def _score(surface: Any, contacts: np.ndarray, normals: np.ndarray, settings: Any) -> list[Any]:
-    """Closure verdict and ε of (B, k, 3) grasps, judged exactly as refine() judges its results."""
-    from .refine import evaluate_closure
-
-    grasps = [SimpleNamespace(contacts=c, normals=n, closure=None, quality=None) for c, n in zip(contacts, normals)]
-    evaluate_closure(surface, grasps, settings)
-    return grasps
 
 
 def _check_output_paths(*paths: Path | None) -> None:
@@ -297,8 +290,10 @@ def _header(command: str, argv: Sequence[str]) -> dict[str, Any]:
     }
 
 
-def _grasp_record(points: np.ndarray, contacts: np.ndarray, normals: np.ndarray, force_error: float, moment_error: float, scored: Any) -> dict[str, Any]:
-    closure, quality = scored.closure, scored.quality
+def _grasp_record(
+    points: np.ndarray, contacts: np.ndarray, normals: np.ndarray, force_error: float, moment_error: float,
+    closure: Any, quality: Any,
+) -> dict[str, Any]:
     return {
         "points": points,
         "contacts": contacts,
@@ -353,52 +348,6 @@ def _make_hand(args: argparse.Namespace) -> Any:
         raise CommandError(f"--hand gripper with --finger-radius {args.finger_radius:g}: {error}", EXIT_USAGE) from None
 
 
-#: Redraws allowed per wanted gripper start before giving up (pairs out of the aperture range).
-MAX_START_REDRAWS = 50
-
-
-def gripper_starts(surface: Any, hand: Any, count: int, seed: int) -> np.ndarray:
-    """(count, n) random starting configurations of a two-finger hand on ``surface``.
-
-    Fingertip pairs are drawn as for free contacts (``surface.sample(2 * count, rng)``
-    with ``rng = numpy.random.default_rng(seed)``); a pair whose distance lies outside the
-    hand's aperture range is redrawn from the same generator, so the starts depend on the
-    seed alone. The palm is put on the far side of the fingertip line from the object's
-    centroid (approach = centroid − midpoint, from above when the midpoint is the
-    centroid), so a start does not begin with the palm inside a convex object.
-
-    Raises:
-        CommandError: EXIT_INPUT when too few pairs fit the aperture range (object too
-            large or too small for the hand).
-    """
-    low, high = hand.aperture_range
-    generator = np.random.default_rng(seed)
-    starts: list[np.ndarray] = []
-    drawn = 0
-    while len(starts) < count:
-        if drawn > MAX_START_REDRAWS * count:
-            raise CommandError(
-                f"only {len(starts)} of {drawn} random fingertip pairs on this object are {low:g}-{high:g} m apart "
-                "(the gripper's aperture range); the object is too large or too small for the gripper",
-                EXIT_INPUT,
-            )
-        wanted = count - len(starts)
-        pairs = surface.sample(2 * wanted, rng=generator).reshape(wanted, 2, 3)
-        drawn += wanted
-        for first, second in pairs:
-            if not low <= float(np.linalg.norm(second - first)) <= high:
-                continue
-            approach = surface.centroid - (first + second) / 2.0
-            line = (second - first) / np.linalg.norm(second - first)
-            if np.linalg.norm(approach - np.dot(approach, line) * line) < 1e-6 * surface.characteristic_length:
-                approach = np.array([0.0, 0.0, -1.0])
-            try:
-                starts.append(hand.from_contacts(first, second, approach=approach))
-            except InvalidInputError:
-                continue  # approach parallel to the fingertip line: redraw
-    return np.stack(starts)
-
-
 def _check_solver(args: argparse.Namespace, hand: Any, stream: TextIO) -> str | None:
     """The QP backend name the run uses (None for free contacts, which pose no QP)."""
     from .solvers import available_solvers, backend_names, default_solver
@@ -423,7 +372,7 @@ def _refine_trials(
     hand: Any, solver: str | None,
 ) -> list[Any]:
     """Refine every start (free contacts: (B, k, 3) points; a hand: (B, n) configurations)."""
-    from .refine import refine_batch
+    from .refinement import refine_batch
 
     results: list[Any] = []
     # A hand's steps are QPs solved grasp by grasp anyway: batches of one cost little and
@@ -431,73 +380,76 @@ def _refine_trials(
     size = TRIAL_BATCH if hand is None else 1
     for first in range(0, starts.shape[0], size):
         batch = starts[first : first + size]
-        if hand is None:
-            results += refine_batch(loaded.surface, batch, args.law, max_steps=args.max_steps, tol=args.tol, closure=settings)
-        else:
-            from .step import refine_hand_batch
-
-            refined = refine_hand_batch(loaded.surface, hand, batch, args.law, solver=solver, max_steps=args.max_steps, tol=args.tol)
-            for result, scored in zip(refined, _score(loaded.surface, np.stack([r.contacts for r in refined]), np.stack([r.normals for r in refined]), settings)):
-                result.closure, result.quality = scored.closure, scored.quality
-            results += refined
+        results += refine_batch(loaded.surface, batch, args.law, hand=hand, solver=solver, max_steps=args.max_steps,
+                                tol=args.tol, closure=settings)
         progress.advance(batch.shape[0])
     return results
 
 
-#: Per-step records of the QP stepper summarized in "limits" and "solver", not copied to "details".
-_PER_STEP_DETAILS = ("binding", "slack", "backend", "build_time", "solve_time", "check_time", "problems", "solver", "limits")
-
-
-def _limits_record(details: dict[str, Any]) -> dict[str, Any] | None:
-    """The report's "limits" of one hand run: binding limits, violated (softened) rows."""
-    if "binding" not in details:
+def _limits_record(records: Any) -> dict[str, Any] | None:
+    """The report's "limits" of one hand run: binding limits, violated (relaxed) rows."""
+    if records is None:
         return None
-    per_step = details["binding"]
-    counts: dict[str, int] = {}
-    for names in per_step:
-        for name in names:
-            counts[name] = counts.get(name, 0) + 1
-    violated = sorted({name for slack in details.get("slack", ()) for name, value in slack.items() if value > 0})
     return {
-        "binding": list(per_step[-1]) if per_step else [],
-        "binding_steps": counts,
-        "collisions": violated,
-        "max_slack": float(details.get("max_slack", 0.0)),
-        "fingertip_distance": details.get("fingertip_distance"),
+        "binding": list(records.binding[-1]) if records.binding else [],
+        "binding_steps": records.binding_counts,
+        "collisions": list(records.relaxed_rows),
+        "max_slack": float(records.max_slack),
+        "fingertip_distance": records.fingertip_distance,
     }
 
 
-def _solver_record(details: dict[str, Any]) -> dict[str, Any] | None:
+def _solver_record(records: Any) -> dict[str, Any] | None:
     """The report's "solver" of one hand run: backend, solve count, fallbacks, times."""
-    if "backend" not in details:
+    if records is None:
         return None
-    backends = list(details["backend"])
-    used = max(set(backends), key=backends.count) if backends else (details.get("solver") or [None])[0]
+    backends = list(records.backend)
+    used = max(set(backends), key=backends.count) if backends else (list(records.solver_chain) or [None])[0]
     return {
         "name": used,
-        "solves": len(backends),
-        "fallbacks": int(details.get("fell_back", 0)),
-        "solve_time": float(np.sum(details.get("solve_time", ()))),
-        "build_time": float(np.sum(details.get("build_time", ()))),
-        "check_time": float(np.sum(details.get("check_time", ()))),
-        "chain": list(details.get("solver") or ()),
+        "solves": records.solves,
+        "fallbacks": records.fallbacks,
+        "solve_time": float(np.sum(records.solve_time)),
+        "build_time": float(np.sum(records.build_time)),
+        "check_time": float(np.sum(records.check_time)),
+        "chain": list(records.solver_chain),
     }
 
 
-def _trial_record(index: int, result: Any, initial: Any, start_query: Any) -> dict[str, Any]:
+def _details_record(records: Any) -> dict[str, Any]:
+    """The report's "details" of one run: the QP stepper's run-level records (empty for free contacts)."""
+    if records is None:
+        return {}
+    return {
+        "stepper": "qp",
+        "hand": records.hand,
+        "stepper_status": records.stepper_status,
+        "stopped_at": records.stopped_at,
+        "message": records.message,
+        "max_slack": records.max_slack,
+        "slack_steps": records.slack_steps,
+        "fell_back": records.fallbacks,
+        "fingertip_distance": records.fingertip_distance,
+        "contact_tolerance": records.contact_tolerance,
+    }
+
+
+def _trial_record(index: int, result: Any, initial: tuple[Any, Any], start_query: Any) -> dict[str, Any]:
     return {
         "index": index,
         "converged": bool(result.converged),
         "status": result.status,
         "steps": int(result.steps),
         "initial": _grasp_record(
-            result.trajectory[0], start_query.contact, start_query.normal, result.history[0, 0], result.history[0, 1], initial
+            result.trajectory[0], start_query.contact, start_query.normal, result.history[0, 0], result.history[0, 1],
+            *initial,
         ),
-        "final": _grasp_record(result.points, result.contacts, result.normals, result.force_error, result.moment_error, result),
+        "final": _grasp_record(result.points, result.contacts, result.normals, result.force_error, result.moment_error,
+                               result.closure, result.quality),
         "history": {"force_error": result.history[:, 0], "moment_error": result.history[:, 1]},
-        "limits": _limits_record(result.details),
-        "solver": _solver_record(result.details),
-        "details": {key: value for key, value in result.details.items() if key not in _PER_STEP_DETAILS},
+        "limits": _limits_record(result.step_records),
+        "solver": _solver_record(result.step_records),
+        "details": _details_record(result.step_records),
     }
 
 
@@ -583,7 +535,7 @@ def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Tex
     began = time.perf_counter()
     try:
         if hand is None:
-            starts = surface.sample(args.trials * args.contacts, rng=args.seed).reshape(args.trials, args.contacts, 3)
+            starts = free_contact_starts(surface, args.trials, args.contacts, args.seed)
         else:
             starts = gripper_starts(surface, hand, args.trials, args.seed)
     except InvalidInputError as error:
@@ -592,13 +544,13 @@ def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Tex
     try:
         results = _refine_trials(loaded, starts, args, settings, progress, hand, solver)
         start_queries = [surface.query(result.trajectory[0]) for result in results]
-        initial = _score(
+        verdicts, qualities = grasp_closure(
             surface, np.stack([q.contact for q in start_queries]), np.stack([q.normal for q in start_queries]), settings
         )
     finally:
         progress.close()
     wall_time = time.perf_counter() - began
-    records = [_trial_record(i, result, initial[i], start_queries[i]) for i, result in enumerate(results)]
+    records = [_trial_record(i, result, (verdicts[i], qualities[i]), start_queries[i]) for i, result in enumerate(results)]
     summary = _summary(records, wall_time)
     if not args.quiet:
         _print_table(records, hand, out)
@@ -607,7 +559,7 @@ def _refine(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Tex
         _print_best_contacts(records, summary, out)
     report = None
     if args.json is not None:
-        from .refine import DEFAULT_MAX_MOVE, DEFAULT_STEP
+        from .refinement import DEFAULT_MAX_MOVE, DEFAULT_STEP
 
         report = {
             **_header("refine", argv),
@@ -743,10 +695,10 @@ def _check(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Text
             file=err,
         )
     settings = _closure_settings(args)
-    scored = _score(surface, query.contact[None], query.normal[None], settings)[0]
+    verdicts, qualities = grasp_closure(surface, query.contact[None], query.normal[None], settings)
     residuals = residuals_from_surface(query, 1, surface.characteristic_length)
     force_error, moment_error = float(residuals.force_error[0]), float(residuals.moment_error[0])
-    grasp = _grasp_record(query.point, query.contact, query.normal, force_error, moment_error, scored)
+    grasp = _grasp_record(query.point, query.contact, query.normal, force_error, moment_error, verdicts[0], qualities[0])
     closure, quality = grasp["closure"], grasp["quality"]
     if not args.quiet:
         print(f"mesh-grasp check {_object_line(loaded)}", file=out)

@@ -177,9 +177,9 @@ def test_select_step_problems_keeps_order_and_drops_steps_that_no_longer_move():
         return QPProblem(np.eye(2), np.array([size, -size]), lb=-np.ones(2), ub=np.ones(2))
 
     sizes = [1.0, 0.5, 0.2, 1e-6, 1e-7]
-    results = [SimpleNamespace(details={"problems": [problem(s) for s in sizes], "binding": [()] * 5,
-                                        "slack": [{}] * 5}) for _ in range(3)]
-    results[1].details["binding"] = [("collision:palm/object",)] * 5
+    results = [SimpleNamespace(step_records=SimpleNamespace(problems=[problem(s) for s in sizes], binding=[()] * 5,
+                                                            slack=[{}] * 5)) for _ in range(3)]
+    results[1].step_records.binding = [("collision:palm/object",)] * 5
     chosen, trials, kinds = bench.select_step_problems(results, 6, rng=0)
     assert len(chosen) == 6
     assert all(float(np.abs(p.q).max()) >= 1e-3 for p in chosen)

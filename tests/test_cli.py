@@ -364,7 +364,7 @@ def test_help_lists_every_exit_code() -> None:
 def test_a_solver_failure_exits_4_and_leaves_the_previous_report_untouched(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import importlib
 
-    refine_module = importlib.import_module("graspqp.refine")  # graspqp.refine is also the function
+    refine_module = importlib.import_module("graspqp.refinement")  # graspqp.refine is the function
     report = tmp_path / "r.json"
     report.write_text("previous report\n")
 
@@ -380,9 +380,9 @@ def test_a_solver_failure_exits_4_and_leaves_the_previous_report_untouched(tmp_p
 
 
 def test_a_hand_step_no_solver_solves_stops_that_trial_and_exits_4_with_a_complete_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import graspqp.step
+    import graspqp.step.solve
 
-    original = graspqp.step.solve_step
+    original = graspqp.step.solve.solve_step
     calls = {"count": 0}
 
     def failing_after_ten(*args: Any, **kwargs: Any) -> Any:
@@ -391,7 +391,7 @@ def test_a_hand_step_no_solver_solves_stops_that_trial_and_exits_4_with_a_comple
             raise NoSolutionFound("every backend's answer failed the re-check")
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(graspqp.step, "solve_step", failing_after_ten)
+    monkeypatch.setattr(graspqp.step.solve, "solve_step", failing_after_ten)
     report_path = tmp_path / "r.json"
     code, out, err = run_in_process(
         ["refine", "sphere:0.05", "--hand", "gripper", "--trials", "1", "--max-steps", "200", "--json", str(report_path)]

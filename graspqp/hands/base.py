@@ -146,18 +146,27 @@ class Hand(ABC):
         """
         return np.ones(self.dof)
 
-    def _jacobian(self, q: Array) -> Array:
-        """:meth:`jacobian` of a configuration the caller has validated ((n,) float64,
-        finite): the step builder's fast path. Hands may skip their checks here."""
+    # ------------------------------------------------------------------ fast paths
+    #
+    # The step QP calls these once per step with its own state: a configuration it has
+    # validated once (check_configuration) and steps that passed the solver re-check. They
+    # skip the input checks, nothing else, and return exactly what the checked methods do.
+
+    def jacobian_unchecked(self, q: Array) -> Array:
+        """:meth:`jacobian` of a configuration already validated by :meth:`check_configuration`.
+
+        ``q`` must be one (n,) float64 array with finite entries; it is not checked (hands
+        may skip their shape and NaN checks here). The result equals ``jacobian(q)``.
+        """
         return self.jacobian(q)
 
-    def _null_space(self, q: Array) -> Array:
-        """:meth:`null_space` of a validated configuration (see :meth:`_jacobian`)."""
+    def null_space_unchecked(self, q: Array) -> Array:
+        """:meth:`null_space` of a validated (n,) configuration (see :meth:`jacobian_unchecked`)."""
         return self.null_space(q)
 
-    def _integrate_checked(self, q: Array, dq: Array) -> Array:
-        """:meth:`integrate` of a validated (n,) configuration and step (the stepper's
-        fast path; see :meth:`_jacobian`)."""
+    def integrate_unchecked(self, q: Array, dq: Array) -> Array:
+        """:meth:`integrate` of a validated (n,) configuration and a finite (n,) step
+        (see :meth:`jacobian_unchecked`); the result equals ``integrate(q, dq)``."""
         return self.integrate(q, dq)
 
     def null_space(self, q: ArrayLike) -> Array:

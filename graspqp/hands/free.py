@@ -74,13 +74,22 @@ class FreeContacts(Hand):
         self.check_configuration(q)
         return np.eye(self.dof)
 
+    def jacobian_unchecked(self, q: Array) -> Array:
+        return np.eye(self.dof)
+
     def null_space(self, q: ArrayLike) -> Array:
         """J = I: no step leaves the fingertips in place."""
         self.check_configuration(q)
+        return self.null_space_unchecked(q)
+
+    def null_space_unchecked(self, q: Array) -> Array:
         return np.zeros((self.dof, 0))
 
     def integrate(self, q: ArrayLike, dq: ArrayLike) -> Array:
         return self.check_configuration(q) + self.check_step(dq)
+
+    def integrate_unchecked(self, q: Array, dq: Array) -> Array:
+        return q + dq
 
     def difference(self, q1: ArrayLike, q0: ArrayLike) -> Array:
         return self.check_configuration(q1, "q1") - self.check_configuration(q0, "q0")

@@ -233,9 +233,10 @@ class TwoFingerGripper(Hand):
         array = self.check_configuration(q)
         if array.ndim != 1:
             raise InvalidInputError("jacobian() takes one configuration (7,)", "q")
-        return self._jacobian(array)
+        return self.jacobian_unchecked(array)
 
-    def _jacobian(self, q: Array) -> Array:
+    def jacobian_unchecked(self, q: Array) -> Array:
+        """:meth:`jacobian` without the input check (q: a validated (7,) configuration)."""
         p, R, a = self._split(q)
         y = R[:, 1]
         half = 0.5 * a * y
@@ -251,9 +252,10 @@ class TwoFingerGripper(Hand):
 
     def null_space(self, q: ArrayLike) -> Array:
         """(7, 1): the spin (v, ω, Δa) = (0, ŷ, 0) about the fingertip line (p is on it)."""
-        return self._null_space(self.check_configuration(q))
+        return self.null_space_unchecked(self.check_configuration(q))
 
-    def _null_space(self, q: Array) -> Array:
+    def null_space_unchecked(self, q: Array) -> Array:
+        """:meth:`null_space` without the input check (q: a validated (7,) configuration)."""
         _, R, _ = self._split(q)
         basis = np.zeros((7, 1))
         basis[3:6, 0] = R[:, 1]
@@ -262,13 +264,10 @@ class TwoFingerGripper(Hand):
     def integrate(self, q: ArrayLike, dq: ArrayLike) -> Array:
         array = self.check_configuration(q)
         step = self.check_step(dq)
-        return self._integrate(array, step)
+        return self.integrate_unchecked(array, step)
 
-    def _integrate_checked(self, q: Array, dq: Array) -> Array:
-        return self._integrate(q, dq)
-
-    @staticmethod
-    def _integrate(q: Array, dq: Array) -> Array:
+    def integrate_unchecked(self, q: Array, dq: Array) -> Array:
+        """:meth:`integrate` without the input checks ((n,) or (B, n) validated arrays)."""
         if q.ndim == 1 and dq.ndim == 1:
             rotation = rotation_matrix(dq[3:6]) @ rotation_matrix(q[3:6])
             return np.concatenate([q[0:3] + dq[0:3], rotation_vector(rotation), q[6:7] + dq[6:7]])

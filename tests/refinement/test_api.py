@@ -1,4 +1,4 @@
-"""Free-contact refinement: the ellipsoid's equilibria, convergence, scale covariance, bad input."""
+"""refine / refine_batch, the one entry point: free contacts on the ellipsoid, the step QP, closure, bad input."""
 
 from __future__ import annotations
 
@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import graspqp as gq
-from graspqp.refine import ClosureSettings
+from graspqp.hands import FreeContacts, TwoFingerGripper
+from graspqp.refinement import ClosureSettings
 from graspqp.residuals import residuals_from_surface
 
 ELLIPSOID = gq.Ellipsoid([1.0, 2.0, 3.0])
@@ -152,12 +153,10 @@ def test_refine_with_a_solver_runs_the_step_qp_and_reproduces_the_free_loop() ->
     qp = gq.refine(ELLIPSOID, start, "exact", solver="daqp")
     assert qp.converged and qp.steps == free.steps
     assert np.allclose(qp.points, free.points, atol=1e-5)
-    assert "solver" in qp.details and "solver" not in free.details
+    assert qp.step_records is not None and qp.step_records.solver_chain and free.step_records is None
 
 
 def test_refine_with_a_gripper_converges_to_a_force_closure_grasp_of_a_cylinder() -> None:
-    from graspqp.hands import TwoFingerGripper
-
     gripper = TwoFingerGripper()
     roll = gq.Cylinder(0.05, 0.2, fingertip_radius=gripper.fingertip_radius, center=(0.0, 0.0, 0.1))
     start = gripper.from_contacts([0.0625, 0.0, 0.12], [-0.03, 0.05, 0.08], approach=(0.0, 0.0, -1.0))
@@ -169,3 +168,37 @@ def test_refine_with_a_gripper_converges_to_a_force_closure_grasp_of_a_cylinder(
     assert abs(line[2]) / np.linalg.norm(line) < 1e-2
     with pytest.raises(gq.InvalidInputError, match="configuration"):
         gq.refine(roll, np.stack([start, start]), "approximate", hand=gripper)
+
+
+def test_free_contacts_qp_reproduces_free_refinement():
+    """FreeContacts + the step QP follow the free-contact loop of graspqp.refine on the ellipsoid."""
+    from graspqp.solvers import make_solver
+    from graspqp.step import StepSettings
+
+    surface = gq.Ellipsoid([1.0, 2.0, 3.0])
+    initial = surface.sample(6, rng=11).reshape(3, 2, 3)
+    free = gq.refine_batch(surface, initial, "exact")
+    hand = FreeContacts(2)
+    qp = gq.refine_batch(surface, initial.reshape(3, 6), "exact", hand=hand, limits=[],
+                         step_settings=StepSettings(damping=0.0), closure=None)
+    for a, b in zip(free, qp):
+        assert b.converged and a.converged
+        assert b.steps == a.steps
+        assert np.allclose(b.points, a.points, atol=1e-9)
+        assert np.allclose(b.history, a.history, atol=1e-9)
+        assert b.step_records.backend[0] == make_solver().name
+
+
+def test_refine_with_a_hand_rejects_far_starts_and_batches(roll, roll_starts):
+    gripper = TwoFingerGripper()
+    q = roll_starts(gripper)[0]
+    far = q.copy()
+    far[0] += 0.5
+    with pytest.raises(gq.InvalidInputError, match="from the surface"):
+        gq.refine(roll, far, hand=gripper)
+    with pytest.raises(gq.InvalidInputError, match="refine_batch"):
+        gq.refine(roll, np.stack([q, q]), hand=gripper)
+    with pytest.raises(gq.InvalidInputError):
+        gq.refine(roll, q[:5], hand=gripper)
+    with pytest.raises(gq.InvalidInputError, match="hand must be a Hand"):
+        gq.refine(roll, q, hand="gripper")

@@ -1,0 +1,198 @@
+"""The one entry point: :func:`refine` (one grasp) and :func:`refine_batch` (a batch in one loop).
+
+Both validate their arguments once, choose the stepper — free-floating contacts, or the
+step QP when a hand, limits or a solver is given — run :func:`~graspqp.refinement.run_refinement`,
+and judge every final grasp with the closure settings (``closure=None`` skips that).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validate import as_positive
+from ..errors import InvalidInputError
+from ..hands.base import Hand
+from ..laws import LawLike, get_law
+from ..limits.base import Limit
+from ..step import StepSettings
+from ..surfaces.base import Surface
+from .closure import ClosureSettings, evaluate_closure
+from .free import FreeContactStepper, initial_points
+from .hand import QPStepper
+from .loop import (
+    DEFAULT_MAX_MOVE,
+    DEFAULT_MAX_STEPS,
+    DEFAULT_STEP,
+    DEFAULT_TOL,
+    LoopSettings,
+    Stepper,
+    check_near_surface,
+    run_refinement,
+)
+from .result import RefineResult
+
+__all__ = ["refine", "refine_batch"]
+
+
+def _stepper(
+    surface: Surface, initial: ArrayLike, hand: Any, limits: Sequence[Limit] | None, solver: Any,
+    step_settings: StepSettings | None, contact_tolerance: float | None, record_problems: bool,
+) -> tuple[Stepper, NDArray[np.float64], str]:
+    """(the stepper, its validated (B, n) initial state, what a start is called in errors)."""
+    uses_qp = record_problems or any(
+        option is not None for option in (hand, limits, solver, step_settings, contact_tolerance)
+    )
+    if not uses_qp:
+        points = initial_points(initial)
+        stepper = FreeContactStepper(points.shape[1])
+        return stepper, stepper.initial_state(points), "initial contact"
+    if hand is None:
+        # Limits or a solver without a hand: free contacts (q = positions, J = I) under the step QP.
+        from ..hands import FreeContacts
+
+        points = initial_points(initial)
+        hand = FreeContacts(points.shape[1], fingertip_radius=surface.fingertip_radius)
+        initial = points.reshape(points.shape[0], -1)
+    elif not isinstance(hand, Hand):
+        raise InvalidInputError(f"hand must be a Hand, got {type(hand).__name__}", "hand")
+    if limits is None:
+        from ..limits import default_limits
+
+        limits = default_limits(hand, surface)
+    stepper = QPStepper(hand, list(limits), solver, step_settings, record_problems, contact_tolerance)
+    return stepper, stepper.initial_state(initial), "fingertip"
+
+
+_ADVICE = {
+    "initial contact": ("give contacts on or near the surface (surface.project(points) puts them on it)", "initial"),
+    "fingertip": ("start with the fingertips on or near the object (e.g. TwoFingerGripper.from_contacts)",
+                  "initial_configuration"),
+}
+
+
+def refine_batch(
+    surface: Surface,
+    initial: ArrayLike,
+    law: LawLike = "exact",
+    *,
+    hand: Hand | None = None,
+    limits: Sequence[Limit] | None = None,
+    solver: Any = None,
+    step: float = DEFAULT_STEP,
+    max_move: float = DEFAULT_MAX_MOVE,
+    tol: float = DEFAULT_TOL,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    length_scale: float | None = None,
+    closure: ClosureSettings | None = ClosureSettings(),
+    step_settings: StepSettings | None = None,
+    contact_tolerance: float | None = None,
+    record_problems: bool = False,
+) -> list[RefineResult]:
+    """Refine a batch of grasps in one loop: (B, k, 3) free contacts, or (B, n) hand
+    configurations when ``hand`` is given.
+
+    Same arguments as :func:`refine`; returns one :class:`~graspqp.refinement.RefineResult`
+    per grasp, in order, each with its closure verdict unless ``closure=None``.
+    """
+    settings = LoopSettings(step, max_move, tol, max_steps)
+    scale = surface.characteristic_length if length_scale is None else as_positive(length_scale, "length_scale")
+    law_instance = get_law(law)
+    stepper, state, what = _stepper(surface, initial, hand, limits, solver, step_settings, contact_tolerance,
+                                    record_problems)
+    advice, argument = _ADVICE[what]
+    check_near_surface(surface, stepper.fingertips(state), scale, what, advice, argument)
+    results = run_refinement(surface, stepper, state, law_instance, settings, scale)
+    if closure is not None:
+        evaluate_closure(surface, results, closure)
+    return results
+
+
+def _one_grasp(initial: ArrayLike, hand: Any) -> Any:
+    """``initial`` as a batch of one grasp; InvalidInputError for a batch (refine_batch's job)."""
+    try:
+        array = np.asarray(initial, dtype=np.float64)
+    except (TypeError, ValueError):
+        return initial  # refine_batch says what is wrong with it
+    if hand is None:
+        if array.ndim == 3 and array.shape[0] != 1:
+            raise InvalidInputError("refine() takes one grasp (k, 3); use refine_batch() for (B, k, 3)", "initial")
+        return array
+    if array.ndim != 1:
+        raise InvalidInputError(
+            f"with a hand, refine() takes one (n,) configuration, got shape {array.shape}; "
+            "use refine_batch() for (B, n)", "initial")
+    return array[None]
+
+
+def refine(
+    surface: Surface,
+    initial: ArrayLike,
+    law: LawLike = "exact",
+    *,
+    hand: Hand | None = None,
+    limits: Sequence[Limit] | None = None,
+    solver: Any = None,
+    step: float = DEFAULT_STEP,
+    max_move: float = DEFAULT_MAX_MOVE,
+    tol: float = DEFAULT_TOL,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    length_scale: float | None = None,
+    closure: ClosureSettings | None = ClosureSettings(),
+    step_settings: StepSettings | None = None,
+    contact_tolerance: float | None = None,
+    record_problems: bool = False,
+) -> RefineResult:
+    """Refine one grasp on ``surface``: free-floating contacts, or a hand under limits.
+
+    Without ``hand``, ``limits``, ``solver`` (or the other step-QP options) the contacts
+    float freely (the paper's Experiment 1): each step moves them by the law's displacement
+    and puts them back on the surface. With any of them, every step is the QP of
+    :mod:`graspqp.step` (½‖J Δq − Δx*‖² + ½λ‖Δq‖² under the limits), solved by ``solver``.
+
+    Args:
+        surface: the surface the contacts (fingertip centres) move on (with a hand, its
+            fingertip radius should be the hand's).
+        initial: (k, 3) initial contacts, k >= 2, on or near the surface (they are put
+            on it first; farther than 0.1 L is an error) — or, with ``hand``, the hand's
+            (n,) initial configuration, fingertips on or near the surface.
+        law: a :class:`~graspqp.laws.Law` or its name: "force", "moment", "exact",
+            "approximate", "switching".
+        hand: a :class:`~graspqp.hands.Hand` (``FreeContacts``, ``TwoFingerGripper``).
+        limits: the :mod:`graspqp.limits` to obey; None for
+            :func:`graspqp.limits.default_limits` of the hand and the surface (joint, step,
+            aperture, and collision with the object if the hand has a palm or links).
+        solver: QP backend name or :class:`~graspqp.solvers.QPSolver` (None: the default).
+        step: h, dimensionless; each iteration moves contacts by h · L · u̇.
+        max_move: cap on each contact's move per iteration, as a fraction of L.
+        tol: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
+        max_steps: iteration budget.
+        length_scale: L in metres (default: ``surface.characteristic_length``).
+        closure: friction model for the final grasp's force-closure verdict and ε
+            (default μ = 0.5, soft contacts, 8 edges); None skips it.
+        step_settings: the step QP's weights (:class:`~graspqp.step.StepSettings`).
+        contact_tolerance: with the step QP, a converged grasp whose fingertips end farther
+            than this from the surface (m; default 0.01 L) is reported ``"off_surface"``.
+        record_problems: keep every step's QPProblem in ``result.step_records.problems``.
+
+    Returns:
+        :class:`~graspqp.refinement.RefineResult` with ``converged``, ``status``
+        ("converged", "max_steps"; with the step QP also "off_surface" and "solver_failed"),
+        ``points``, ``normals``, ``steps``, ``history`` (per iteration ‖f‖ and ‖m‖/L),
+        ``closure`` (``is_force_closure``, ``margin``, ``rank``), ``quality`` (``epsilon``,
+        ``status``) and, with the step QP, ``step_records``
+        (:class:`~graspqp.refinement.StepRecords`: binding limits, slack and solver
+        statistics per step).
+
+    Raises:
+        InvalidInputError: bad shapes, NaN, fewer than two contacts, contacts off the
+            surface, non-positive settings, a batch (use :func:`refine_batch`).
+        UnknownNameError: an unknown law or solver name.
+    """
+    return refine_batch(
+        surface, _one_grasp(initial, hand), law, hand=hand, limits=limits, solver=solver, step=step,
+        max_move=max_move, tol=tol, max_steps=max_steps, length_scale=length_scale, closure=closure,
+        step_settings=step_settings, contact_tolerance=contact_tolerance, record_problems=record_problems,
+    )[0]
