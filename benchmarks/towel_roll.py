@@ -26,7 +26,7 @@ distances exact), min_clearance, the final angle between the fingertip line and 
 axis (Fig. 7) and the residuals averaged over the trials that end near π/2 (Fig. 8).
 
 Also records a set of step problems from the ``with_limits`` run to
-``benchmarks/data/step_problems.npz`` (for ``tests/test_step.py`` and
+``benchmarks/data/step_problems.npz`` (for ``tests/step/test_solve.py`` and
 ``benchmarks/perf_step.py``).
 
 Run: ``python benchmarks/towel_roll.py`` (about a minute on 2 cores).

@@ -313,7 +313,7 @@ def plot_refinement(
         path: PNG file to write (written as given: callers wanting atomicity pass a
             temporary path).
         surface: the surface the results were refined on.
-        results: :class:`~graspqp.refine.RefineResult` per trial.
+        results: :class:`~graspqp.refinement.RefineResult` per trial.
         tol: convergence tolerance (drawn as a line).
         title: figure title.
         label: the object's name (e.g. the bundled mesh name), shown above the 3-D view.

@@ -91,11 +91,52 @@ def refine_batch(
     contact_tolerance: float | None = None,
     record_problems: bool = False,
 ) -> list[RefineResult]:
-    """Refine a batch of grasps in one loop: (B, k, 3) free contacts, or (B, n) hand
-    configurations when ``hand`` is given.
+    """Refine a batch of grasps on ``surface`` in one loop: free-floating contacts, or a hand under limits.
 
-    Same arguments as :func:`refine`; returns one :class:`~graspqp.refinement.RefineResult`
-    per grasp, in order, each with its closure verdict unless ``closure=None``.
+    Without ``hand``, ``limits``, ``solver`` (or the other step-QP options) the contacts
+    float freely (the paper's Experiment 1): each step moves them by the law's displacement
+    and puts them back on the surface. With any of them, every step is the QP of
+    :mod:`graspqp.step` (½‖J Δq − Δx*‖² + ½λ‖Δq‖² under the limits), solved by ``solver``.
+
+    Args:
+        surface: the surface the contacts (fingertip centres) move on (with a hand, its
+            fingertip radius should be the hand's).
+        initial: (B, k, 3) (or one (k, 3)) initial contacts, k >= 2, on or near the surface
+            (they are put on it first; farther than 0.1 L is an error) — or, with ``hand``,
+            (B, n) (or one (n,)) hand configurations, fingertips on or near the surface.
+        law: a :class:`~graspqp.laws.Law` or its name: "force", "moment", "exact",
+            "approximate", "switching".
+        hand: a :class:`~graspqp.hands.Hand` (``FreeContacts``, ``TwoFingerGripper``).
+        limits: the :mod:`graspqp.limits` to obey; None for
+            :func:`graspqp.limits.default_limits` of the hand and the surface (joint, step,
+            aperture, and collision with the object if the hand has a palm or links).
+        solver: QP backend name or :class:`~graspqp.solvers.QPSolver` (None: the default).
+        step: h, dimensionless; each iteration moves contacts by h · L · u̇.
+        max_move: cap on each contact's move per iteration, as a fraction of L.
+        tol: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
+        max_steps: iteration budget.
+        length_scale: L in metres (default: ``surface.characteristic_length``).
+        closure: friction model for the final grasp's force-closure verdict and ε
+            (default μ = 0.5, soft contacts, 8 edges); None skips it.
+        step_settings: the step QP's weights (:class:`~graspqp.step.StepSettings`).
+        contact_tolerance: with the step QP, a converged grasp whose fingertips end farther
+            than this from the surface (m; default 0.01 L) is reported ``"off_surface"``.
+        record_problems: keep every step's QPProblem in ``result.step_records.problems``.
+
+    Returns:
+        One :class:`~graspqp.refinement.RefineResult` per grasp, in order, with
+        ``converged``, ``status`` ("converged", "max_steps"; with the step QP also
+        "off_surface" and "solver_failed"),
+        ``points``, ``normals``, ``steps``, ``history`` (per iteration ‖f‖ and ‖m‖/L),
+        ``closure`` (``is_force_closure``, ``margin``, ``rank``), ``quality`` (``epsilon``,
+        ``status``) and, with the step QP, ``step_records``
+        (:class:`~graspqp.refinement.StepRecords`: binding limits, slack and solver
+        statistics per step).
+
+    Raises:
+        InvalidInputError: bad shapes, NaN, fewer than two contacts, contacts off the
+            surface, non-positive settings.
+        UnknownNameError: an unknown law or solver name.
     """
     settings = LoopSettings(step, max_move, tol, max_steps)
     scale = surface.characteristic_length if length_scale is None else as_positive(length_scale, "length_scale")
@@ -127,72 +168,14 @@ def _one_grasp(initial: ArrayLike, hand: Any) -> Any:
     return array[None]
 
 
-def refine(
-    surface: Surface,
-    initial: ArrayLike,
-    law: LawLike = "exact",
-    *,
-    hand: Hand | None = None,
-    limits: Sequence[Limit] | None = None,
-    solver: Any = None,
-    step: float = DEFAULT_STEP,
-    max_move: float = DEFAULT_MAX_MOVE,
-    tol: float = DEFAULT_TOL,
-    max_steps: int = DEFAULT_MAX_STEPS,
-    length_scale: float | None = None,
-    closure: ClosureSettings | None = ClosureSettings(),
-    step_settings: StepSettings | None = None,
-    contact_tolerance: float | None = None,
-    record_problems: bool = False,
-) -> RefineResult:
-    """Refine one grasp on ``surface``: free-floating contacts, or a hand under limits.
+def refine(surface: Surface, initial: ArrayLike, law: LawLike = "exact", **options: Any) -> RefineResult:
+    """Refine one grasp: :func:`refine_batch` of the one (k, 3) contacts or (n,) hand configuration ``initial``.
 
-    Without ``hand``, ``limits``, ``solver`` (or the other step-QP options) the contacts
-    float freely (the paper's Experiment 1): each step moves them by the law's displacement
-    and puts them back on the surface. With any of them, every step is the QP of
-    :mod:`graspqp.step` (½‖J Δq − Δx*‖² + ½λ‖Δq‖² under the limits), solved by ``solver``.
-
-    Args:
-        surface: the surface the contacts (fingertip centres) move on (with a hand, its
-            fingertip radius should be the hand's).
-        initial: (k, 3) initial contacts, k >= 2, on or near the surface (they are put
-            on it first; farther than 0.1 L is an error) — or, with ``hand``, the hand's
-            (n,) initial configuration, fingertips on or near the surface.
-        law: a :class:`~graspqp.laws.Law` or its name: "force", "moment", "exact",
-            "approximate", "switching".
-        hand: a :class:`~graspqp.hands.Hand` (``FreeContacts``, ``TwoFingerGripper``).
-        limits: the :mod:`graspqp.limits` to obey; None for
-            :func:`graspqp.limits.default_limits` of the hand and the surface (joint, step,
-            aperture, and collision with the object if the hand has a palm or links).
-        solver: QP backend name or :class:`~graspqp.solvers.QPSolver` (None: the default).
-        step: h, dimensionless; each iteration moves contacts by h · L · u̇.
-        max_move: cap on each contact's move per iteration, as a fraction of L.
-        tol: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
-        max_steps: iteration budget.
-        length_scale: L in metres (default: ``surface.characteristic_length``).
-        closure: friction model for the final grasp's force-closure verdict and ε
-            (default μ = 0.5, soft contacts, 8 edges); None skips it.
-        step_settings: the step QP's weights (:class:`~graspqp.step.StepSettings`).
-        contact_tolerance: with the step QP, a converged grasp whose fingertips end farther
-            than this from the surface (m; default 0.01 L) is reported ``"off_surface"``.
-        record_problems: keep every step's QPProblem in ``result.step_records.problems``.
-
-    Returns:
-        :class:`~graspqp.refinement.RefineResult` with ``converged``, ``status``
-        ("converged", "max_steps"; with the step QP also "off_surface" and "solver_failed"),
-        ``points``, ``normals``, ``steps``, ``history`` (per iteration ‖f‖ and ‖m‖/L),
-        ``closure`` (``is_force_closure``, ``margin``, ``rank``), ``quality`` (``epsilon``,
-        ``status``) and, with the step QP, ``step_records``
-        (:class:`~graspqp.refinement.StepRecords`: binding limits, slack and solver
-        statistics per step).
+    Takes every keyword of :func:`refine_batch` (``hand=``, ``limits=``, ``solver=``, ``step=``,
+    ``max_move=``, ``tol=``, ``max_steps=``, ``length_scale=``, ``closure=``, ...) and returns
+    its one :class:`~graspqp.refinement.RefineResult`.
 
     Raises:
-        InvalidInputError: bad shapes, NaN, fewer than two contacts, contacts off the
-            surface, non-positive settings, a batch (use :func:`refine_batch`).
-        UnknownNameError: an unknown law or solver name.
+        InvalidInputError: a batch (use :func:`refine_batch`), and everything :func:`refine_batch` refuses.
     """
-    return refine_batch(
-        surface, _one_grasp(initial, hand), law, hand=hand, limits=limits, solver=solver, step=step,
-        max_move=max_move, tol=tol, max_steps=max_steps, length_scale=length_scale, closure=closure,
-        step_settings=step_settings, contact_tolerance=contact_tolerance, record_problems=record_problems,
-    )[0]
+    return refine_batch(surface, _one_grasp(initial, options.get("hand")), law, **options)[0]

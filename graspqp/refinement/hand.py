@@ -134,14 +134,9 @@ class QPStepper(Stepper):
         # q is the loop's own state and dq a re-checked (finite) step: no need to validate.
         return self.hand.integrate_unchecked(q, outcome.dq)
 
-    def advance(
-        self,
-        state: NDArray[np.float64],
-        indices: NDArray[np.int64],
-        residuals: Residuals,
-        distance: NDArray[np.float64],
-        desired: NDArray[np.float64],
-    ) -> NDArray[np.float64]:
+    def advance(self, state: Array, indices: NDArray[np.int64], residuals: Residuals, distance: Array,
+                desired: Array) -> Array:
+        """Each active grasp's step QP, solved and applied (see :meth:`Stepper.advance`)."""
         advanced = np.empty_like(state)
         for row, index in enumerate(indices):
             advanced[row] = self._step(

@@ -119,16 +119,8 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
     )
 
 
-def take_step(
-    hand: Hand,
-    q: Array,
-    normals: Array,
-    distance: Array,
-    desired: Array,
-    limits: Sequence[Limit],
-    settings: StepSettings,
-    solver: Any,
-) -> StepOutcome:
+def take_step(hand: Hand, q: Array, normals: Array, distance: Array, desired: Array, limits: Sequence[Limit],
+              settings: StepSettings, solver: Any) -> StepOutcome:
     """One controller step of one grasp: build the step QP (timed) and solve it.
 
     Takes validated arrays, as :func:`~graspqp.step.build_step_unchecked` does; the outcome's
