@@ -174,9 +174,10 @@ class _Trace:
         self.force = np.zeros((batch, 3))
         self.moment = np.zeros((batch, 3))
 
-    def record(self, iteration: int, active: NDArray[np.int64], residuals: Residuals, current: Array) -> None:
-        self.history[active, iteration, 0] = residuals.force_error
-        self.history[active, iteration, 1] = residuals.moment_error
+    def record(self, iteration: int, active: NDArray[np.int64], errors: tuple[Array, Array], residuals: Residuals,
+               current: Array) -> None:
+        self.history[active, iteration, 0] = errors[0]
+        self.history[active, iteration, 1] = errors[1]
         self.trajectory[active, iteration] = residuals.points
         self.configurations[active, iteration] = current
 
@@ -238,9 +239,10 @@ def run_refinement(
     for iteration in range(settings.max_steps + 1):
         query = surface.query(stepper.fingertips(current).reshape(-1, 3), hint=hint)
         residuals = residuals_from_surface(query, active.size, scale)
-        trace.record(iteration, active, residuals, current)
+        force_error, moment_error = residuals.force_error, residuals.moment_error
+        trace.record(iteration, active, (force_error, moment_error), residuals, current)
         contacts = query.contact.reshape(active.size, count, 3)
-        done = (residuals.force_error <= settings.tol) & (residuals.moment_error <= settings.tol)
+        done = (force_error <= settings.tol) & (moment_error <= settings.tol)
         finishing = done | (iteration == settings.max_steps)
         if np.any(finishing):
             trace.converged[active[done]] = True
