@@ -1,0 +1,258 @@
+"""The ``mesh-grasp`` command line: the parser and :func:`main`.
+
+``mesh-grasp refine [OBJECT]``
+    Refine grasps from random starts on OBJECT and print, per trial, whether it converged,
+    its steps, final residuals, force-closure verdict and ε; ``--json`` and ``--plot``
+    write a report and a figure (:mod:`graspqp.app.commands.refine`).
+``mesh-grasp check OBJECT --points x,y,z x,y,z ...``
+    Project given contacts onto OBJECT and report force closure and ε
+    (:mod:`graspqp.app.commands.check`).
+``mesh-grasp solvers``
+    The QP and LP backends installed here and the default of each.
+``mesh-grasp bench``
+    A quick solver comparison: a few recorded step QPs and closure LPs solved by every
+    installed backend, re-checked and timed (:mod:`graspqp.bench`; the full report is
+    ``benchmarks/solvers.py``).
+
+OBJECT is a mesh file (STL/OBJ/PLY/GLB), a bundled mesh name (``towel_roll``) or an
+analytic spec (``sphere:R``, ``ellipsoid:a,b,c``, ``box:x,y,z``, ``cylinder:R,H``, metres).
+
+Errors end the command with one line on stderr and the exit code of :data:`EXIT_CODES`
+(never a traceback, except for a bug: set ``MESH_GRASP_TRACEBACK=1`` to see it). Output
+files are written atomically, together, at the end: a failed run leaves none behind.
+
+Start-up is kept short (a grasp command should answer in about a second): this module
+imports only numpy and the core; trimesh, matplotlib, tqdm, the closure LP and QP backends
+are imported by the commands that need them, and cvxpy and qpsolvers never at start.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Any, Sequence, TextIO
+
+from .commands import bench as bench_command
+from .commands import check as check_command
+from .commands import refine as refine_command
+from .commands import solvers as solvers_command
+from .exits import EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
+from .loading import DEFAULT_OBJECT
+from .options import cone_edges, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int
+
+__all__ = ["EXIT_CODES", "CommandError", "build_parser", "attach_point_values", "main"]
+
+LAWS = ("exact", "approximate", "switching", "force", "moment")
+HANDS = ("free", "gripper")
+DEFAULT_FINGER_RADIUS = 0.01
+DEFAULT_MU = 0.5
+DEFAULT_TRIALS = 5
+
+EXAMPLES = """examples:
+  mesh-grasp refine                                   5 grasps on the towel roll
+  mesh-grasp refine mustard_bottle --trials 20 --plot grasps.png --json grasps.json
+  mesh-grasp refine ellipsoid:0.03,0.06,0.09 --finger-radius 0 --contacts 3 --law switching
+  mesh-grasp check sphere:0.05 --points 0.06,0,0 -0.06,0,0 --contact hard
+  mesh-grasp check mustard_bottle --points-json grasps.json --trial 3
+  mesh-grasp solvers
+  mesh-grasp bench --json bench.json                  quick solver comparison
+"""
+
+
+# --------------------------------------------------------------------------- parser
+
+
+def _epilog(examples: bool = False) -> str:
+    codes = "\n".join(f"  {code:>3}  {meaning}" for code, meaning in EXIT_CODES.items())
+    return (EXAMPLES + "\n" if examples else "") + f"exit codes:\n{codes}"
+
+
+def _object_help() -> str:
+    from ..objects import bundled_meshes
+
+    names = ", ".join(bundled_meshes()) or "none installed"
+    return (
+        f"a mesh file (STL/OBJ/PLY/GLB), a bundled mesh name ({names}) or an analytic spec in metres: "
+        "sphere:R, ellipsoid:A,B,C (semi-axes), box:X,Y,Z (side lengths), cylinder:R,H (axis z)"
+    )
+
+
+def _add_closure_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("force closure")
+    group.add_argument("--mu", type=nonnegative_float, default=DEFAULT_MU, help=f"friction coefficient (default {DEFAULT_MU})")
+    group.add_argument(
+        "--contact", choices=("soft", "hard"), default="soft",
+        help="soft: with torsional friction (two-finger closure needs it); hard: point contact (default soft)",
+    )
+    group.add_argument("--edges", type=cone_edges, default=8, help="friction-cone edges, at least 3 (default 8)")
+
+
+def _add_common_options(parser: argparse.ArgumentParser, plot: bool = True) -> None:
+    parser.add_argument(
+        "--finger-radius", type=nonnegative_float, default=DEFAULT_FINGER_RADIUS, metavar="RHO",
+        help=f"fingertip radius rho in metres (default {DEFAULT_FINGER_RADIUS}; 0 for point contacts on a sphere or ellipsoid)",
+    )
+    parser.add_argument("--json", type=output_path, metavar="PATH", help="write a JSON report (schema: docs/json_schema.md)")
+    if plot:
+        parser.add_argument("--plot", type=output_path, metavar="PATH", help="write a PNG figure")
+    parser.add_argument("--quiet", "-q", action="store_true", help="print only the summary line, no table, no progress bar")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors as one line (and the exit code of bad usage)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _add_command(commands: Any, name: str, summary: str, description: str) -> argparse.ArgumentParser:
+    """A subcommand: ``summary`` in the command list, ``description`` atop its own --help."""
+    return commands.add_parser(
+        name, help=summary, description=description, epilog=_epilog(), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+
+
+def _add_refine(commands: Any) -> None:
+    refine = _add_command(
+        commands, "refine", "refine grasps from random starts on an object",
+        "Refine grasps from random starts on OBJECT and score each by force closure and Ferrari-Canny eps.",
+    )
+    refine.add_argument(
+        "object", nargs="?", metavar="OBJECT",
+        help=_object_help() + f" (default {DEFAULT_OBJECT}, the paper's towel roll)",
+    )
+    refine.add_argument("--law", choices=LAWS, default="exact", help="control law (default exact: the paper's eq. 8)")
+    refine.add_argument("--hand", choices=HANDS, default="free", help="free: free-floating contacts (default); gripper: two-finger gripper")
+    refine.add_argument("--contacts", type=int, choices=(2, 3), default=2, help="contacts per grasp (default 2)")
+    refine.add_argument("--trials", type=positive_int, default=DEFAULT_TRIALS, help=f"random starts (default {DEFAULT_TRIALS})")
+    refine.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the random starts (default 0)")
+    refine.add_argument("--solver", metavar="NAME", help="QP backend of the step QP (see mesh-grasp solvers; default: the fastest installed)")
+    refine.add_argument("--max-steps", type=nonnegative_int, default=2000, help="iteration budget per trial (default 2000)")
+    refine.add_argument("--tol", type=positive_float, default=1e-4, help="converged when |f| <= tol and |m|/L <= tol (default 1e-4)")
+    _add_common_options(refine)
+    _add_closure_options(refine)
+    refine.set_defaults(handler=refine_command.run)
+
+
+def _add_check(commands: Any) -> None:
+    check = _add_command(
+        commands, "check", "force closure and eps of given contacts",
+        "Project the given points onto OBJECT and report force closure (verdict, margin, rank) and Ferrari-Canny eps.",
+    )
+    check.add_argument("object", metavar="OBJECT", help=_object_help())
+    check.add_argument(
+        "--points", nargs="+", action="extend", metavar="X,Y,Z",
+        help="contact points in metres, at least two (negative coordinates are fine: --points 0.06,0,0 -0.06,0,0)",
+    )
+    check.add_argument(
+        "--points-json", type=Path, metavar="FILE",
+        help='contacts from JSON: a list of [x, y, z], {"points": [...]}, or a mesh-grasp refine report (its best trial)',
+    )
+    check.add_argument("--trial", type=nonnegative_int, help="with a refine report: take this trial's final contacts")
+    _add_common_options(check)
+    _add_closure_options(check)
+    check.set_defaults(handler=check_command.run)
+
+
+def _add_solvers(commands: Any) -> None:
+    solvers = _add_command(
+        commands, "solvers", "the QP and LP backends installed here",
+        "List the QP backends (step QP) and LP backends (force-closure test) and the default of each.",
+    )
+    solvers.add_argument("--json", type=output_path, metavar="PATH", help="write the list as JSON")
+    solvers.set_defaults(handler=solvers_command.run)
+
+
+def _add_bench(commands: Any) -> None:
+    bench = _add_command(
+        commands, "bench", "quick solver comparison on recorded step QPs and closure LPs",
+        "Solve a few recorded step QPs (Experiment 1, towel roll, bottles: benchmarks/data) with every installed "
+        "QP backend, and closure LPs with every LP backend; an answer counts as a success only if it passes "
+        "graspqp's own re-check. Times are shifted geometric means (shift 10 us). Without the repository's "
+        "benchmarks/data the problem sets are generated on the fly (the output says so). The full report: "
+        "python benchmarks/solvers.py.",
+    )
+    bench.add_argument("--problems", type=positive_int, default=10, metavar="N", help="problems per problem set (default 10)")
+    bench.add_argument("--repeats", type=positive_int, default=3, help="timing passes; per problem the median (default 3)")
+    bench.add_argument(
+        "--accuracy", choices=("high_accuracy", "default", "both"), default="high_accuracy",
+        help="high_accuracy: graspqp's solver settings (default); default: each solver's own tolerances; both",
+    )
+    bench.add_argument(
+        "--backend", action="append", metavar="NAME",
+        help="QP backend to compare (repeat for several; default: every installed one, see mesh-grasp solvers)",
+    )
+    bench.add_argument("--lp-grasps", type=nonnegative_int, default=20, metavar="N",
+                       help="random grasps per contact count for the LP comparison (default 20; 0: no LPs)")
+    bench.add_argument("--generate", action="store_true", help="generate the problem sets on the fly even if recorded ones exist")
+    bench.add_argument("--seed", type=nonnegative_int, default=0, help="seed of generated problems and random grasps (default 0)")
+    bench.add_argument("--json", type=output_path, metavar="PATH", help="write the comparison as JSON")
+    bench.add_argument("--quiet", "-q", action="store_true", help="print only the summary line")
+    bench.set_defaults(handler=bench_command.run)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``mesh-grasp`` parser: one subcommand per command, each with its ``handler``."""
+    parser = _Parser(
+        prog="mesh-grasp",
+        description="Null-space grasp control (Platt, Fagg, Grupen 2010): refine grasps from local surface normals.",
+        epilog=_epilog(examples=True),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{refine,check,solvers,bench}")
+    _add_refine(commands)
+    _add_check(commands)
+    _add_solvers(commands)
+    _add_bench(commands)
+    return parser
+
+
+# --------------------------------------------------------------------------- main
+
+
+def attach_point_values(argv: Sequence[str]) -> list[str]:
+    """``--points 1,0,0 -1,0,0`` as ``--points=1,0,0 --points=-1,0,0``.
+
+    argparse takes "-1,0,0" for an option (it only knows plain negative numbers), so every
+    comma-separated token after ``--points`` is attached to its own ``--points=``.
+    """
+    rewritten: list[str] = []
+    index = 0
+    while index < len(argv):
+        token = argv[index]
+        index += 1
+        if token != "--points":
+            rewritten.append(token)
+            continue
+        values = []
+        while index < len(argv) and "," in argv[index] and not argv[index].startswith("--"):
+            values.append(argv[index])
+            index += 1
+        # With no values attached, keep the bare option so argparse says what is missing.
+        rewritten += [f"--points={value}" for value in values] if values else [token]
+    return rewritten
+
+
+def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None, err: TextIO | None = None) -> int:
+    """Run ``mesh-grasp`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
+    out = sys.stdout if out is None else out
+    err = sys.stderr if err is None else err
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = build_parser().parse_args(attach_point_values(argv))
+    except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, message already printed)
+        return int(exit_.code or 0)
+    try:
+        return args.handler(args, argv, out, err)
+    except (Exception, KeyboardInterrupt) as error:
+        message, code = exit_for(error)
+        if code == EXIT_INTERNAL and os.environ.get("MESH_GRASP_TRACEBACK"):
+            raise  # a bug, and the traceback was asked for
+    print(f"mesh-grasp: error: {' '.join(message.split())}", file=err)
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,208 @@
+"""``mesh-grasp refine [OBJECT]``: refine grasps from random starts and score each one.
+
+Per trial it prints whether the trial converged, its steps, final residuals, force-closure
+verdict and ε; ``--json`` and ``--plot`` write a report and a figure. Trials whose hand
+stopped at a step QP no backend solved still get their complete report, then the command
+exits with EXIT_SOLVER.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any, Callable, Sequence, TextIO
+
+import numpy as np
+
+from ...errors import InvalidInputError
+from ..exits import EXIT_INPUT, EXIT_OK, EXIT_SOLVER, EXIT_USAGE, CommandError
+from ..loading import LoadedObject, default_object, load_object
+from ..outputs import check_output_paths, print_written, write_outputs
+from ..progress import Progress, progress_enabled
+from ..records import closure_settings, failed_trials, report_header, score, summary_record, trial_record
+from ..starts import gripper_starts
+from ..tables import object_line, print_best_contacts, print_trial_table, summary_line
+
+__all__ = ["TRIAL_BATCH", "make_hand", "check_solver", "refine_trials", "run"]
+
+#: Free-contact trials are refined in batches of this size (one vectorized loop each);
+#: fixed, so the results do not depend on whether a progress bar is shown.
+TRIAL_BATCH = 10
+
+
+def make_hand(args: argparse.Namespace) -> Any:
+    """None for free contacts, else the hand (default geometry, fingertips of --finger-radius)."""
+    if args.hand == "free":
+        return None
+    if args.contacts != 2:
+        raise CommandError(
+            f"--hand gripper has two fingers: --contacts {args.contacts} needs --hand free", EXIT_USAGE
+        )
+    from ...hands import TwoFingerGripper
+
+    try:
+        return TwoFingerGripper(fingertip_radius=args.finger_radius)
+    except InvalidInputError as error:
+        raise CommandError(f"--hand gripper with --finger-radius {args.finger_radius:g}: {error}", EXIT_USAGE) from None
+
+
+def check_solver(args: argparse.Namespace, hand: Any, stream: TextIO) -> str | None:
+    """The QP backend name the run uses (None for free contacts, which pose no QP)."""
+    from ...solvers import available_solvers, backend_names, default_solver
+
+    if args.solver is None:
+        return None if hand is None else default_solver()
+
+    if args.solver not in backend_names():
+        choices = ", ".join(backend_names())
+        raise CommandError(f"unknown --solver {args.solver!r}; choose one of: {choices} (see mesh-grasp solvers)", EXIT_USAGE)
+    if args.solver not in available_solvers():
+        raise CommandError(f"--solver {args.solver!r} is not installed here (see mesh-grasp solvers)", EXIT_SOLVER)
+    if hand is None:
+        if not args.quiet:
+            print(f"mesh-grasp: note: --solver {args.solver} has no effect with --hand free (free contacts pose no QP)", file=stream)
+        return None
+    return args.solver
+
+
+def refine_trials(
+    loaded: LoadedObject, starts: np.ndarray, args: argparse.Namespace, settings: Any, progress: Progress,
+    hand: Any, solver: str | None,
+) -> list[Any]:
+    """Refine every start (free contacts: (B, k, 3) points; a hand: (B, n) configurations)."""
+    from ...refine import refine_batch
+
+    results: list[Any] = []
+    # A hand's steps are QPs solved grasp by grasp anyway: batches of one cost little and
+    # let the progress bar move per trial.
+    size = TRIAL_BATCH if hand is None else 1
+    for first in range(0, starts.shape[0], size):
+        batch = starts[first : first + size]
+        if hand is None:
+            results += refine_batch(loaded.surface, batch, args.law, max_steps=args.max_steps, tol=args.tol, closure=settings)
+        else:
+            from ...step import refine_hand_batch
+
+            refined = refine_hand_batch(loaded.surface, hand, batch, args.law, solver=solver, max_steps=args.max_steps, tol=args.tol)
+            for result, scored in zip(refined, score(loaded.surface, np.stack([r.contacts for r in refined]), np.stack([r.normals for r in refined]), settings)):
+                result.closure, result.quality = scored.closure, scored.quality
+            results += refined
+        progress.advance(batch.shape[0])
+    return results
+
+
+def _random_starts(surface: Any, hand: Any, args: argparse.Namespace) -> np.ndarray:
+    """(trials, contacts, 3) fingertip centres, or (trials, n) gripper configurations, from --seed."""
+    try:
+        if hand is None:
+            return surface.sample(args.trials * args.contacts, rng=args.seed).reshape(args.trials, args.contacts, 3)
+        return gripper_starts(surface, hand, args.trials, args.seed)
+    except InvalidInputError as error:
+        raise CommandError(str(error), EXIT_INPUT) from None
+
+
+def _settings_record(args: argparse.Namespace, solver: str | None) -> dict[str, Any]:
+    """The report's "settings" of the run."""
+    from ...refine import DEFAULT_MAX_MOVE, DEFAULT_STEP
+
+    return {
+        "law": args.law,
+        "hand": args.hand,
+        "contacts": args.contacts,
+        "trials": args.trials,
+        "seed": args.seed,
+        "solver": solver,
+        "tol": args.tol,
+        "max_steps": args.max_steps,
+        "step": DEFAULT_STEP,
+        "max_move": DEFAULT_MAX_MOVE,
+        "mu": args.mu,
+        "contact_model": args.contact,
+        "friction_edges": args.edges,
+    }
+
+
+def _figure(args: argparse.Namespace, loaded: LoadedObject, results: list[Any], summary: dict[str, Any], hand: Any) -> Callable[[Path], None]:
+    """What ``--plot`` draws: residuals and the 3-D view, the hand of the best trial."""
+
+    def draw(path: Path) -> None:
+        from ..plots import plot_refinement
+
+        title = (
+            f"mesh-grasp refine, law {args.law}: {summary['converged']}/{summary['trials']} converged, "
+            f"{summary['force_closure']}/{summary['trials']} force closure ({args.contact}, μ = {args.mu:g})"
+        )
+        label = loaded.info["argument"] if loaded.info["source"] != "analytic" else ""
+        best = summary["best_trial"] if summary["best_trial"] is not None else 0
+        plot_refinement(path, loaded.surface, results, tol=args.tol, title=title, label=label, hand=hand, hand_trial=best)
+
+    return draw
+
+
+def _print_intro(args: argparse.Namespace, loaded: LoadedObject, hand: Any, out: TextIO) -> None:
+    print(
+        f"mesh-grasp refine {object_line(loaded)}\n"
+        f"law {args.law}, {'free contacts' if hand is None else hand.describe()} x{args.contacts}, "
+        f"{args.trials} trial{'s' if args.trials != 1 else ''} (seed {args.seed}), tol {args.tol:g}, "
+        f"at most {args.max_steps} steps",
+        file=out,
+    )
+
+
+def _run_trials(args: argparse.Namespace, loaded: LoadedObject, hand: Any, solver: str | None, err: TextIO) -> tuple[list[Any], list[dict[str, Any]], float]:
+    """Refine and score every trial: (results, trial records, wall time of refining and scoring)."""
+    surface = loaded.surface
+    settings = closure_settings(args)
+    began = time.perf_counter()
+    starts = _random_starts(surface, hand, args)
+    progress = Progress(args.trials, err, progress_enabled(args, err))
+    try:
+        results = refine_trials(loaded, starts, args, settings, progress, hand, solver)
+        start_queries = [surface.query(result.trajectory[0]) for result in results]
+        initial = score(
+            surface, np.stack([q.contact for q in start_queries]), np.stack([q.normal for q in start_queries]), settings
+        )
+    finally:
+        progress.close()
+    wall_time = time.perf_counter() - began
+    records = [trial_record(i, result, initial[i], start_queries[i]) for i, result in enumerate(results)]
+    return results, records, wall_time
+
+
+def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
+    """``mesh-grasp refine``: see the module docstring."""
+    hand = make_hand(args)
+    solver = check_solver(args, hand, err)
+    check_output_paths(args.json, args.plot)
+    loaded = load_object(args.object if args.object is not None else default_object(), args.finger_radius, err)
+    if not args.quiet:
+        _print_intro(args, loaded, hand, out)
+    results, records, wall_time = _run_trials(args, loaded, hand, solver, err)
+    summary = summary_record(records, wall_time)
+    if not args.quiet:
+        print_trial_table(records, hand, out)
+    print(summary_line(summary, args.contact, args.mu), file=out)
+    if not args.quiet:
+        print_best_contacts(records, summary, out)
+    report = None
+    if args.json is not None:
+        report = {
+            **report_header("refine", argv),
+            "settings": _settings_record(args, solver),
+            "object": loaded.info,
+            "trials": records,
+            "summary": summary,
+        }
+    write_outputs(args.json, report, args.plot, _figure(args, loaded, results, summary, hand))
+    if not args.quiet:
+        print_written(out, args.json, args.plot)
+        if args.plot is None and args.json is None and args.object is None:
+            print("add --plot grasp.png to see the grasps, --json report.json to keep them", file=out)
+    failed = failed_trials(records)
+    if failed is not None:
+        # The run itself is complete (its report says where each trial stopped), but a
+        # step QP that no backend could solve is a solver failure: say so in the exit code.
+        indices, message = failed
+        raise CommandError(f"solver failure: trial {', '.join(map(str, indices))} stopped: {message}", EXIT_SOLVER)
+    return EXIT_OK

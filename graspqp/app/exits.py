@@ -1,0 +1,72 @@
+"""The exit codes of ``mesh-grasp`` and the one error type its commands raise.
+
+A command ends with one line on stderr and one of :data:`EXIT_CODES`; :func:`exit_for`
+says which line and which code for any exception that ends a command.
+"""
+
+from __future__ import annotations
+
+from ..errors import GraspQPError, NoSolutionFound, SolverNotAvailable
+
+__all__ = [
+    "EXIT_OK",
+    "EXIT_INTERNAL",
+    "EXIT_USAGE",
+    "EXIT_INPUT",
+    "EXIT_SOLVER",
+    "EXIT_OUTPUT",
+    "EXIT_INTERRUPTED",
+    "EXIT_CODES",
+    "CommandError",
+    "exit_for",
+]
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_USAGE = 2
+EXIT_INPUT = 3
+EXIT_SOLVER = 4
+EXIT_OUTPUT = 5
+EXIT_INTERRUPTED = 130
+
+EXIT_CODES: dict[int, str] = {
+    EXIT_OK: "success (also when some trials did not converge: the report says which)",
+    EXIT_INTERNAL: "internal error (a bug: please report it; MESH_GRASP_TRACEBACK=1 shows the traceback)",
+    EXIT_USAGE: "bad usage: unknown or malformed option, impossible combination, feature not available yet",
+    EXIT_INPUT: "bad input: missing, unreadable, empty or unrepairable mesh; bad spec; bad or NaN points",
+    EXIT_SOLVER: (
+        "solver failure: no backend's answer passed graspqp's re-check (a run whose hand stopped at an "
+        "unsolved step QP still writes its complete report, trial status solver_failed), or a backend is not installed"
+    ),
+    EXIT_OUTPUT: "an output file (--json, --plot) cannot be written",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C)",
+}
+"""Every exit code of ``mesh-grasp`` and what it means (also listed by ``--help``)."""
+
+
+class CommandError(Exception):
+    """An error the command reports as one line and an exit code (see :data:`EXIT_CODES`)."""
+
+    def __init__(self, message: str, code: int) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+def exit_for(error: BaseException) -> tuple[str, int]:
+    """The message (before whitespace is collapsed) and exit code of an error ending a command.
+
+    A :class:`CommandError` carries its own code; a solver that found no answer, or is not
+    installed, is :data:`EXIT_SOLVER`; any other graspqp error (a bad mesh, spec or
+    argument) is :data:`EXIT_INPUT`; Ctrl-C is :data:`EXIT_INTERRUPTED`; anything else is
+    a bug, :data:`EXIT_INTERNAL`.
+    """
+    if isinstance(error, CommandError):
+        return str(error), error.code
+    if isinstance(error, (NoSolutionFound, SolverNotAvailable)):
+        return f"solver failure: {error}", EXIT_SOLVER
+    if isinstance(error, GraspQPError):  # MeshError, InvalidInputError, ...
+        return str(error), EXIT_INPUT
+    if isinstance(error, KeyboardInterrupt):
+        return "interrupted", EXIT_INTERRUPTED
+    message = f"internal error: {type(error).__name__}: {error} (a bug; MESH_GRASP_TRACEBACK=1 shows where)"
+    return message, EXIT_INTERNAL

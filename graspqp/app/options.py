@@ -1,0 +1,60 @@
+"""argparse ``type=`` validators of the ``mesh-grasp`` options.
+
+Each takes the option's text and returns its value or raises
+:class:`argparse.ArgumentTypeError`, which argparse turns into a one-line usage error
+(exit code :data:`~graspqp.app.exits.EXIT_USAGE`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+__all__ = ["positive_float", "nonnegative_float", "positive_int", "nonnegative_int", "cone_edges", "output_path"]
+
+
+def _number(text: str, *, minimum: float, strict: bool, integer: bool = False) -> Any:
+    """``text`` as a finite number ``>= minimum`` (``> minimum`` when ``strict``)."""
+    try:
+        value = int(text) if integer else float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if integer else 'a number'}") from None
+    bad = not math.isfinite(value) or value < minimum or (strict and value == minimum)
+    if bad:
+        raise argparse.ArgumentTypeError(f"{text!r} must be finite and {'>' if strict else '>='} {minimum:g}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0."""
+    return _number(text, minimum=0.0, strict=True)
+
+
+def nonnegative_float(text: str) -> float:
+    """A finite number >= 0."""
+    return _number(text, minimum=0.0, strict=False)
+
+
+def positive_int(text: str) -> int:
+    """An integer >= 1."""
+    return _number(text, minimum=1, strict=False, integer=True)
+
+
+def nonnegative_int(text: str) -> int:
+    """An integer >= 0."""
+    return _number(text, minimum=0, strict=False, integer=True)
+
+
+def cone_edges(text: str) -> int:
+    """A friction-cone edge count, an integer >= 3."""
+    return _number(text, minimum=3, strict=False, integer=True)
+
+
+def output_path(text: str) -> Path:
+    """An output file name (not an existing directory)."""
+    path = Path(text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a directory; give a file name")
+    return path

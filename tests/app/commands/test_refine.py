@@ -1,0 +1,158 @@
+"""``mesh-grasp refine`` end to end: the report matches its schema and the run, the gripper's
+limits and solver statistics, --quiet, and the exit code when a step QP finds no solver."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from graspqp.app.exits import EXIT_SOLVER
+from graspqp.app.report import SCHEMA_VERSION, validate_report
+from graspqp.errors import NoSolutionFound
+
+from ..helpers import assert_valid_png, run, run_in_process
+
+
+@pytest.mark.parametrize("fixture", ["towel_roll_run", "ellipsoid_run"])
+def test_refine_exits_0_and_writes_a_report_matching_its_schema(fixture: str, request: pytest.FixtureRequest) -> None:
+    result, report, _ = request.getfixturevalue(fixture)
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+    validate_report(report)
+    assert report["schema_version"] == SCHEMA_VERSION and report["command"] == "refine"
+    settings = report["settings"]
+    assert len(report["trials"]) == settings["trials"]
+    for trial in report["trials"]:
+        k = settings["contacts"]
+        for stage in ("initial", "final"):
+            grasp = trial[stage]
+            for key in ("points", "contacts", "normals"):
+                assert np.asarray(grasp[key]).shape == (k, 3)
+            assert np.allclose(np.linalg.norm(grasp["normals"], axis=1), 1.0, atol=1e-9)
+            assert isinstance(grasp["closure"]["is_force_closure"], bool)
+            assert grasp["quality"]["epsilon"] >= 0.0
+            # The physical contacts sit rho inside the fingertip centres, along the normal.
+            rho = report["object"]["fingertip_radius"]
+            offset = np.asarray(grasp["points"]) - np.asarray(grasp["contacts"])
+            assert np.allclose(offset, rho * np.asarray(grasp["normals"]), atol=1e-9)
+        history = trial["history"]
+        assert len(history["force_error"]) == len(history["moment_error"]) == trial["steps"] + 1
+        assert history["force_error"][-1] == pytest.approx(trial["final"]["force_error"])
+        assert history["moment_error"][0] == pytest.approx(trial["initial"]["moment_error"])
+        assert trial["converged"] == (trial["status"] == "converged")
+        if trial["converged"]:
+            assert trial["final"]["force_error"] <= settings["tol"] and trial["final"]["moment_error"] <= settings["tol"]
+        else:
+            assert trial["steps"] == settings["max_steps"]
+        assert trial["limits"] is None and trial["solver"] is None  # free contacts
+    summary = report["summary"]
+    trials = report["trials"]
+    assert summary["converged"] == sum(t["converged"] for t in trials)
+    assert summary["force_closure"] == sum(t["final"]["closure"]["is_force_closure"] for t in trials)
+    if summary["best_trial"] is not None:
+        best = trials[summary["best_trial"]]["final"]["quality"]["epsilon"]
+        assert best == max(t["final"]["quality"]["epsilon"] for t in trials if t["final"]["closure"]["is_force_closure"])
+
+
+def test_refine_on_a_bundled_mesh_records_where_it_came_from(towel_roll_run) -> None:
+    _, report, _ = towel_roll_run
+    source = report["object"]
+    assert source["source"] == "bundled" and source["path"].endswith("towel_roll.stl") and source["faces"] > 0
+    assert report["argv"][:2] == ["refine", "towel_roll"]
+    # The seed decides the starts: the report's first start is surface.sample(trials * k, rng=seed)[0].
+    from graspqp.objects import load_surface
+
+    surface = load_surface("towel_roll", 0.01)
+    starts = surface.sample(3 * 2, rng=7).reshape(3, 2, 3)
+    first = surface.project(starts[0])
+    assert np.allclose(report["trials"][0]["initial"]["points"], first, atol=1e-9)
+
+
+def test_refine_on_point_contacts_of_an_ellipsoid_converges(ellipsoid_run) -> None:
+    _, report, _ = ellipsoid_run
+    assert report["object"]["source"] == "analytic" and report["object"]["path"] is None
+    assert report["object"]["characteristic_length"] == pytest.approx(0.09)
+    assert report["summary"]["converged"] == 2
+    assert report["summary"]["force_closure"] == 2  # unit frictionless equilibrium is force closure
+
+
+def test_refine_with_the_gripper_reports_limits_and_solver_statistics(tmp_path: Path) -> None:
+    result = run(
+        "refine", "towel_roll", "--hand", "gripper", "--trials", "2", "--max-steps", "300", "--solver", "daqp",
+        "--json", "report.json", "--plot", "figure.png", cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    report = json.loads((tmp_path / "report.json").read_text())
+    validate_report(report)
+    assert report["settings"]["hand"] == "gripper" and report["settings"]["solver"] == "daqp"
+    from graspqp.hands import TwoFingerGripper
+
+    low, high = TwoFingerGripper(fingertip_radius=0.01).aperture_range
+    for trial in report["trials"]:
+        width = np.linalg.norm(np.subtract(*trial["initial"]["points"]))
+        assert low <= width <= high  # starts are drawn within the gripper's aperture range
+        assert trial["solver"]["solves"] == trial["steps"] and trial["solver"]["name"] == "daqp"
+        limits = trial["limits"]
+        assert isinstance(limits["binding"], list) and isinstance(limits["binding_steps"], dict)
+        assert len(limits["fingertip_distance"]) == 2
+        if trial["converged"]:  # converged with a hand means the fingertips touch the object
+            assert max(abs(d) for d in limits["fingertip_distance"]) <= trial["details"]["contact_tolerance"]
+    assert "binding limits" in result.stdout
+    assert_valid_png(tmp_path / "figure.png")
+
+
+def test_quiet_prints_only_the_summary() -> None:
+    code, out, err = run_in_process(["refine", "sphere:0.05", "--trials", "2", "--max-steps", "200", "--quiet"])
+    assert code == 0, err
+    assert len(out.splitlines()) == 1 and "converged" in out
+    assert err == ""
+
+
+def test_a_solver_failure_exits_4_and_leaves_the_previous_report_untouched(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib
+
+    refine_module = importlib.import_module("graspqp.refine")  # graspqp.refine is also the function
+    report = tmp_path / "r.json"
+    report.write_text("previous report\n")
+
+    def failing(*args: Any, **kwargs: Any) -> Any:
+        raise NoSolutionFound("no closure LP backend gave an answer passing the re-check")
+
+    monkeypatch.setattr(refine_module, "refine_batch", failing)
+    code, out, err = run_in_process(["refine", "sphere:0.05", "--trials", "2", "--json", str(report), "--plot", str(tmp_path / "f.png")])
+    assert code == EXIT_SOLVER
+    assert err.strip() == "mesh-grasp: error: solver failure: no closure LP backend gave an answer passing the re-check"
+    assert report.read_text() == "previous report\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.json"]
+
+
+def test_a_hand_step_no_solver_solves_stops_that_trial_and_exits_4_with_a_complete_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import graspqp.step
+
+    original = graspqp.step.solve_step
+    calls = {"count": 0}
+
+    def failing_after_ten(*args: Any, **kwargs: Any) -> Any:
+        calls["count"] += 1
+        if calls["count"] > 10:
+            raise NoSolutionFound("every backend's answer failed the re-check")
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(graspqp.step, "solve_step", failing_after_ten)
+    report_path = tmp_path / "r.json"
+    code, out, err = run_in_process(
+        ["refine", "sphere:0.05", "--hand", "gripper", "--trials", "1", "--max-steps", "200", "--json", str(report_path)]
+    )
+    assert code == EXIT_SOLVER
+    assert err.strip().splitlines() == [
+        "mesh-grasp: error: solver failure: trial 0 stopped: every backend's answer failed the re-check"
+    ]
+    report = json.loads(report_path.read_text())
+    validate_report(report)
+    trial = report["trials"][0]
+    assert trial["status"] == "solver_failed" and not trial["converged"] and trial["steps"] == 10
+    assert len(trial["history"]["force_error"]) == 11
