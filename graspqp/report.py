@@ -6,31 +6,8 @@ still work.
 
 from __future__ import annotations
 
-from .app.report import (
-    SCHEMA_VERSION,
-    SCHEMAS,
-    STABILITY,
-    AtomicOutputs,
-    SchemaError,
-    atomic_write,
-    dump_report,
-    jsonable,
-    schema_markdown,
-    validate_report,
-)
-
-__all__ = [
-    "SCHEMA_VERSION",
-    "SCHEMAS",
-    "STABILITY",
-    "SchemaError",
-    "jsonable",
-    "schema_markdown",
-    "validate_report",
-    "dump_report",
-    "atomic_write",
-    "AtomicOutputs",
-]
+from .app.report import *  # noqa: F401,F403  (the shim re-exports every public name)
+from .app.report import __all__, schema_markdown
 
 if __name__ == "__main__":
     print(schema_markdown(), end="")

@@ -29,26 +29,25 @@ are imported by the commands that need them, and cvxpy and qpsolvers never at st
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 from pathlib import Path
-from typing import Any, Sequence, TextIO
+from typing import Any, Callable, Sequence, TextIO
 
-from .commands import bench as bench_command
-from .commands import check as check_command
-from .commands import refine as refine_command
-from .commands import solvers as solvers_command
 from .exits import EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
 from .loading import DEFAULT_OBJECT
 from .options import cone_edges, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int
 
-__all__ = ["EXIT_CODES", "CommandError", "build_parser", "attach_point_values", "main"]
+__all__ = ["COMMANDS", "EXIT_CODES", "CommandError", "build_parser", "command_runner", "attach_point_values", "main"]
 
 LAWS = ("exact", "approximate", "switching", "force", "moment")
 HANDS = ("free", "gripper")
 DEFAULT_FINGER_RADIUS = 0.01
 DEFAULT_MU = 0.5
 DEFAULT_TRIALS = 5
+#: The subcommands, each run by ``graspqp.app.commands.<name>.run`` (imported only when it runs).
+COMMANDS = ("refine", "check", "solvers", "bench")
 
 EXAMPLES = """examples:
   mesh-grasp refine                                   5 grasps on the towel roll
@@ -133,7 +132,6 @@ def _add_refine(commands: Any) -> None:
     refine.add_argument("--tol", type=positive_float, default=1e-4, help="converged when |f| <= tol and |m|/L <= tol (default 1e-4)")
     _add_common_options(refine)
     _add_closure_options(refine)
-    refine.set_defaults(handler=refine_command.run)
 
 
 def _add_check(commands: Any) -> None:
@@ -153,7 +151,6 @@ def _add_check(commands: Any) -> None:
     check.add_argument("--trial", type=nonnegative_int, help="with a refine report: take this trial's final contacts")
     _add_common_options(check)
     _add_closure_options(check)
-    check.set_defaults(handler=check_command.run)
 
 
 def _add_solvers(commands: Any) -> None:
@@ -162,7 +159,6 @@ def _add_solvers(commands: Any) -> None:
         "List the QP backends (step QP) and LP backends (force-closure test) and the default of each.",
     )
     solvers.add_argument("--json", type=output_path, metavar="PATH", help="write the list as JSON")
-    solvers.set_defaults(handler=solvers_command.run)
 
 
 def _add_bench(commands: Any) -> None:
@@ -190,18 +186,17 @@ def _add_bench(commands: Any) -> None:
     bench.add_argument("--seed", type=nonnegative_int, default=0, help="seed of generated problems and random grasps (default 0)")
     bench.add_argument("--json", type=output_path, metavar="PATH", help="write the comparison as JSON")
     bench.add_argument("--quiet", "-q", action="store_true", help="print only the summary line")
-    bench.set_defaults(handler=bench_command.run)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``mesh-grasp`` parser: one subcommand per command, each with its ``handler``."""
+    """The ``mesh-grasp`` parser: one subcommand per :data:`COMMANDS` entry (its name in ``command``)."""
     parser = _Parser(
         prog="mesh-grasp",
         description="Null-space grasp control (Platt, Fagg, Grupen 2010): refine grasps from local surface normals.",
         epilog=_epilog(examples=True),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{refine,check,solvers,bench}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{" + ",".join(COMMANDS) + "}")
     _add_refine(commands)
     _add_check(commands)
     _add_solvers(commands)
@@ -210,6 +205,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # --------------------------------------------------------------------------- main
+
+
+def command_runner(command: str) -> Callable[[argparse.Namespace, Sequence[str], TextIO, TextIO], int]:
+    """``run(args, argv, out, err)`` of a subcommand, imported now (so --help and usage errors do not pay for it)."""
+    return importlib.import_module(f".commands.{command}", __package__).run
 
 
 def attach_point_values(argv: Sequence[str]) -> list[str]:
@@ -245,7 +245,7 @@ def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None, err: T
     except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, message already printed)
         return int(exit_.code or 0)
     try:
-        return args.handler(args, argv, out, err)
+        return command_runner(args.command)(args, argv, out, err)
     except (Exception, KeyboardInterrupt) as error:
         message, code = exit_for(error)
         if code == EXIT_INTERNAL and os.environ.get("MESH_GRASP_TRACEBACK"):

@@ -27,10 +27,10 @@ def test_cli_start_imports_no_plotting_or_heavy_solver_package() -> None:
     probe = "import sys, graspqp.cli; print(sorted(m for m in ('matplotlib', 'cvxpy', 'qpsolvers') if m in sys.modules))"
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
     assert result.stdout.strip() == "[]"
-    # Nor does the parser, nor the progress bar's tqdm, nor trimesh.
+    # Nor does the parser, nor the progress bar's tqdm, nor trimesh; the commands load when they run.
     probe = (
-        "import sys; from graspqp.app import cli; cli.build_parser(); "
-        "print(sorted(m for m in ('matplotlib', 'cvxpy', 'qpsolvers', 'tqdm', 'trimesh') if m in sys.modules))"
+        "import sys; from graspqp.app import cli; cli.build_parser().parse_args(['refine']); "
+        "print(sorted(m for m in ('matplotlib', 'cvxpy', 'qpsolvers', 'tqdm', 'trimesh', 'graspqp.app.commands') if m in sys.modules))"
     )
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
     assert result.stdout.strip() == "[]", result.stderr
@@ -44,19 +44,20 @@ def test_negative_coordinates_after_points_are_values_not_options() -> None:
     assert cli.attach_point_values(["check", "sphere:1", "--points"]) == ["check", "sphere:1", "--points"]
 
 
-def test_each_subcommand_has_its_handler_and_documented_defaults() -> None:
+def test_each_subcommand_has_its_runner_and_documented_defaults() -> None:
+    assert [cli.command_runner(name) for name in cli.COMMANDS] == [refine.run, check.run, solvers.run, bench.run]
     parser = cli.build_parser()
     args = parser.parse_args(["refine"])
-    assert args.handler is refine.run and args.object is None
+    assert args.command == "refine" and args.object is None
     assert (args.law, args.hand, args.contacts, args.trials, args.seed) == ("exact", "free", 2, cli.DEFAULT_TRIALS, 0)
     assert (args.max_steps, args.tol, args.solver, args.json, args.plot, args.quiet) == (2000, 1e-4, None, None, None, False)
     assert (args.finger_radius, args.mu, args.contact, args.edges) == (cli.DEFAULT_FINGER_RADIUS, cli.DEFAULT_MU, "soft", 8)
     args = parser.parse_args(["check", "sphere:1", "--points=1,0,0", "--points=-1,0,0", "-q"])
-    assert args.handler is check.run and args.quiet and args.points_json is None and args.trial is None
+    assert args.command == "check" and args.quiet and args.points_json is None and args.trial is None
     args = parser.parse_args(["solvers", "--json", "s.json"])
-    assert args.handler is solvers.run and args.json == Path("s.json")
+    assert args.command == "solvers" and args.json == Path("s.json")
     args = parser.parse_args(["bench", "--backend", "daqp", "--backend", "osqp"])
-    assert args.handler is bench.run and args.backend == ["daqp", "osqp"]
+    assert args.command == "bench" and args.backend == ["daqp", "osqp"]
     assert (args.problems, args.repeats, args.accuracy, args.lp_grasps, args.generate) == (10, 3, "high_accuracy", 20, False)
 
 
