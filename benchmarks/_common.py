@@ -112,7 +112,7 @@ def closure_fractions(surface: Any, results: list, mus: tuple[float, ...] = CLOS
     report = {}
     for mu in mus:
         verdicts = gq.force_closure_batch(
-            points, normals, mu=mu, contact="soft",
+            points, normals, gq.ClosureSettings(mu=mu, contact="soft"),
             center=surface.centroid, characteristic_length=surface.characteristic_length,
         )
         flags = np.asarray(verdicts.is_force_closure)

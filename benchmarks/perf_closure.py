@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import write_results  # noqa: E402
 
 from graspqp.closure import (  # noqa: E402
+    ClosureSettings,
     closure_backends,
     default_closure_backend,
     ferrari_canny,
@@ -41,8 +42,8 @@ from graspqp.closure import (  # noqa: E402
     force_closure_batch,
     primitive_wrench_matrix_batch,
 )
-from graspqp.closure.backends import FALLBACK_ORDER, get_backend  # noqa: E402
 from graspqp.closure.lp import build_closure_lp  # noqa: E402
+from graspqp.solvers import LP_FALLBACK_ORDER, get_backend  # noqa: E402
 
 CONFIGS = (("2 contacts, soft", 2, "soft"), ("3 contacts, hard", 3, "hard"))
 TARGET_CHECKS_PER_SECOND = 10_000
@@ -86,7 +87,7 @@ class Clock:
         return median(self.wall) / count, median(self.cpu) / count
 
 
-def time_backend(name: str, points, normals, contact: str, repeats: int, quick: bool) -> dict[str, Any]:
+def time_backend(name: str, points, normals, settings: ClosureSettings, repeats: int, quick: bool) -> dict[str, Any]:
     batch = BATCH.get(name, DEFAULT_BATCH) // (4 if quick else 1)
     rejected = 0
     batched = Clock()
@@ -94,14 +95,14 @@ def time_backend(name: str, points, normals, contact: str, repeats: int, quick: 
         start = r * batch % (len(points) - batch + 1)
         p, n = points[start : start + batch], normals[start : start + batch]
         with batched:
-            result = force_closure_batch(p, n, mu=0.5, contact=contact, backend=name)
+            result = force_closure_batch(p, n, settings, backend=name)
         rejected += sum(solver not in (name, None) for solver in result.solver)
     single = Clock()
     for i in range(min(batch, 200)):
         with single:
-            force_closure(points[i], normals[i], mu=0.5, contact=contact, backend=name)
+            force_closure(points[i], normals[i], settings, backend=name)
     # The backend alone, on prebuilt LPs (no validation, W, rank or re-check).
-    w = primitive_wrench_matrix_batch(points[:batch], normals[:batch], mu=0.5, contact=contact)
+    w = primitive_wrench_matrix_batch(points[:batch], normals[:batch], settings)
     lps = [build_closure_lp(matrix) for matrix in w]
     backend = get_backend(name)
     raw = Clock()
@@ -124,16 +125,16 @@ def time_backend(name: str, points, normals, contact: str, repeats: int, quick: 
     }
 
 
-def time_epsilon(points, normals, contact: str, count: int) -> dict[str, Any]:
+def time_epsilon(points, normals, settings: ClosureSettings, count: int) -> dict[str, Any]:
     batched = Clock()
     for start in range(0, count, 20):
         with batched:
-            ferrari_canny_batch(points[start : start + 20], normals[start : start + 20], mu=0.5, contact=contact)
+            ferrari_canny_batch(points[start : start + 20], normals[start : start + 20], settings)
     single = Clock()
     statuses: dict[str, int] = {}
     for i in range(count):
         with single:
-            q = ferrari_canny(points[i], normals[i], mu=0.5, contact=contact)
+            q = ferrari_canny(points[i], normals[i], settings)
         statuses[q.status] = statuses.get(q.status, 0) + 1
     return {
         "batched_ms_per_grasp": 1e3 * batched.per(20)[0],
@@ -153,12 +154,13 @@ def main() -> None:
     results: dict[str, Any] = {"configs": {}, "backends": list(installed), "load_average_before": os.getloadavg()}
     for label, contacts, contact in CONFIGS:
         points, normals = grasps(4000, contacts, seed=contacts)
-        fraction = force_closure_batch(points[:1000], normals[:1000], mu=0.5, contact=contact).fraction
+        settings = ClosureSettings(mu=0.5, contact=contact)
+        fraction = force_closure_batch(points[:1000], normals[:1000], settings).fraction
         entry: dict[str, Any] = {"force_closure_fraction": fraction, "backends": {}}
         for name in installed:
             get_backend(name)  # import and set-up cost kept out of the timings
-            force_closure_batch(points[:5], normals[:5], mu=0.5, contact=contact, backend=name)
-            entry["backends"][name] = time_backend(name, points, normals, contact, repeats, args.quick)
+            force_closure_batch(points[:5], normals[:5], settings, backend=name)
+            entry["backends"][name] = time_backend(name, points, normals, settings, repeats, args.quick)
             row = entry["backends"][name]
             print(f"{label:18s} {name:9s} batched {row['batched_checks_per_s']:9.0f}/s "
                   f"single {row['single_checks_per_s']:8.0f}/s solver {row['solver_only_us']:7.1f} µs "
@@ -179,7 +181,7 @@ def main() -> None:
     fastest = min(slowest_batched, key=slowest_batched.get) if slowest_batched else None
     results["fastest_passing_backend"] = fastest
     results["default_backend"] = default_closure_backend()
-    results["fallback_order"] = list(FALLBACK_ORDER)
+    results["fallback_order"] = list(LP_FALLBACK_ORDER)
     results["default_is_fastest"] = fastest == results["default_backend"]
     results["load_average_after"] = os.getloadavg()
 
@@ -231,7 +233,7 @@ def main() -> None:
         "",
         f"- Fastest backend with no rejected answer: **{fastest}**; coded default "
         f"(`default_closure_backend()`): **{default}** "
-        f"({'the same' if results['default_is_fastest'] else 'DIFFERENT: update FALLBACK_ORDER'}).",
+        f"({'the same' if results['default_is_fastest'] else 'DIFFERENT: update LP_FALLBACK_ORDER'}).",
         f"- Default backend, batched: {min(default_rates):,.0f}–{max(default_rates):,.0f} checks/s "
         f"wall clock, {min(default_cpu):,.0f}–{max(default_cpu):,.0f} by CPU time "
         f"(target ≥ {TARGET_CHECKS_PER_SECOND:,} on one core: wall clock "

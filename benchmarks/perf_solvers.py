@@ -16,7 +16,7 @@ Baselines, measured in the same run: a cvxpy problem rebuilt from constants ever
 (CLARABEL and OSQP), and a plain ``qpsolvers.solve_qp`` call with dense arrays and default
 options on osqp and clarabel. The ratio naive-cvxpy / default is of medians, per size.
 
-Also measured: building a :class:`~graspqp.qp.QPProblem` from arrays (validation and the
+Also measured: building a :class:`~graspqp.optim.QPProblem` from arrays (validation and the
 stacked rows), which every step pays once whatever the backend, and the full default
 path ``QPProblem(...)`` + ``QPSolver.solve`` as a control loop runs it.
 
@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from _common import machine as common_machine  # noqa: E402
-from graspqp.qp import QPProblem  # noqa: E402
+from graspqp.optim import QPProblem  # noqa: E402
 from graspqp.solvers import available_solvers, default_solver, make_solver  # noqa: E402
 from graspqp.solvers.base import Backend, BackendAnswer  # noqa: E402
 from graspqp.solvers.compare import (  # noqa: E402
@@ -51,7 +51,7 @@ from graspqp.solvers.compare import (  # noqa: E402
     random_problem,
     reference_solution,
 )
-from graspqp.solvers.cvxpy_backend import CvxpyBackend  # noqa: E402
+from graspqp.solvers.qp.cvxpy import CvxpyQPBackend  # noqa: E402
 
 SIZES = ((6, 6), (7, 10), (9, 12))  # (n, rows of G); plus 2n box rows
 RESULTS = ROOT / "benchmarks" / "results"
@@ -142,8 +142,8 @@ def main() -> None:
     backends = list(available_solvers())
     slow = {name for name in backends if name.startswith(("qpsolvers:", "cvxpy:"))}
     baselines = {
-        "cvxpy rebuilt per step (CLARABEL)": lambda: CvxpyBackend("CLARABEL", rebuild=True),
-        "cvxpy rebuilt per step (OSQP)": lambda: CvxpyBackend("OSQP", rebuild=True),
+        "cvxpy rebuilt per step (CLARABEL)": lambda: CvxpyQPBackend("CLARABEL", rebuild=True),
+        "cvxpy rebuilt per step (OSQP)": lambda: CvxpyQPBackend("OSQP", rebuild=True),
         "naive qpsolvers.solve_qp(osqp)": lambda: NaiveQpsolvers("osqp"),
         "naive qpsolvers.solve_qp(clarabel)": lambda: NaiveQpsolvers("clarabel"),
     }

@@ -44,7 +44,7 @@ from graspqp.limits import ObjectObstacle  # noqa: E402
 from graspqp.residuals import residuals_from_surface  # noqa: E402
 from graspqp.solvers import available_solvers, default_solver, make_solver  # noqa: E402
 from graspqp.solvers.compare import load_problems, measure_backend, polish  # noqa: E402
-from graspqp.solvers.cvxpy_backend import CvxpyBackend  # noqa: E402
+from graspqp.solvers.qp.cvxpy import CvxpyQPBackend  # noqa: E402
 from graspqp.step import QPStepper, _build, _Record, refine_hand_batch, solve_step  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data" / "step_problems.npz"
@@ -75,8 +75,8 @@ def references(problems) -> list[np.ndarray]:
 def backend_table(problems, refs, repeats_fast: int, repeats_slow: int) -> list[dict[str, Any]]:
     rows = []
     candidates: list[tuple[str, Any]] = [(name, name) for name in available_solvers()]
-    candidates += [("cvxpy rebuilt per step (CLARABEL)", lambda: CvxpyBackend("CLARABEL", rebuild=True)),
-                   ("cvxpy rebuilt per step (OSQP)", lambda: CvxpyBackend("OSQP", rebuild=True))]
+    candidates += [("cvxpy rebuilt per step (CLARABEL)", lambda: CvxpyQPBackend("CLARABEL", rebuild=True)),
+                   ("cvxpy rebuilt per step (OSQP)", lambda: CvxpyQPBackend("OSQP", rebuild=True))]
     for label, backend in candidates:
         slow = label.startswith(("qpsolvers:", "cvxpy"))
         stats = measure_backend(backend, problems, repeats=repeats_slow if slow else repeats_fast, references=refs)

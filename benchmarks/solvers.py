@@ -42,8 +42,7 @@ from _common import RESULTS, write_results  # noqa: E402
 
 import graspqp as gq  # noqa: E402
 from graspqp import bench  # noqa: E402
-from graspqp.closure.backends import closure_backends, default_closure_backend  # noqa: E402
-from graspqp.solvers import available_solvers, default_solver  # noqa: E402
+from graspqp.solvers import available_solvers, closure_backends, default_closure_backend, default_solver  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 SEED = 2010
@@ -301,7 +300,7 @@ def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[b
         "In the manner of [qpbenchmark](https://github.com/qpsolvers/qpbenchmark): a fixed test set of the "
         "problems graspqp really solves, every installed backend at two settings, and a success rate that "
         "counts an answer only when it passes graspqp's own re-check (`QPProblem.check` at the default "
-        "`Tolerance`: primal 1e-7, optimality 1e-6; for LPs `closure.recheck` at 1e-7) — a solver's "
+        "`Tolerance`: primal 1e-7, optimality 1e-6; for LPs `optim.kkt` at 1e-7) — a solver's "
         "\"solved\" flag counts for nothing. Definitions: `graspqp/bench.py` (module docstring).",
         "",
         "## Test set",

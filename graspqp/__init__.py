@@ -23,8 +23,9 @@ from .errors import (
     UnknownNameError,
 )
 from .laws import LAWS, ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching, get_law
-from .qp import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
-from .refine import ClosureSettings, RefineResult, refine, refine_batch
+from .closure.settings import ClosureSettings
+from .optim import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
+from .refine import RefineResult, refine, refine_batch
 from .residuals import Residuals, compute_residuals, force_residual, moment_residual
 from .solvers import QPSolver, available_solvers, default_solver, make_solver, solve_qp
 from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, SurfacePoint

@@ -2,7 +2,7 @@
 
 In the manner of qpbenchmark: a fixed test set of problems that graspqp really poses, every
 installed backend at two accuracy settings, and a success rate that counts only answers that
-pass graspqp's *own* re-check (:meth:`graspqp.qp.QPProblem.check`; a solver's "solved" flag
+pass graspqp's *own* re-check (:meth:`graspqp.optim.qp.QPProblem.check`; a solver's "solved" flag
 counts for nothing). ``benchmarks/solvers.py`` records the test set and writes the full
 report; ``mesh-grasp bench`` runs a quick version. Both use this module.
 
@@ -31,7 +31,7 @@ the ellipsoid, the gripper on an analytic towel roll), and the report says so.
   levels are the same settings.
 
 **Per backend and accuracy** (:class:`QPRow`): success (answers passing the re-check at the
-default :class:`~graspqp.qp.Tolerance`), also at a 100x tighter one (``tight_passed``);
+default :class:`~graspqp.optim.tolerance.Tolerance`), also at a 100x tighter one (``tight_passed``);
 shifted geometric means of the solve time and of build+solve (the backend's own data
 conversion/update plus its solve), medians over ``repeats`` passes per problem; the worst
 primal residual among the answers that had a point; the largest ‖x − x_ref‖∞ among passed
@@ -55,7 +55,7 @@ sphere, μ = 0.5, 8 cone edges), built as :func:`graspqp.closure.force_closure_f
 builds it (rank test, row reduction; infeasible LPs are decided before any solver and left
 out), solved by every installed LP backend at the settings graspqp ships (1e-10; the LP
 backends take no settings), and accepted only when the backend claims an optimum *and* the
-answer passes :func:`graspqp.closure.recheck.recheck_answers` at ``RECHECK_TOL``. The
+answer passes :func:`graspqp.optim.kkt.lp_residuals` at ``RECHECK_TOL``. The
 reference margin is the first answer (highspy, daqp, clarabel, ...) whose residuals are
 below 1e-9; the distance is |margin − reference margin|.
 """
@@ -76,7 +76,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import InvalidInputError, NoSolutionFound, SolverNotAvailable, UnknownNameError
-from .qp import QPProblem, Tolerance
+from .optim import QPProblem, Tolerance
 from .solvers.base import Backend, BackendAnswer
 
 __all__ = [
@@ -179,11 +179,11 @@ def _solver_of(name: str) -> str:
 
 
 def _shipped_settings(name: str) -> dict[str, Any]:
-    from .solvers.clarabel_native import CLARABEL_SETTINGS
-    from .solvers.cvxpy_backend import CVXPY_OPTIONS
-    from .solvers.daqp_native import DEFAULT_SETTINGS as DAQP_SETTINGS
-    from .solvers.osqp_native import OSQP_SETTINGS
-    from .solvers.qpsolvers_backend import QPSOLVERS_OPTIONS
+    from .solvers.qp.clarabel import CLARABEL_SETTINGS
+    from .solvers.qp.cvxpy import CVXPY_OPTIONS
+    from .solvers.qp.daqp import DEFAULT_SETTINGS as DAQP_SETTINGS
+    from .solvers.qp.osqp import OSQP_SETTINGS
+    from .solvers.qp.qpsolvers import QPSOLVERS_OPTIONS
 
     if name == "daqp":
         return dict(DAQP_SETTINGS)
@@ -821,8 +821,9 @@ def closure_comparison(
         (one row per backend, a summary per grasp set: grasps, LPs solved, decided before
         solving, references found).
     """
-    from .closure.backends import closure_backends, get_backend
-    from .closure.recheck import RECHECK_TOL, recheck_answers
+    from .optim.kkt import lp_residuals
+    from .optim.tolerance import RECHECK_TOL
+    from .solvers.registry import closure_backends, get_backend
     from .solvers.compare import shifted_geometric_mean
 
     names = list(closure_backends() if backends is None else backends)
@@ -851,10 +852,10 @@ def closure_comparison(
                     if repeat == 0:
                         if answer.x is not None and answer.x.shape == (columns + 1,):
                             x[j] = answer.x
-                        if answer.bound_duals is not None and answer.bound_duals.shape == (columns,):
-                            duals[j] = answer.bound_duals
+                        if answer.duals is not None and answer.duals.shape == (columns,):
+                            duals[j] = answer.duals
                         claimed[j], statuses[j] = bool(answer.optimal), answer.status
-            margins, residuals = recheck_answers(batch.wrenches, x, duals) if n else (np.zeros(0), np.zeros((0, 6)))
+            margins, residuals = lp_residuals(batch.wrenches, x, duals) if n else (np.zeros(0), np.zeros((0, 6)))
             answers[name][batch.name] = (margins, residuals.max(axis=1) if n else np.zeros(0), x, claimed, statuses)
             times[name][batch.name] = samples
 
@@ -1033,7 +1034,7 @@ def quick_bench(
         UnknownNameError, SolverNotAvailable: a backend name that is unknown or not installed.
         InvalidInputError: a count below 1.
     """
-    from .closure.backends import closure_backends, default_closure_backend
+    from .solvers.registry import closure_backends, default_closure_backend
     from .solvers import available_solvers, backend_names, default_solver
 
     installed = available_solvers()

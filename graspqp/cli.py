@@ -41,6 +41,7 @@ from typing import Any, Callable, Iterator, Sequence, TextIO
 
 import numpy as np
 
+from .closure.settings import DEFAULT_CLOSURE, ClosureSettings
 from .errors import GraspQPError, GraspQPWarning, InvalidInputError, MeshError, NoSolutionFound, SolverNotAvailable
 
 __all__ = ["EXIT_CODES", "CommandError", "build_parser", "main"]
@@ -74,7 +75,7 @@ DEFAULT_ANALYTIC_OBJECT = "cylinder:0.05,0.2"
 LAWS = ("exact", "approximate", "switching", "force", "moment")
 HANDS = ("free", "gripper")
 DEFAULT_FINGER_RADIUS = 0.01
-DEFAULT_MU = 0.5
+DEFAULT_MU = DEFAULT_CLOSURE.mu
 DEFAULT_TRIALS = 5
 #: Free-contact trials are refined in batches of this size (one vectorized loop each);
 #: fixed, so the results do not depend on whether a progress bar is shown.
@@ -241,9 +242,7 @@ def _progress_enabled(args: argparse.Namespace, stream: TextIO) -> bool:
 # --------------------------------------------------------------------------- helpers
 
 
-def _closure_settings(args: argparse.Namespace) -> Any:
-    from .refine import ClosureSettings
-
+def _closure_settings(args: argparse.Namespace) -> ClosureSettings:
     return ClosureSettings(mu=args.mu, contact=args.contact, edges=args.edges)
 
 
@@ -794,10 +793,8 @@ def _check(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: Text
 
 
 def _solvers(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
-    from .closure.backends import FALLBACK_ORDER as LP_ORDER
-    from .closure.backends import closure_backends
-    from .solvers import available_solvers, backend_names, default_solver
-    from .solvers import registry
+    from .solvers import LP_FALLBACK_ORDER as LP_ORDER
+    from .solvers import available_solvers, backend_names, closure_backends, default_solver, registry
 
     qp_installed = available_solvers()
     lp_installed = closure_backends()
@@ -913,10 +910,11 @@ def _add_closure_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("force closure")
     group.add_argument("--mu", type=_nonnegative_float, default=DEFAULT_MU, help=f"friction coefficient (default {DEFAULT_MU})")
     group.add_argument(
-        "--contact", choices=("soft", "hard"), default="soft",
-        help="soft: with torsional friction (two-finger closure needs it); hard: point contact (default soft)",
+        "--contact", choices=("soft", "hard"), default=DEFAULT_CLOSURE.contact,
+        help=f"soft: with torsional friction (two-finger closure needs it); hard: point contact (default {DEFAULT_CLOSURE.contact})",
     )
-    group.add_argument("--edges", type=_cone_edges, default=8, help="friction-cone edges, at least 3 (default 8)")
+    group.add_argument("--edges", type=_cone_edges, default=DEFAULT_CLOSURE.edges,
+                       help=f"friction-cone edges, at least 3 (default {DEFAULT_CLOSURE.edges})")
 
 
 def _add_common_options(parser: argparse.ArgumentParser, plot: bool = True) -> None:

@@ -62,9 +62,10 @@ class NoSolutionFound(GraspQPError):
     """No solver backend returned an answer that passed graspqp's own re-check.
 
     Attributes:
-        problem: the problem that was posed (a :class:`graspqp.qp.QPProblem` or an LP).
-        results: one entry per backend tried, in order, each describing what that backend
-            returned and why it was rejected.
+        problem: the problem that was posed (a :class:`graspqp.optim.QPProblem` or
+            :class:`graspqp.optim.LPProblem`).
+        results: one :class:`graspqp.optim.Attempt` per backend tried, in order: what that
+            backend returned and why it was rejected.
     """
 
     def __init__(self, message: str, problem: Any = None, results: Sequence[Any] = ()) -> None:
@@ -74,12 +75,20 @@ class NoSolutionFound(GraspQPError):
 
 
 class SolverNotAvailable(GraspQPError):
-    """A solver backend was asked for by name but its package is not installed."""
+    """A solver backend was asked for by name but its package is not installed.
 
-    def __init__(self, name: str, reason: str) -> None:
-        super().__init__(f"solver backend {name!r} is not available: {reason}")
+    Attributes:
+        name: the backend asked for.
+        reason: why it cannot be used.
+        install: what to ``pip install`` to get it (a package or ``graspqp[extra]``), or None.
+    """
+
+    def __init__(self, name: str, reason: str, install: str | None = None) -> None:
+        hint = f"; install it with: pip install {install}" if install else ""
+        super().__init__(f"solver backend {name!r} is not available: {reason}{hint}")
         self.name = name
         self.reason = reason
+        self.install = install
 
 
 class GraspQPWarning(UserWarning):

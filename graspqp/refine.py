@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._linalg import norm
 from ._validate import as_positive, check_finite
+from .closure.settings import ClosureSettings
 from .errors import InvalidInputError
 from .laws import Law, LawLike, get_law
 from .residuals import Residuals, residuals_from_surface
@@ -60,23 +61,6 @@ DEFAULT_TOL = 1e-4
 DEFAULT_MAX_STEPS = 2000
 #: Initial contacts farther than this (times L) from the surface are refused as "off the surface".
 MAX_INITIAL_OFFSET = 0.1
-
-
-@dataclass(frozen=True)
-class ClosureSettings:
-    """The friction model a refined grasp is judged with (see :mod:`graspqp.closure`).
-
-    Attributes:
-        mu: Coulomb friction coefficient μ ≥ 0.
-        contact: "soft" (torsional friction too; two-finger closure needs it, Lemma 1) or "hard".
-        edges: friction-cone edges.
-        torsion: soft-contact torsion coefficient in metres (None: the closure module's default).
-    """
-
-    mu: float = 0.5
-    contact: str = "soft"
-    edges: int = 8
-    torsion: float | None = None
 
 
 @dataclass
@@ -327,16 +311,9 @@ def evaluate_closure(surface: Surface, results: list[RefineResult], settings: Cl
 
     points = np.stack([result.contacts for result in results])
     normals = np.stack([result.normals for result in results])
-    options = dict(
-        mu=settings.mu,
-        contact=settings.contact,
-        edges=settings.edges,
-        torsion=settings.torsion,
-        center=surface.centroid,
-        characteristic_length=surface.characteristic_length,
-    )
-    verdicts = force_closure_batch(points, normals, **options)
-    qualities = ferrari_canny_batch(points, normals, **options)
+    where = dict(center=surface.centroid, characteristic_length=surface.characteristic_length)
+    verdicts = force_closure_batch(points, normals, settings, **where)
+    qualities = ferrari_canny_batch(points, normals, settings, **where)
     for index, result in enumerate(results):
         result.closure = verdicts[index]
         result.quality = qualities[index]

@@ -308,14 +308,14 @@ SOLVERS_SCHEMA = _object(
     {
         **_HEADER,
         "qp": _object(
-            "Step-QP backends (graspqp.solvers).",
+            "Step-QP backends (graspqp.solvers.qp).",
             {
                 "installed": _array("Installed backends, in preference order.", {"type": "string", "description": "name"}),
                 "default": _string("The backend used when --solver is not given (null if none is installed).", nullable=True),
             },
         ),
         "lp": _object(
-            "Force-closure LP backends (graspqp.closure.backends).",
+            "Force-closure LP backends (graspqp.solvers.lp).",
             {
                 "installed": _array("Installed backends, in preference (and fallback) order.", {"type": "string", "description": "name"}),
                 "default": _string("The backend tried first (null if none is installed).", nullable=True),

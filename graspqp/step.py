@@ -67,7 +67,7 @@ from .errors import InvalidInputError, NoSolutionFound
 from .hands.base import Hand
 from .laws import LawLike, get_law
 from .limits.base import Box, Constraint, Limit
-from .qp import QPProblem, SlackMap, soften
+from .optim import QPProblem, SlackMap, soften
 from .refine import (
     DEFAULT_MAX_MOVE,
     DEFAULT_MAX_STEPS,

@@ -17,9 +17,8 @@ import pytest
 
 import graspqp.solvers
 from graspqp import bench, cli
-from graspqp.closure.backends import LPAnswer
 from graspqp.errors import UnknownNameError
-from graspqp.qp import QPProblem
+from graspqp.optim import QPProblem
 from graspqp.solvers import available_solvers, make_backend
 from graspqp.solvers.base import Backend, BackendAnswer
 
@@ -147,11 +146,11 @@ class OverclaimingLPBackend:
     def solve(self, lp):
         m = lp.num_wrenches
         x = np.concatenate([np.full(m, 1.0 / m), [2.0 / m]])
-        return LPAnswer(backend=self.name, status="optimal", optimal=True, x=x, bound_duals=np.full(m, 1.0 / m))
+        return BackendAnswer(x=x, status="optimal", duals=np.full(m, 1.0 / m), optimal=True)
 
 
 def test_lp_success_counts_only_answers_that_pass_the_recheck(monkeypatch):
-    import graspqp.closure.backends as backends
+    import graspqp.solvers.registry as backends
 
     original = backends.get_backend
     monkeypatch.setattr(backends, "get_backend",

@@ -19,7 +19,7 @@ from graspqp.limits import (
     TablePlane,
     default_limits,
 )
-from graspqp.qp import QPProblem
+from graspqp.optim import QPProblem
 from graspqp.refine import run_refinement
 from graspqp.solvers import available_solvers, make_solver
 from graspqp.solvers.base import Backend, BackendAnswer
@@ -365,7 +365,7 @@ def recorded_references():
     where quadprog (another active-set method) agrees to 1e-10 and it passes a re-check
     100x tighter than the default.
     """
-    from graspqp.qp import Tolerance
+    from graspqp.optim import Tolerance
     from graspqp.solvers.compare import polish
 
     problems, meta = _recorded_problems()

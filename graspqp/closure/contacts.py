@@ -1,6 +1,6 @@
 """Contact models: which forces (and torsional moments) one fingertip contact can apply.
 
-Conventions (DESIGN.md):
+Conventions (the package's, used by every closure function):
 
 * ``normal`` n̂ is the **outward** unit surface normal; a contact pushes on the object, so
   its normal force is along **−n̂**.
@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validate import as_positive
-from ..errors import InvalidInputError, UnknownNameError
+from ..errors import InvalidInputError
 
 __all__ = [
     "CONTACT_MODELS",
@@ -59,7 +59,6 @@ __all__ = [
     "ContactModel",
     "HardFinger",
     "SoftFinger",
-    "contact_model",
     "cone_angles",
 ]
 
@@ -70,7 +69,7 @@ DEFAULT_TORSION_FACTOR = 0.1
 """Default soft-finger torsion γ = DEFAULT_TORSION_FACTOR · μ · L (see module docstring)."""
 
 CONTACT_MODELS = ("hard", "soft")
-"""Names accepted by :func:`contact_model` (and the ``contact=`` argument)."""
+"""Names accepted as ``contact`` (:class:`graspqp.closure.settings.ClosureSettings`)."""
 
 ContactName = Literal["hard", "soft"]
 
@@ -196,32 +195,3 @@ class SoftFinger(ContactModel):
         out[:, -2] = gamma
         out[:, -1] = -gamma
         return out
-
-
-def contact_model(
-    contact: str | ContactModel = "hard",
-    *,
-    mu: float = 0.5,
-    torsion: float | None = None,
-    edges: int = DEFAULT_EDGES,
-    phase: float = 0.0,
-) -> ContactModel:
-    """The contact model named ``contact`` ("hard" or "soft"), or ``contact`` itself.
-
-    Raises:
-        UnknownNameError: unknown model name.
-        InvalidInputError: μ < 0 or not finite, edges < 3, torsion < 0, or a torsion given
-            for a hard contact (which has none).
-    """
-    if isinstance(contact, ContactModel):
-        return contact
-    if contact == "hard":
-        if torsion is not None:
-            raise InvalidInputError(
-                "torsion is only meaningful for soft contacts; use contact='soft' or drop torsion",
-                "torsion",
-            )
-        return HardFinger(mu=mu, edges=edges, phase=phase)
-    if contact == "soft":
-        return SoftFinger(mu=mu, edges=edges, phase=phase, torsion=torsion)
-    raise UnknownNameError("contact model", str(contact), CONTACT_MODELS)

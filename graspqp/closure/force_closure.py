@@ -1,26 +1,28 @@
 """The force-closure test: rank W = 6 and t* > 0 (see :mod:`graspqp.closure.lp`).
 
 One call handles a whole batch: W, its rank and the feasibility of the equalities are
-computed for every grasp at once with numpy; only the LPs run one by one, each through a
-backend that keeps its workspace between calls; the answers are then re-checked together
-(:mod:`graspqp.closure.recheck`). An answer that fails the re-check produces no verdict:
-its grasp goes to the next backend of :func:`graspqp.closure.backends.backend_order`, and
-if every backend fails, :class:`~graspqp.errors.NoSolutionFound` is raised with the LP and
-every backend's answer.
+computed for every grasp at once with numpy; only the LPs run one by one, through the
+solver chain (:class:`graspqp.solvers.LPSolver`: backends that keep their workspaces
+between calls), whose answers are re-checked together (:mod:`graspqp.optim.kkt`). An
+answer that fails the re-check produces no verdict: its grasp goes to the next backend of
+the LP fallback order, and if every backend fails, :class:`~graspqp.errors.NoSolutionFound`
+is raised with the LP and every backend's attempt.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, NoSolutionFound
-from .backends import LPAnswer, backend_order, get_backend
-from .contacts import DEFAULT_EDGES, ContactModel
-from .lp import RANK_RTOL, build_closure_lp, closure_lp_unchecked, equilibrium_feasible_given_rank, reduce_rows, wrench_ranks
-from .recheck import RECHECK_TOL, RESIDUAL_NAMES, LPResiduals, recheck_answers
-from .recheck import accepted as answers_accepted
+from ..optim.solution import RESIDUAL_NAMES, Attempt
+from ..optim.tolerance import DEFAULT_LP_TOLERANCE, MARGIN_TOL, RECHECK_TOL, LPTolerance
+from ..solvers.chain import LPSolver
+from .lp import RANK_RTOL, closure_lp_unchecked, equilibrium_feasible_given_rank, reduce_rows, wrench_ranks
 from .results import ForceClosureBatch, ForceClosureResult
+from .settings import ClosureSettings
 from .wrench import primitive_wrench_matrix, primitive_wrench_matrix_batch
 
 __all__ = [
@@ -31,9 +33,6 @@ __all__ = [
     "force_closure_from_wrenches",
     "as_wrench_stack",
 ]
-
-MARGIN_TOL = 1e-7
-"""A grasp is force closure only if t* > MARGIN_TOL (t* is at most 1/M, e.g. 1/24)."""
 
 
 def as_wrench_stack(wrenches: ArrayLike, name: str = "wrench") -> NDArray[np.float64]:
@@ -51,9 +50,14 @@ def as_wrench_stack(wrenches: ArrayLike, name: str = "wrench") -> NDArray[np.flo
     return w
 
 
-def _describe(answer: LPAnswer, residuals: NDArray[np.float64]) -> str:
-    parts = ", ".join(f"{name} {value:.2g}" for name, value in zip(RESIDUAL_NAMES, residuals))
-    return f"{answer.backend}: {answer.status}; re-check: {parts}"
+def _describe(attempt: Attempt) -> str:
+    """'backend: status[: error][; re-check: residuals]' for the NoSolutionFound message."""
+    text = f"{attempt.backend}: {attempt.status}"
+    if attempt.error:
+        text += f": {attempt.error}"
+    if attempt.check is not None and attempt.reason:
+        text += f"; {attempt.reason}"
+    return text
 
 
 def force_closure_from_wrenches(
@@ -67,8 +71,8 @@ def force_closure_from_wrenches(
     """Force-closure verdicts for a (B, d, M) stack (or one (d, M)) of wrench matrices.
 
     Full rank means rank d (6 for spatial grasps). ``backend`` names the first LP backend
-    to try (default: :func:`graspqp.closure.backends.default_closure_backend`); with
-    ``fallback`` the other installed ones follow in the documented order.
+    to try (default: :func:`graspqp.solvers.default_closure_backend`); with ``fallback``
+    the other installed ones follow in the LP fallback order.
 
     Raises:
         InvalidInputError: bad shape or NaN/inf.
@@ -77,70 +81,43 @@ def force_closure_from_wrenches(
         NoSolutionFound: no backend produced an answer that passed the re-check.
     """
     w = as_wrench_stack(wrenches)
-    order = backend_order(backend, fallback)
+    tolerance = DEFAULT_LP_TOLERANCE if margin_tol == MARGIN_TOL else LPTolerance(margin=margin_tol)
+    solver = LPSolver.make(backend, fallback=fallback, tolerance=tolerance)
     count, dimension, columns = w.shape
     rank = wrench_ranks(w, rank_rtol)
     feasible = equilibrium_feasible_given_rank(w, rank, rank_rtol)
 
     margin = np.full(count, -np.inf)
     residuals = np.full((count, len(RESIDUAL_NAMES)), np.nan)
-    solver: list[str | None] = [None] * count
-
-    lp_wrench = w.copy()
-    for i in np.nonzero(feasible & (rank < dimension))[0]:
-        reduced = reduce_rows(w[i], rank_rtol)
-        lp_wrench[i] = 0.0
-        lp_wrench[i, : reduced.shape[0]] = reduced
+    solved_by: list[str | None] = [None] * count
 
     pending = np.nonzero(feasible)[0]
-    rejected: dict[int, list[tuple[LPAnswer, NDArray[np.float64]]]] = {}
-    for name in order:
-        if pending.size == 0:
-            break
-        solver_backend = get_backend(name)
-        x = np.full((pending.size, columns + 1), np.nan)
-        duals = np.full((pending.size, columns), np.nan)
-        claimed = np.zeros(pending.size, dtype=bool)
-        answers: list[LPAnswer] = []
-        for j, i in enumerate(pending):
-            lp = closure_lp_unchecked(lp_wrench[i, : rank[i]])
-            try:
-                answer = solver_backend.solve(lp)
-            except Exception as error:  # a solver crash is one more rejected answer
-                answer = solver_backend.failed(f"error: {type(error).__name__}: {error}")
-            answers.append(answer)
-            if answer.x is not None and answer.x.shape == (columns + 1,):
-                x[j] = answer.x
-            if answer.bound_duals is not None and answer.bound_duals.shape == (columns,):
-                duals[j] = answer.bound_duals
-            claimed[j] = answer.optimal
-        certified, rows = recheck_answers(lp_wrench[pending], x, duals)
-        accepted = claimed & answers_accepted(certified, rows, margin_tol)
-        done = pending[accepted]
-        margin[done] = certified[accepted]
-        residuals[done] = rows[accepted]
-        for i in done:
-            solver[i] = name
-        for j in np.nonzero(~accepted)[0]:
-            rejected.setdefault(int(pending[j]), []).append((answers[j], rows[j]))
-        pending = pending[~accepted]
-
-    if pending.size:
-        first = int(pending[0])
-        tried = rejected.get(first, [])
-        lines = "; ".join(_describe(answer, row) for answer, row in tried)
+    lps = []
+    for i in pending:
+        wrench = w[i]
+        if rank[i] < dimension:  # redundant equality rows would trouble active-set and interior-point solvers
+            reduced = reduce_rows(wrench, rank_rtol)
+            wrench = np.zeros_like(wrench)
+            wrench[: reduced.shape[0]] = reduced
+        lps.append(closure_lp_unchecked(wrench[: rank[i]], dimension))
+    outcome = solver.solve_batch(lps)
+    unsolved = outcome.unsolved
+    if unsolved:
+        first, tried = int(pending[unsolved[0]]), outcome.attempts[unsolved[0]]
         raise NoSolutionFound(
-            f"no closure LP backend ({', '.join(order)}) gave an answer passing the re-check "
-            f"(tolerance {RECHECK_TOL:g}) for {pending.size} of {count} grasps, first grasp "
-            f"{first}: {lines}. Try another backend= or check the grasp for near-degenerate "
-            "contacts.",
-            problem=build_closure_lp(lp_wrench[first, : rank[first]]),
-            results=[
-                {"backend": answer.backend, "status": answer.status, "answer": answer,
-                 "residuals": LPResiduals.from_row(row)}
-                for answer, row in tried
-            ],
+            f"no closure LP backend ({', '.join(solver.names)}) gave an answer passing the re-check "
+            f"(tolerance {RECHECK_TOL:g}) for {len(unsolved)} of {count} grasps, first grasp "
+            f"{first}: {'; '.join(_describe(attempt) for attempt in tried)}. Try another backend= or "
+            "check the grasp for near-degenerate contacts.",
+            problem=lps[unsolved[0]],
+            results=tried,
         )
+    if pending.size:
+        checks = [solution.check for solution in outcome.solutions]
+        margin[pending] = [check.margin for check in checks]
+        residuals[pending] = [check.row for check in checks]
+        for i, solution in zip(pending.tolist(), outcome.solutions):
+            solved_by[i] = solution.backend
 
     full_rank = rank == dimension
     is_closure = full_rank & feasible & (margin > margin_tol)
@@ -153,7 +130,7 @@ def force_closure_from_wrenches(
         is_force_closure=is_closure,
         margin=margin,
         rank=rank.astype(np.int64),
-        solver=tuple(solver),
+        solver=tuple(solved_by),
         residuals=residuals,
         status=tuple(status.tolist()),
     )
@@ -178,17 +155,14 @@ def force_closure_from_wrench(
 def force_closure_batch(
     points: ArrayLike,
     normals: ArrayLike,
+    settings: ClosureSettings | None = None,
     *,
-    mu: float = 0.5,
-    contact: str | ContactModel = "hard",
-    torsion: float | None = None,
-    edges: int = DEFAULT_EDGES,
-    phase: float = 0.0,
     tangent1: ArrayLike | None = None,
     center: ArrayLike | None = None,
     characteristic_length: ArrayLike | None = None,
     backend: str | None = None,
     fallback: bool = True,
+    **overrides: Any,
 ) -> ForceClosureBatch:
     """Force-closure verdicts for B grasps of k contacts: (B, k, 3) points and outward normals.
 
@@ -196,8 +170,8 @@ def force_closure_batch(
     (``center`` (3,) or (B, 3), ``characteristic_length`` a number or (B,)).
     """
     wrenches = primitive_wrench_matrix_batch(
-        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length,
+        points, normals, settings, tangent1=tangent1, center=center, characteristic_length=characteristic_length,
+        **overrides,
     )
     return force_closure_from_wrenches(wrenches, backend=backend, fallback=fallback)
 
@@ -205,43 +179,40 @@ def force_closure_batch(
 def force_closure(
     points: ArrayLike,
     normals: ArrayLike,
+    settings: ClosureSettings | None = None,
     *,
-    mu: float = 0.5,
-    contact: str | ContactModel = "hard",
-    torsion: float | None = None,
-    edges: int = DEFAULT_EDGES,
-    phase: float = 0.0,
     tangent1: ArrayLike | None = None,
     center: ArrayLike | None = None,
     characteristic_length: float | None = None,
     backend: str | None = None,
     fallback: bool = True,
+    **overrides: Any,
 ) -> ForceClosureResult:
     """Is the grasp force closure? rank W = 6 and max t s.t. W λ = 0, 1ᵀλ = 1, λ ≥ t has t* > 0.
 
     Args:
         points: (k, 3) contact points in metres, k >= 2.
         normals: (k, 3) **outward** surface normals (contact forces push along −n̂).
-        mu: Coulomb friction coefficient μ >= 0 (default 0.5).
-        contact: "hard" (default: point contact with friction) or "soft" (adds torsional
-            friction about n̂; needed for two-finger force closure, Lemma 1).
-        torsion: soft-contact torsion γ in metres (|τ| <= γ f_n); default 0.1 μ L.
-        edges: friction-cone edges m >= 3 (default 8); phase: first edge's angle from t₁.
+        settings: the friction model (default ``ClosureSettings()``: soft contacts,
+            μ = 0.5, 8 edges; :class:`~graspqp.closure.settings.ClosureSettings` says why).
         tangent1: optional (k, 3) first tangents (default: ``tangent_frame``).
         center: torque reference (default: contact centroid; the verdict does not depend on it).
         characteristic_length: L in metres (default: max contact distance from the centroid).
         backend: first LP backend to try (default: the fastest installed, see
             ``default_closure_backend()``); fallback: try the others if it fails.
+        **overrides: ``mu``, ``contact``, ``torsion``, ``edges``, ``phase`` — replace that
+            field of ``settings`` (``force_closure(p, n, contact="hard", mu=0.3)``).
 
     Returns:
         :class:`~graspqp.closure.results.ForceClosureResult` (``is_force_closure``,
         ``margin`` = t*, ``rank``, ``solver``, ``residuals``, ``status``).
 
     Raises:
-        InvalidInputError, UnknownNameError, SolverNotAvailable, NoSolutionFound.
+        InvalidInputError, UnknownNameError, SolverNotAvailable, NoSolutionFound; TypeError
+        for a keyword that is not a closure setting.
     """
     wrench = primitive_wrench_matrix(
-        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length,
+        points, normals, settings, tangent1=tangent1, center=center, characteristic_length=characteristic_length,
+        **overrides,
     )
     return force_closure_from_wrenches(wrench, backend=backend, fallback=fallback)[0]

@@ -1,42 +1,31 @@
-"""The force-closure LP and the rank test, built as plain arrays (solving is elsewhere).
+"""The rank test and the force-closure LP of a wrench matrix (solving is :mod:`graspqp.solvers`).
 
 A grasp with primitive wrench matrix W (6 x M) is force closure iff
 
     rank W = 6   and   t* > 0,   where   t* = max t  s.t.  W λ = 0,  1ᵀλ = 1,  λ ≥ t·1.
 
 (The origin is then a strictly positive combination of columns spanning R⁶, i.e. an
-interior point of their convex hull.) The LP is posed over x = (λ₁ … λ_M, t), all free::
-
-    minimise   cᵀx,     c = (0, …, 0, −1)
-    subject to A_eq x = b_eq,   A_eq = [[W, 0], [1ᵀ, 0]],   b_eq = (0, …, 0, 1)
-               A_ub x ≤ b_ub,   A_ub = [−I, 1],             b_ub = 0        (t − λᵢ ≤ 0)
-
-It is bounded (t ≤ 1/M because Σλ = 1 and λ ≥ t) and, when feasible, attains its
-optimum; it is infeasible exactly when 1ᵀ lies in the row space of W (all columns on an
-affine hyperplane missing the origin), which :func:`equilibrium_feasible` detects before
-any solver runs. Then t* = −∞ (the supremum over the empty set).
-
-Its dual, used to certify optimality (:mod:`graspqp.closure.recheck`), is::
-
-    minimise z  s.t.  s = z·1 − Wᵀy ≥ 0,  1ᵀs = 1     (so t ≤ z for every feasible pair)
-
-where s are the multipliers of the M constraints t − λᵢ ≤ 0.
+interior point of their convex hull.) The LP as plain arrays, its dual and its re-check
+are :class:`graspqp.optim.lp.LPProblem` and :mod:`graspqp.optim.kkt`; this module decides
+which W it is posed for. The LP is infeasible exactly when 1ᵀ lies in the row space of W
+(all columns on an affine hyperplane missing the origin), which :func:`equilibrium_feasible`
+detects before any solver runs. Then t* = −∞ (the supremum over the empty set).
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
+from ..optim.lp import LPProblem
 
 __all__ = [
     "RANK_RTOL",
     "ClosureLP",
+    "LPProblem",
     "build_closure_lp",
+    "closure_lp_unchecked",
     "singular_values",
     "wrench_rank",
     "wrench_ranks",
@@ -56,66 +45,26 @@ values come from the eigenvalues of the d x d Gram matrix W Wᵀ (5 µs a grasp 
 """
 
 
-@dataclass(frozen=True)
-class ClosureLP:
-    """The force-closure LP of one W, as plain arrays (see the module docstring).
-
-    Attributes:
-        wrench: (r, M) the (possibly row-reduced) wrench matrix the LP was built from.
-        c: (M+1,) cost; minimising cᵀx maximises t = x[-1].
-        A_eq, b_eq: (r+1, M+1), (r+1,) equalities W λ = 0 and 1ᵀλ = 1.
-        A_ub, b_ub: (M, M+1), (M,) inequalities t − λᵢ ≤ 0.
-    """
-
-    wrench: NDArray[np.float64]
-    c: NDArray[np.float64]
-    A_eq: NDArray[np.float64]
-    b_eq: NDArray[np.float64]
-    A_ub: NDArray[np.float64]
-    b_ub: NDArray[np.float64]
-
-    @property
-    def num_wrenches(self) -> int:
-        """M, the number of primitive wrenches (λ variables)."""
-        return int(self.wrench.shape[1])
-
-    @property
-    def num_variables(self) -> int:
-        return self.num_wrenches + 1
+ClosureLP = LPProblem
+"""The LP's former name here; it is :class:`graspqp.optim.lp.LPProblem`."""
 
 
-@lru_cache(maxsize=64)
-def _constant_parts(rows: int, columns: int) -> tuple[NDArray[np.float64], ...]:
-    """c, b_eq, A_ub, b_ub: they depend only on the sizes, so build them once (read-only)."""
-    c = np.zeros(columns + 1)
-    c[-1] = -1.0
-    b_eq = np.zeros(rows + 1)
-    b_eq[-1] = 1.0
-    a_ub = np.hstack([-np.eye(columns), np.ones((columns, 1))])
-    b_ub = np.zeros(columns)
-    for array in (c, b_eq, a_ub, b_ub):
-        array.setflags(write=False)
-    return c, b_eq, a_ub, b_ub
-
-
-def build_closure_lp(wrench: NDArray[np.float64]) -> ClosureLP:
+def build_closure_lp(wrench: NDArray[np.float64]) -> LPProblem:
     """The LP "max t s.t. W λ = 0, 1ᵀλ = 1, λ ≥ t" for an (r, M) wrench matrix W."""
     w = np.asarray(wrench, dtype=np.float64)
     if w.ndim != 2 or w.shape[1] < 1:
         raise InvalidInputError(f"wrench matrix must have shape (r, M), got {w.shape}", "wrench")
     if not np.all(np.isfinite(w)):
         raise InvalidInputError("wrench matrix contains NaN or inf", "wrench")
-    return closure_lp_unchecked(w)
+    return LPProblem.from_wrench(w)
 
 
-def closure_lp_unchecked(w: NDArray[np.float64]) -> ClosureLP:
-    """:func:`build_closure_lp` for a finite (r, M) float array already validated (batch loop)."""
-    rows, columns = w.shape
-    c, b_eq, a_ub, b_ub = _constant_parts(rows, columns)
-    a_eq = np.zeros((rows + 1, columns + 1))
-    a_eq[:rows, :columns] = w
-    a_eq[rows, :columns] = 1.0
-    return ClosureLP(wrench=w, c=c, A_eq=a_eq, b_eq=b_eq, A_ub=a_ub, b_ub=b_ub)
+def closure_lp_unchecked(w: NDArray[np.float64], dimension: int | None = None) -> LPProblem:
+    """:func:`build_closure_lp` for a finite (r, M) float array already validated (batch loop).
+
+    ``dimension``: the rows d ≥ r of the grasp's wrench space when W was row-reduced.
+    """
+    return LPProblem.from_wrench(w, dimension)
 
 
 def singular_values(matrices: NDArray[np.float64]) -> NDArray[np.float64]:

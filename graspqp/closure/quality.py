@@ -14,15 +14,17 @@ dimensionless (torques over the characteristic length L), so ε is too.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InvalidInputError
-from .contacts import DEFAULT_EDGES, ContactModel
-from .force_closure import MARGIN_TOL, as_wrench_stack
+from ..optim.tolerance import MARGIN_TOL
+from .force_closure import as_wrench_stack
 from .lp import RANK_RTOL, wrench_ranks
 from .results import QUALITY_STATUSES, QualityBatch, QualityResult
+from .settings import ClosureSettings
 from .wrench import primitive_wrench_matrix, primitive_wrench_matrix_batch
 
 __all__ = [
@@ -43,13 +45,15 @@ switch together; a grasp with ε below 1e-7 is numerically on the boundary anywa
 _FAST_OPTIONS = "Q0"
 
 
-def _convex_hull(points: NDArray[np.float64]) -> ConvexHull:
+def _convex_hull(points: NDArray[np.float64]) -> Any:
     """qhull without pre-merging first (3x faster here, same ε to 1e-13), then its defaults.
 
     The cone edges of one contact span a 2-D affine plane in wrench space, so many facets
     are nearly coplanar; merging them ("Qx", qhull's default from 5-D up) is what costs.
     Without it qhull may stop with a precision error; then the defaults are used.
     """
+    from scipy.spatial import ConvexHull, QhullError  # lazy: `import graspqp` must not load qhull
+
     try:
         return ConvexHull(points, qhull_options=_FAST_OPTIONS)
     except QhullError:
@@ -57,6 +61,8 @@ def _convex_hull(points: NDArray[np.float64]) -> ConvexHull:
 
 
 def _hull_epsilon(points: NDArray[np.float64]) -> tuple[float, str, int, str]:
+    from scipy.spatial import QhullError
+
     try:
         hull = _convex_hull(points)
     except QhullError as error:
@@ -105,20 +111,17 @@ def ferrari_canny_from_wrench(wrench: ArrayLike, *, rank_rtol: float = RANK_RTOL
 def ferrari_canny_batch(
     points: ArrayLike,
     normals: ArrayLike,
+    settings: ClosureSettings | None = None,
     *,
-    mu: float = 0.5,
-    contact: str | ContactModel = "hard",
-    torsion: float | None = None,
-    edges: int = DEFAULT_EDGES,
-    phase: float = 0.0,
     tangent1: ArrayLike | None = None,
     center: ArrayLike | None = None,
     characteristic_length: ArrayLike | None = None,
+    **overrides: Any,
 ) -> QualityBatch:
     """ε for B grasps: (B, k, 3) points and outward normals (arguments as :func:`ferrari_canny`)."""
     wrenches = primitive_wrench_matrix_batch(
-        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length,
+        points, normals, settings, tangent1=tangent1, center=center, characteristic_length=characteristic_length,
+        **overrides,
     )
     return ferrari_canny_from_wrenches(wrenches)
 
@@ -126,29 +129,26 @@ def ferrari_canny_batch(
 def ferrari_canny(
     points: ArrayLike,
     normals: ArrayLike,
+    settings: ClosureSettings | None = None,
     *,
-    mu: float = 0.5,
-    contact: str | ContactModel = "hard",
-    torsion: float | None = None,
-    edges: int = DEFAULT_EDGES,
-    phase: float = 0.0,
     tangent1: ArrayLike | None = None,
     center: ArrayLike | None = None,
     characteristic_length: float | None = None,
+    **overrides: Any,
 ) -> QualityResult:
     """Ferrari–Canny ε of a grasp (L1 wrench space, torques over L about ``center``).
 
-    Arguments as for :func:`graspqp.closure.force_closure`. ε depends on ``center``
-    (default: the contact centroid) and on L (default: max contact distance from the
-    centroid; pass the object's radius, ``Surface.characteristic_length``, to compare
-    grasps on one object). It does not change when object, contacts and L are scaled
-    together.
+    Arguments as for :func:`graspqp.closure.force_closure` (``settings`` and its keyword
+    overrides). ε depends on ``center`` (default: the contact centroid) and on L (default:
+    max contact distance from the centroid; pass the object's radius,
+    ``Surface.characteristic_length``, to compare grasps on one object). It does not change
+    when object, contacts and L are scaled together.
 
     Returns:
         :class:`~graspqp.closure.results.QualityResult` (``epsilon``, ``status``, ...).
     """
     wrench = primitive_wrench_matrix(
-        points, normals, mu=mu, contact=contact, torsion=torsion, edges=edges, phase=phase, tangent1=tangent1, center=center,
-        characteristic_length=characteristic_length,
+        points, normals, settings, tangent1=tangent1, center=center, characteristic_length=characteristic_length,
+        **overrides,
     )
     return ferrari_canny_from_wrenches(wrench)[0]

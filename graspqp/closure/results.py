@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .recheck import LPResiduals
+from ..optim.solution import LPResiduals
 
 __all__ = [
     "CLOSURE_STATUSES",
@@ -71,7 +71,7 @@ class ForceClosureBatch:
         rank: (B,) int.
         solver: B backend names (None where no LP was needed).
         residuals: (B, 6) re-check residuals (NaN where no LP was needed), columns as
-            :data:`graspqp.closure.recheck.RESIDUAL_NAMES`.
+            :data:`graspqp.optim.solution.RESIDUAL_NAMES`.
         status: B statuses.
     """
 

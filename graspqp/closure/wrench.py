@@ -21,12 +21,15 @@ verdict and ε too.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._linalg import cross
 from ._inputs import GraspArrays, validate_grasps
-from .contacts import DEFAULT_EDGES, ContactModel, contact_model
+from .contacts import ContactModel
+from .settings import ClosureSettings
 
 __all__ = ["wrench_matrix", "primitive_wrench_matrix", "primitive_wrench_matrix_batch"]
 
@@ -48,15 +51,12 @@ def wrench_matrix(grasps: GraspArrays, model: ContactModel) -> NDArray[np.float6
 def primitive_wrench_matrix_batch(
     points: ArrayLike,
     normals: ArrayLike,
+    settings: ClosureSettings | None = None,
     *,
-    mu: float = 0.5,
-    contact: str | ContactModel = "hard",
-    torsion: float | None = None,
-    edges: int = DEFAULT_EDGES,
-    phase: float = 0.0,
     tangent1: ArrayLike | None = None,
     center: ArrayLike | None = None,
     characteristic_length: ArrayLike | None = None,
+    **overrides: Any,
 ) -> NDArray[np.float64]:
     """(B, 6, M) primitive wrench matrices for (B, k, 3) contact points and outward normals.
 
@@ -64,7 +64,7 @@ def primitive_wrench_matrix_batch(
     ``points``, ``normals`` and ``tangent1``; ``center`` may be (3,) or (B, 3) and
     ``characteristic_length`` a number or (B,).
     """
-    model = contact_model(contact, mu=mu, torsion=torsion, edges=edges, phase=phase)
+    model = ClosureSettings.resolve(settings, overrides).model
     grasps = validate_grasps(
         points, normals, tangent1=tangent1, center=center,
         characteristic_length=characteristic_length, batched=True,
@@ -75,37 +75,34 @@ def primitive_wrench_matrix_batch(
 def primitive_wrench_matrix(
     points: ArrayLike,
     normals: ArrayLike,
+    settings: ClosureSettings | None = None,
     *,
-    mu: float = 0.5,
-    contact: str | ContactModel = "hard",
-    torsion: float | None = None,
-    edges: int = DEFAULT_EDGES,
-    phase: float = 0.0,
     tangent1: ArrayLike | None = None,
     center: ArrayLike | None = None,
     characteristic_length: float | None = None,
+    **overrides: Any,
 ) -> NDArray[np.float64]:
     """(6, M) primitive wrench matrix of one grasp.
 
     Args:
         points: (k, 3) contact points in metres, k >= 2.
         normals: (k, 3) **outward** surface normals (normalised here); forces push along −n̂.
-        mu: Coulomb friction coefficient μ >= 0.
-        contact: "hard" (point contact with friction) or "soft" (adds torsion), or a
-            :class:`~graspqp.closure.contacts.ContactModel`.
-        torsion: soft-contact torsional friction γ in metres (default 0.1 μ L).
-        edges: number m >= 3 of friction-cone edges.
-        phase: angle of the first cone edge from t₁ (radians).
+        settings: the contact model: μ, "soft"/"hard" (or a
+            :class:`~graspqp.closure.contacts.ContactModel`), torsion γ in metres, cone
+            edges m ≥ 3, phase of the first edge from t₁ (default ``ClosureSettings()``).
         tangent1: optional (k, 3) first tangents (default
             :func:`graspqp.surfaces.base.tangent_frame`).
         center: torque reference point (default: the contact centroid).
         characteristic_length: L in metres (default: max contact distance from the centroid).
+        **overrides: ``mu``, ``contact``, ``torsion``, ``edges``, ``phase`` — replace that
+            field of ``settings``.
 
     Raises:
         InvalidInputError: bad shapes or values (see :func:`validate_grasps`).
         UnknownNameError: unknown contact model.
+        TypeError: a keyword that is not a closure setting.
     """
-    model = contact_model(contact, mu=mu, torsion=torsion, edges=edges, phase=phase)
+    model = ClosureSettings.resolve(settings, overrides).model
     grasps = validate_grasps(
         points, normals, tangent1=tangent1, center=center,
         characteristic_length=characteristic_length, batched=False,

@@ -1,8 +1,8 @@
-"""QP solver backends behind one interface, with re-checked answers and fallbacks.
+"""Solver backends for the step QP and the force-closure LP: one tree, one registry, one chain.
 
 Quick use::
 
-    from graspqp.qp import QPProblem
+    from graspqp.optim import QPProblem
     from graspqp.solvers import solve_qp, make_solver, available_solvers
 
     solution = solve_qp(QPProblem(P, q, G, h, lb=lb, ub=ub))     # default backend
@@ -10,32 +10,62 @@ Quick use::
     for problem in steps:
         x = solver.solve(problem).x
 
-Importing this package imports no solver: each backend imports its package on first use.
+Layout: :mod:`.base` (the :class:`Backend` base and its :class:`BackendAnswer`, both
+kinds), :mod:`.registry` (names, installed, defaults, fallback orders per kind),
+:mod:`.chain` (try, re-check, fall back, :class:`~graspqp.errors.NoSolutionFound`),
+:mod:`.qp` and :mod:`.lp` (one module per solver). Importing this package imports no
+solver: each backend imports its package on first use.
 """
 
-from .base import Backend, BackendAnswer
+from .base import PROBLEM_KINDS, Backend, BackendAnswer
+from .chain import BatchResult, LPSolver, QPSolver, SolverChain, make_solver, solve_qp
 from .registry import (
     DEFAULT_PREFERENCE,
     FALLBACK_ORDER,
+    FALLBACK_ORDERS,
+    LP_FALLBACK_ORDER,
+    PREFERENCE,
+    available_backends,
     available_solvers,
     backend_names,
+    backend_order,
+    closure_backends,
+    default_backend,
+    default_closure_backend,
     default_solver,
+    get_backend,
+    is_installed,
     make_backend,
     register_backend,
+    unregister_backend,
 )
-from .solver import QPSolver, make_solver, solve_qp
 
 __all__ = [
     "Backend",
     "BackendAnswer",
+    "BatchResult",
     "DEFAULT_PREFERENCE",
     "FALLBACK_ORDER",
+    "FALLBACK_ORDERS",
+    "LPSolver",
+    "LP_FALLBACK_ORDER",
+    "PREFERENCE",
+    "PROBLEM_KINDS",
     "QPSolver",
+    "SolverChain",
+    "available_backends",
     "available_solvers",
     "backend_names",
+    "backend_order",
+    "closure_backends",
+    "default_backend",
+    "default_closure_backend",
     "default_solver",
+    "get_backend",
+    "is_installed",
     "make_backend",
     "make_solver",
     "register_backend",
     "solve_qp",
+    "unregister_backend",
 ]

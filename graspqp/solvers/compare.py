@@ -9,7 +9,7 @@ What is measured per backend (:class:`BackendStats`), over the problems taken *i
 as one trajectory (so a stateful backend is set up on the first and updated after),
 repeated ``repeats`` times, the per-problem time being the median over the repeats:
 
-* success: answers that pass graspqp's re-check (:meth:`~graspqp.qp.QPProblem.check`);
+* success: answers that pass graspqp's re-check (:meth:`~graspqp.optim.qp.QPProblem.check`);
   a solver's own "solved" flag does not count;
 * shifted geometric mean (shift 10 µs) and median of the solve time, of the build+solve
   time (the backend's own data conversion/update plus its solve), and of the whole
@@ -38,7 +38,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInputError, NoSolutionFound
-from ..qp import QPProblem, Tolerance
+from ..optim.qp import QPProblem
+from ..optim.tolerance import Tolerance
 from .base import Backend
 from .registry import make_backend
 

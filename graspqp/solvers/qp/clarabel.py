@@ -25,11 +25,12 @@ from typing import Any
 
 import numpy as np
 
-from ..qp import QPDuals, QPProblem
+from ...optim.qp import QPProblem
+from ...optim.solution import QPDuals
 from ._sparse import DensePattern, UpperPattern
-from .base import Backend, BackendAnswer
+from ..base import Backend, BackendAnswer
 
-__all__ = ["ClarabelBackend", "CLARABEL_SETTINGS"]
+__all__ = ["ClarabelQPBackend", "CLARABEL_SETTINGS"]
 
 CLARABEL_SETTINGS: dict[str, Any] = {
     "verbose": False,
@@ -73,10 +74,11 @@ class _Layout:
         return QPDuals(y, st.n_box, st.n_ineq, st.n_eq)
 
 
-class ClarabelBackend(Backend):
+class ClarabelQPBackend(Backend):
     """Clarabel native with verbose off (keyword arguments override Clarabel settings)."""
 
     requires = ("clarabel", "scipy")
+    install = "clarabel scipy"
     name = "clarabel"
 
     def __init__(self, **settings: Any) -> None:

@@ -13,11 +13,11 @@ or √λ·Vᵀ from an eigen-decomposition when P is only semidefinite.
 With ``rebuild=True`` the problem is instead built from constants on every call — the
 naive way, kept only as a baseline for the benchmarks.
 
-OSQP is called with ``warm_start=False`` (cvxpy's default warm start returned stale
-"optimal" points when the problem drifts from step to step, DESIGN.md: its cached path
-updates only the nonzero values, so a moved sparsity pattern with the same count goes
-unnoticed), eps 1e-9, and polishing off (osqp/osqp#785: it prints on every solve with no
-active constraint).
+OSQP is called with ``warm_start=False``: with cvxpy's default warm start it returned
+stale "optimal" points, measured here, when the problem drifts from step to step (cvxpy's
+cached path updates only the nonzero values, so a moved sparsity pattern with the same
+count goes unnoticed), with eps 1e-9, and with polishing off (osqp/osqp#785: it prints on
+every solve with no active constraint).
 cvxpy is imported on first use (~1.3 s).
 """
 
@@ -29,10 +29,11 @@ from typing import Any
 
 import numpy as np
 
-from ..qp import QPDuals, QPProblem
-from .base import Backend, BackendAnswer, modules_installed
+from ...optim.qp import QPProblem
+from ...optim.solution import QPDuals
+from ..base import Backend, BackendAnswer, modules_installed
 
-__all__ = ["CvxpyBackend", "CVXPY_OPTIONS"]
+__all__ = ["CvxpyQPBackend", "CVXPY_OPTIONS"]
 
 CVXPY_OPTIONS: dict[str, dict[str, Any]] = {
     "CLARABEL": {"tol_gap_abs": 1e-18, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
@@ -136,10 +137,11 @@ class _Parametrised:
         return QPDuals.from_parts(problem, ineq=ineq, eq=eq, box=box)
 
 
-class CvxpyBackend(Backend):
+class CvxpyQPBackend(Backend):
     """cvxpy with CLARABEL or OSQP; DPP re-solve (or rebuild every call, for baselines)."""
 
     requires = ("cvxpy",)
+    install = "graspqp[cvxpy]"
 
     def __init__(self, solver: str = "CLARABEL", *, rebuild: bool = False, **options: Any) -> None:
         solver = solver.upper()
@@ -156,6 +158,11 @@ class CvxpyBackend(Backend):
         """True if cvxpy and the solver's package are installed."""
         module = _MODULES.get(solver.upper())
         return module is not None and modules_installed("cvxpy", module)
+
+    @classmethod
+    def install_for(cls, solver: str) -> str:
+        """What to ``pip install`` for cvxpy with this solver."""
+        return f"{cls.install} {_MODULES.get(solver.upper(), solver.lower())}"
 
     def reset(self) -> None:
         self._cache.clear()

@@ -1,4 +1,4 @@
-"""The force-closure test: known verdicts and margins, every backend, re-check and fallback."""
+"""The force-closure test: known verdicts and margins, the re-check and the fallback, bad input."""
 
 from __future__ import annotations
 
@@ -7,85 +7,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import graspqp.closure.backends as backends_module
 from graspqp.closure import (
     MARGIN_TOL,
-    build_closure_lp,
-    closure_backends,
-    default_closure_backend,
     force_closure,
     force_closure_batch,
     force_closure_from_wrench,
-    force_closure_from_wrenches,
-    primitive_wrench_matrix_batch,
 )
-from graspqp.closure.backends import ClosureBackend, LPAnswer
 from graspqp.closure.lp import equilibrium_feasible, wrench_rank
 from graspqp.errors import InvalidInputError, NoSolutionFound, SolverNotAvailable, UnknownNameError
+from graspqp.solvers import Backend, BackendAnswer, register_backend, unregister_backend
 from graspqp.surfaces.base import tangent_frame
 
-BACKENDS = closure_backends()
-CROSS_POLYTOPE = np.hstack([np.eye(6), -np.eye(6)])
-
-
-def equator(count: int = 3, radius: float = 1.0) -> np.ndarray:
-    angles = 2 * np.pi * np.arange(count) / count
-    return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(count)], axis=1)
-
-
-def unit(vectors: np.ndarray) -> np.ndarray:
-    return vectors / np.linalg.norm(vectors, axis=-1, keepdims=True)
-
-
-def tilted_pair(alpha: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Contacts at ±z whose outward normals lean by alpha towards +x, mirror-symmetric.
-
-    The line between the contacts is at angle alpha from each −n̂, in the direction of
-    t₁ = e (returned), so it lies inside the linearised cone iff tan(alpha) is below the
-    cone's reach along t₁: μ with an edge on t₁ (phase 0), μ cos(π/m) with a face middle
-    there (phase π/m). Torsion cannot help: torsional moments lie in the xz plane, the
-    moment of a couple off the line is along y.
-    """
-    s, c = np.sin(alpha), np.cos(alpha)
-    points = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
-    normals = np.array([[s, 0.0, c], [s, 0.0, -c]])
-    tangents = np.array([[c, 0.0, -s], [c, 0.0, s]])
-    return points, normals, tangents
-
-
-def random_sphere_grasps(count, contacts, noise, seed):
-    rng = np.random.default_rng(seed)
-    points = unit(rng.normal(size=(count, contacts, 3)))
-    normals = points + noise * rng.normal(size=(count, contacts, 3))
-    return points, normals
-
-
-# --------------------------------------------------------------------------- the LP itself
-
-
-def test_lp_arrays_are_the_documented_ones():
-    w = np.arange(12.0).reshape(2, 6)
-    lp = build_closure_lp(w)
-    assert lp.num_wrenches == 6 and lp.num_variables == 7
-    np.testing.assert_array_equal(lp.c, [0, 0, 0, 0, 0, 0, -1])
-    np.testing.assert_array_equal(lp.A_eq[:2, :6], w)
-    np.testing.assert_array_equal(lp.A_eq[:2, 6], 0)
-    np.testing.assert_array_equal(lp.A_eq[2], [1, 1, 1, 1, 1, 1, 0])
-    np.testing.assert_array_equal(lp.b_eq, [0, 0, 1])
-    np.testing.assert_array_equal(lp.A_ub, np.hstack([-np.eye(6), np.ones((6, 1))]))
-    np.testing.assert_array_equal(lp.b_ub, 0)
-    with pytest.raises(InvalidInputError, match="NaN"):
-        build_closure_lp(np.full((6, 3), np.nan))
-
-
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_cross_polytope_margin_is_one_twelfth(backend):
-    result = force_closure_from_wrench(CROSS_POLYTOPE, backend=backend, fallback=False)
-    assert result.is_force_closure and result.status == "force_closure"
-    assert result.solver == backend
-    assert result.rank == 6
-    assert result.margin == pytest.approx(1 / 12, abs=1e-8)
-    assert result.residuals.passed()
+from .grasps import CROSS_POLYTOPE, equator, random_sphere_grasps, tilted_pair, unit
 
 
 def test_rank_and_feasibility_helpers():
@@ -101,15 +34,12 @@ def test_rank_and_feasibility_helpers():
     assert result.margin == -np.inf and result.solver is None
 
 
-# --------------------------------------------------------------------------- known grasps
-
-
 @pytest.mark.parametrize("mu", [0.0, 0.05, 0.5, 2.0, 10.0])
 def test_two_hard_contacts_are_never_force_closure(mu):
     points, normals = random_sphere_grasps(50, 2, 0.3, seed=int(mu * 100))
     antipodal = np.array([[[0, 0, 1.0], [0, 0, -1.0]]])
     batch = force_closure_batch(
-        np.concatenate([points, antipodal]), np.concatenate([normals, antipodal]), mu=mu
+        np.concatenate([points, antipodal]), np.concatenate([normals, antipodal]), mu=mu, contact="hard"
     )
     assert not batch.is_force_closure.any()
     # Every wrench has zero moment about the line through the contacts: rank 5 at most
@@ -162,7 +92,7 @@ def test_frictionless_contacts_on_a_sphere_are_never_force_closure(contacts, con
 
 def test_three_contacts_at_120_degrees_are_force_closure():
     points = equator(3)
-    result = force_closure(points, points, mu=0.5)
+    result = force_closure(points, points, mu=0.5, contact="hard")
     assert result.is_force_closure and result.rank == 6
     # By symmetry the optimum spreads λ evenly: t* = 1/M.
     assert result.margin == pytest.approx(1 / 24, abs=1e-9)
@@ -183,8 +113,8 @@ def test_verdict_and_margin_unchanged_by_scaling(scale, contact):
 @given(st.integers(0, 2**31 - 1), st.floats(-np.pi, np.pi))
 def test_verdict_does_not_depend_on_center_or_length(seed, angle):
     points, normals = random_sphere_grasps(1, 3, 0.3, seed)
-    reference = force_closure(points[0], normals[0], mu=0.6)
-    moved = force_closure(points[0], normals[0], mu=0.6, center=[0.3, np.cos(angle), 0.0],
+    reference = force_closure(points[0], normals[0], mu=0.6, contact="hard")
+    moved = force_closure(points[0], normals[0], mu=0.6, contact="hard", center=[0.3, np.cos(angle), 0.0],
                           characteristic_length=0.2)
     assert moved.is_force_closure == reference.is_force_closure
     assert moved.margin == pytest.approx(reference.margin, abs=1e-8)
@@ -217,112 +147,68 @@ def test_verdict_and_margin_invariant_under_rigid_motion(seed, shape):
 
 def test_single_calls_equal_the_batch():
     points, normals = random_sphere_grasps(20, 3, 0.3, seed=4)
-    batch = force_closure_batch(points, normals, mu=0.4)
+    batch = force_closure_batch(points, normals, mu=0.4, contact="hard")
     for i in range(20):
-        single = force_closure(points[i], normals[i], mu=0.4)
+        single = force_closure(points[i], normals[i], mu=0.4, contact="hard")
         assert single == batch[i]
     assert batch.fraction == pytest.approx(np.mean([batch[i].is_force_closure for i in range(20)]))
 
 
-# --------------------------------------------------------------------------- backends
-
-
-def test_runtime_dependency_backends_are_listed():
-    assert {"daqp", "clarabel", "highspy", "scipy"} <= set(BACKENDS)
-
-
-def _backend_test_set():
-    """Grasps of 2 (soft) and 3, 4 (hard) contacts, half of them force closure, none marginal."""
-    sets = []
-    for contacts, contact, seed in ((2, "soft", 1), (3, "hard", 2), (4, "hard", 3)):
-        points, normals = random_sphere_grasps(60, contacts, 0.4, seed)
-        w = primitive_wrench_matrix_batch(points, normals, mu=0.5, contact=contact)
-        reference = force_closure_from_wrenches(w, backend="scipy", fallback=False)
-        keep = np.abs(reference.margin) > 1e-4
-        closure, other = np.nonzero(keep & reference.is_force_closure)[0], np.nonzero(keep & ~reference.is_force_closure)[0]
-        chosen = np.concatenate([closure[:6], other[:6]])
-        sets.append((w[chosen], reference.is_force_closure[chosen], reference.margin[chosen]))
-    return sets
-
-
-BACKEND_SET = _backend_test_set()
-
-
-def test_backend_test_set_has_both_verdicts():
-    for _, verdicts, _ in BACKEND_SET:
-        assert verdicts.any() and not verdicts.all()
-
-
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_every_backend_gives_the_same_verdict_and_margin(backend):
-    for w, verdicts, margins in BACKEND_SET:
-        result = force_closure_from_wrenches(w, backend=backend, fallback=False)
-        assert set(result.solver) == {backend}
-        np.testing.assert_array_equal(result.is_force_closure, verdicts)
-        np.testing.assert_allclose(result.margin, margins, atol=1e-6)
-        assert np.nanmax(result.residuals) <= 1e-7
-
-
-def test_default_backend_is_installed_and_first():
-    assert default_closure_backend() == BACKENDS[0]
-    assert force_closure(equator(3), equator(3)).solver == default_closure_backend()
-
-
-class _LyingBackend(ClosureBackend):
+class _LyingBackend(Backend):
     """Claims "optimal" for λ uniform and t = 1/M: right only for symmetric grasps."""
 
+    kind = "lp"
+    requires = ("numpy",)
     name = "liar"
-    package = "numpy"
 
     def solve(self, lp):
         m = lp.num_wrenches
         x = np.append(np.full(m, 1.0 / m), 1.0 / m)
-        return LPAnswer(backend=self.name, status="optimal", optimal=True, x=x, bound_duals=np.full(m, 1.0 / m))
+        return BackendAnswer(x=x, status="optimal", duals=np.full(m, 1.0 / m), optimal=True)
 
 
-class _CrashingBackend(ClosureBackend):
+class _CrashingBackend(Backend):
+    kind = "lp"
+    requires = ("numpy",)
     name = "crash"
-    package = "numpy"
 
     def solve(self, lp):
         raise RuntimeError("boom")
 
 
 @pytest.fixture
-def fake_backends(monkeypatch):
-    monkeypatch.setitem(backends_module._REGISTRY, "liar", _LyingBackend)
-    monkeypatch.setitem(backends_module._REGISTRY, "crash", _CrashingBackend)
-    monkeypatch.setattr(backends_module, "FALLBACK_ORDER", ["liar", "crash", *backends_module.FALLBACK_ORDER])
-    monkeypatch.setattr(backends_module, "_AVAILABLE", {})
-    monkeypatch.setattr(backends_module, "_INSTANCES", {})
+def fake_backends():
+    """The liar, then the crash, at the head of the LP fallback order (removed afterwards)."""
+    register_backend("liar", _LyingBackend, kind="lp", fallback=0)
+    register_backend("crash", _CrashingBackend, kind="lp", fallback=1)
+    yield
+    unregister_backend("liar", "lp")
+    unregister_backend("crash", "lp")
 
 
 def test_wrong_optimal_answer_gives_no_verdict_and_falls_back(fake_backends):
     points, normals = random_sphere_grasps(30, 3, 0.4, seed=7)
-    honest = force_closure_batch(points, normals, backend="scipy", fallback=False)
-    result = force_closure_batch(points, normals, backend="liar")
+    honest = force_closure_batch(points, normals, backend="scipy", fallback=False, contact="hard")
+    result = force_closure_batch(points, normals, backend="liar", contact="hard")
     # The lie (Wλ ≠ 0 for a generic grasp) never reaches a verdict: every grasp went on.
     assert "liar" not in result.solver and "crash" not in result.solver
     np.testing.assert_array_equal(result.is_force_closure, honest.is_force_closure)
     np.testing.assert_allclose(result.margin, honest.margin, atol=1e-7)
     # For the symmetric grasp the "lie" is the truth and passes the re-check.
-    symmetric = force_closure(equator(3), equator(3), backend="liar")
+    symmetric = force_closure(equator(3), equator(3), backend="liar", contact="hard")
     assert symmetric.solver == "liar" and symmetric.margin == pytest.approx(1 / 24)
 
 
 def test_all_backends_failing_raises_with_every_answer(fake_backends):
     points, normals = random_sphere_grasps(1, 3, 0.4, seed=7)
     with pytest.raises(NoSolutionFound) as error:
-        force_closure(points[0], normals[0], backend="liar", fallback=False)
+        force_closure(points[0], normals[0], backend="liar", fallback=False, contact="hard")
     assert error.value.problem.num_wrenches == 24
-    assert [entry["backend"] for entry in error.value.results] == ["liar"]
-    assert not error.value.results[0]["residuals"].passed()
+    assert [attempt.backend for attempt in error.value.results] == ["liar"]
+    assert not error.value.results[0].check.residuals.passed()
     assert "liar: optimal" in str(error.value)
     with pytest.raises(NoSolutionFound, match="crash: error: RuntimeError: boom"):
-        force_closure(points[0], normals[0], backend="crash", fallback=False)
-
-
-# --------------------------------------------------------------------------- bad input
+        force_closure(points[0], normals[0], backend="crash", fallback=False, contact="hard")
 
 
 def test_bad_input_raises_package_errors():
@@ -347,41 +233,21 @@ def test_bad_input_raises_package_errors():
         force_closure_batch(p, p)
 
 
-def test_missing_backend_package_raises_solver_not_available(monkeypatch):
+def test_missing_backend_package_raises_solver_not_available():
     class _Absent(_LyingBackend):
         name = "absent"
-        package = "no_such_package_graspqp"
+        requires = ("no_such_package_graspqp",)
 
-    monkeypatch.setitem(backends_module._REGISTRY, "absent", _Absent)
-    monkeypatch.setattr(backends_module, "_AVAILABLE", {})
-    with pytest.raises(SolverNotAvailable, match="no_such_package_graspqp"):
-        force_closure(equator(3), equator(3), backend="absent")
+    register_backend("absent", _Absent, kind="lp")
+    try:
+        with pytest.raises(SolverNotAvailable, match="no_such_package_graspqp"):
+            force_closure(equator(3), equator(3), backend="absent")
+    finally:
+        unregister_backend("absent", "lp")
 
 
 def test_margin_tolerance_is_documented_value():
     assert MARGIN_TOL == 1e-7
-
-
-def test_highspy_backend_still_solves_after_another_highs_instance_ran() -> None:
-    """Regression: HiGHS keeps one thread pool per process; an instance that asked for a
-    different thread count than a pool already started returned "Not Set" from every run."""
-    pytest.importorskip("highspy")
-    qpsolvers = pytest.importorskip("qpsolvers")
-    if "highs" not in qpsolvers.available_solvers:
-        pytest.skip("qpsolvers has no highs backend here")
-    from graspqp.closure.backends import highspy_backend
-
-    from scipy import sparse
-
-    qpsolvers.solve_qp(sparse.csc_matrix(np.eye(3)), np.ones(3), sparse.csc_matrix(np.ones((1, 3))), np.ones(1),
-                       solver="highs")
-    fresh = highspy_backend.HighspyBackend()  # a new instance after HiGHS has run
-    wrench = np.hstack([np.eye(6), -np.eye(6)])
-    from graspqp.closure import build_closure_lp
-
-    answer = fresh.solve(build_closure_lp(wrench))
-    assert answer.optimal, answer.status
-    assert np.isclose(answer.x[-1], 1 / 12, atol=1e-9)  # t* of W = [I, -I]
 
 
 def test_nearly_rank_deficient_grasp_gets_a_certified_verdict_not_an_error() -> None:

@@ -1,6 +1,6 @@
 """daqp through its native Python API: a dual active-set solver for small dense QPs.
 
-The stacked rows of :class:`~graspqp.qp.QPProblem` are daqp's own layout: its first
+The stacked rows of :class:`~graspqp.optim.qp.QPProblem` are daqp's own layout: its first
 ``n`` bounds are simple bounds on x (our box rows), then ``blower ≤ A x ≤ bupper`` with
 our G rows (blower = −inf) and A rows (sense 5, equality). Its multipliers ``lam`` follow
 the same rows and signs as graspqp's, so they pass straight to the re-check.
@@ -22,10 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from ..qp import QPDuals, QPProblem
-from .base import Backend, BackendAnswer
+from ...optim.qp import QPProblem
+from ...optim.solution import QPDuals
+from ..base import Backend, BackendAnswer
 
-__all__ = ["DaqpBackend", "DAQP_STATUS"]
+__all__ = ["DaqpQPBackend", "DAQP_STATUS", "DEFAULT_SETTINGS"]
 
 #: daqp exit flags (https://darnstrom.github.io/daqp/parameters).
 DAQP_STATUS = {
@@ -43,10 +44,11 @@ DAQP_STATUS = {
 DEFAULT_SETTINGS: dict[str, Any] = {"primal_tol": 1e-9}
 
 
-class DaqpBackend(Backend):
+class DaqpQPBackend(Backend):
     """daqp native, set up once per structure and updated each step."""
 
     requires = ("daqp",)
+    install = "daqp"
     name = "daqp"
 
     #: Workspaces kept, one per problem structure: a trajectory's steps alternate among a

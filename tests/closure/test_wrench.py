@@ -1,4 +1,4 @@
-"""Contact models and the primitive wrench matrix: edges, torsion, frames, scaling, bad input."""
+"""The primitive wrench matrix W: columns, torsion, frames, scaling, batches, bad input."""
 
 from __future__ import annotations
 
@@ -9,49 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graspqp.closure import (
-    HardFinger,
-    SoftFinger,
-    contact_model,
-    primitive_wrench_matrix,
-    primitive_wrench_matrix_batch,
-)
-from graspqp.closure.contacts import DEFAULT_TORSION_FACTOR, cone_angles
-from graspqp.errors import InvalidInputError, UnknownNameError
+from graspqp.closure import primitive_wrench_matrix, primitive_wrench_matrix_batch
+from graspqp.closure.contacts import cone_angles
+from graspqp.errors import InvalidInputError
 from graspqp.surfaces.base import tangent_frame
 
-
-def equator(count: int = 3, radius: float = 1.0) -> np.ndarray:
-    angles = 2 * np.pi * np.arange(count) / count
-    return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(count)], axis=1)
-
-
-# --------------------------------------------------------------------------- contact models
-
-
-def test_hard_finger_edges_follow_the_documented_formula():
-    normal = np.array([[0.0, 0.0, 1.0]])
-    t1, t2 = np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]])
-    model = HardFinger(mu=0.3, edges=6, phase=0.2)
-    forces = model.forces(normal, t1, t2)[0]
-    theta = 0.2 + 2 * np.pi * np.arange(6) / 6
-    expected = np.stack([0.3 * np.cos(theta), 0.3 * np.sin(theta), -np.ones(6)], axis=1)
-    np.testing.assert_allclose(forces, expected, atol=1e-15)
-    # Not normalised: unit normal force, tangential part of length mu.
-    np.testing.assert_allclose(forces @ -normal[0], 1.0)
-    np.testing.assert_allclose(np.linalg.norm(forces[:, :2], axis=1), 0.3)
-
-
-def test_soft_finger_adds_two_normal_generators_with_opposite_torsion():
-    model = SoftFinger(mu=0.4, edges=8)
-    assert model.generators_per_contact == 10
-    lengths = np.array([2.0, 0.5])
-    torsions = model.torsions(lengths)
-    np.testing.assert_allclose(torsions[:, :8], 0.0)
-    np.testing.assert_allclose(torsions[:, 8], DEFAULT_TORSION_FACTOR * 0.4 * lengths)
-    np.testing.assert_allclose(torsions[:, 9], -DEFAULT_TORSION_FACTOR * 0.4 * lengths)
-    explicit = SoftFinger(mu=0.4, torsion=0.003).torsions(lengths)
-    np.testing.assert_allclose(explicit[:, 8], 0.003)
+from .grasps import equator
 
 
 def test_soft_torsion_enters_w_as_gamma_over_length_about_the_normal():
@@ -63,32 +26,10 @@ def test_soft_torsion_enters_w_as_gamma_over_length_about_the_normal():
     np.testing.assert_allclose(w[:, 9], [0, 0, -1, 0, 0, -0.025], atol=1e-15)
 
 
-def test_contact_model_names_and_errors():
-    assert isinstance(contact_model("hard", mu=0.2), HardFinger)
-    assert isinstance(contact_model("soft", mu=0.2), SoftFinger)
-    with pytest.raises(UnknownNameError, match="hard, soft"):
-        contact_model("sticky")
-    with pytest.raises(InvalidInputError, match="mu"):
-        contact_model("hard", mu=-0.1)
-    with pytest.raises(InvalidInputError, match="mu"):
-        contact_model("hard", mu=float("nan"))
-    with pytest.raises(InvalidInputError, match="edges"):
-        contact_model("hard", edges=2)
-    with pytest.raises(InvalidInputError, match="edges"):
-        contact_model("hard", edges=4.5)
-    with pytest.raises(InvalidInputError, match="torsion"):
-        contact_model("soft", torsion=-1.0)
-    with pytest.raises(InvalidInputError, match="soft"):
-        contact_model("hard", torsion=0.01)
-
-
-# --------------------------------------------------------------------------- W
-
-
 def test_wrench_columns_are_force_and_scaled_torque_about_the_centroid():
     points = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     normals = points.copy()
-    w = primitive_wrench_matrix(points, normals, mu=0.5, edges=4, characteristic_length=2.0)
+    w = primitive_wrench_matrix(points, normals, mu=0.5, contact="hard", edges=4, characteristic_length=2.0)
     assert w.shape == (6, 12)
     centroid = points.mean(axis=0)
     t1, t2 = tangent_frame(normals)
@@ -101,8 +42,8 @@ def test_wrench_columns_are_force_and_scaled_torque_about_the_centroid():
 
 def test_default_length_is_max_contact_distance_from_centroid():
     points = equator(3, radius=0.07)
-    w_default = primitive_wrench_matrix(points, points, mu=0.5)
-    w_explicit = primitive_wrench_matrix(points, points, mu=0.5, characteristic_length=0.07)
+    w_default = primitive_wrench_matrix(points, points, mu=0.5, contact="hard")
+    w_explicit = primitive_wrench_matrix(points, points, mu=0.5, contact="hard", characteristic_length=0.07)
     np.testing.assert_allclose(w_default, w_explicit, atol=1e-14)
 
 
@@ -132,8 +73,8 @@ def test_rotating_tangent_frames_is_a_phase_change(angle, edges, seed):
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     t1, t2 = tangent_frame(normals)
     rotated = np.cos(angle) * t1 + np.sin(angle) * t2
-    w_rotated = primitive_wrench_matrix(points, normals, mu=0.5, edges=edges, tangent1=rotated)
-    w_phase = primitive_wrench_matrix(points, normals, mu=0.5, edges=edges, phase=angle)
+    w_rotated = primitive_wrench_matrix(points, normals, mu=0.5, contact="hard", edges=edges, tangent1=rotated)
+    w_phase = primitive_wrench_matrix(points, normals, mu=0.5, contact="hard", edges=edges, phase=angle)
     np.testing.assert_allclose(w_rotated, w_phase, atol=1e-12)
 
 
@@ -141,10 +82,10 @@ def test_given_tangents_are_projected_and_normals_normalised():
     points = equator(3)
     normals = 3.0 * points
     tilted_t1 = np.array([[0, 1, 0.2], [0, 0, 1], [0, 0, 1]], dtype=float) + 0.1 * points
-    w = primitive_wrench_matrix(points, normals, mu=0.5, tangent1=tilted_t1)
+    w = primitive_wrench_matrix(points, normals, mu=0.5, contact="hard", tangent1=tilted_t1)
     clean_t1 = tilted_t1 - np.sum(tilted_t1 * points, axis=1, keepdims=True) * points
     clean_t1 /= np.linalg.norm(clean_t1, axis=1, keepdims=True)
-    np.testing.assert_allclose(w, primitive_wrench_matrix(points, points, mu=0.5, tangent1=clean_t1), atol=1e-14)
+    np.testing.assert_allclose(w, primitive_wrench_matrix(points, points, mu=0.5, contact="hard", tangent1=clean_t1), atol=1e-14)
 
 
 def test_batch_equals_single():
@@ -154,9 +95,6 @@ def test_batch_equals_single():
     batch = primitive_wrench_matrix_batch(points, normals, mu=0.3, contact="soft")
     for i in range(4):
         np.testing.assert_allclose(batch[i], primitive_wrench_matrix(points[i], normals[i], mu=0.3, contact="soft"))
-
-
-# --------------------------------------------------------------------------- bad input
 
 
 @pytest.mark.parametrize(

@@ -20,10 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from ..lp import ClosureLP
-from .base import SOLVER_TOL, ClosureBackend, LPAnswer
+from ...optim.lp import LPProblem
+from ..base import Backend, BackendAnswer
+from . import SOLVER_TOL
 
-__all__ = ["DaqpBackend"]
+__all__ = ["DaqpLPBackend"]
 
 _INF = 1e30
 _EXIT_OPTIMAL = 1
@@ -32,11 +33,12 @@ _EXIT_OPTIMAL = 1
 _ETA_PROX = 1e-12
 
 
-class DaqpBackend(ClosureBackend):
+class DaqpLPBackend(Backend):
     """DAQP through ``daqp.solve`` with H = None (LP mode)."""
 
+    kind = "lp"
+    requires = ("daqp",)
     name = "daqp"
-    package = "daqp"
 
     def __init__(self) -> None:
         import daqp
@@ -44,7 +46,7 @@ class DaqpBackend(ClosureBackend):
         self._daqp = daqp
         self._buffers: dict[tuple[int, int], tuple[Any, ...]] = {}
 
-    def _workspace(self, lp: ClosureLP) -> tuple[Any, ...]:
+    def _workspace(self, lp: LPProblem) -> tuple[Any, ...]:
         key = lp.A_eq.shape
         if key not in self._buffers:
             equalities, variables = key
@@ -58,7 +60,7 @@ class DaqpBackend(ClosureBackend):
             self._buffers[key] = (a, upper, lower, sense, np.array(lp.c))
         return self._buffers[key]
 
-    def solve(self, lp: ClosureLP) -> LPAnswer:
+    def solve(self, lp: LPProblem) -> BackendAnswer:
         a, upper, lower, sense, cost = self._workspace(lp)
         equalities = lp.A_eq.shape[0]
         a[:equalities] = lp.A_eq
@@ -66,10 +68,9 @@ class DaqpBackend(ClosureBackend):
             None, cost, a, upper, lower, sense, primal_tol=SOLVER_TOL, eta_prox=_ETA_PROX
         )
         status = "optimal" if exitflag == _EXIT_OPTIMAL else f"exitflag {exitflag}"
-        return LPAnswer(
-            backend=self.name,
-            status=status,
-            optimal=exitflag == _EXIT_OPTIMAL,
+        return BackendAnswer(
             x=x,  # daqp.solve returns fresh arrays: no copy needed
-            bound_duals=info["lam"][equalities:],
+            status=status,
+            duals=info["lam"][equalities:],
+            optimal=exitflag == _EXIT_OPTIMAL,
         )

@@ -17,14 +17,7 @@ from graspqp.closure.quality import QUALITY_TOL
 from graspqp.errors import InvalidInputError, UnknownNameError
 from graspqp.surfaces.base import tangent_frame
 
-
-def equator(count: int = 3, radius: float = 1.0) -> np.ndarray:
-    angles = 2 * np.pi * np.arange(count) / count
-    return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(count)], axis=1)
-
-
-def unit(vectors: np.ndarray) -> np.ndarray:
-    return vectors / np.linalg.norm(vectors, axis=-1, keepdims=True)
+from .grasps import CROSS_POLYTOPE, equator, unit
 
 
 def support_minimum(w: np.ndarray, directions: np.ndarray) -> float:
@@ -33,8 +26,7 @@ def support_minimum(w: np.ndarray, directions: np.ndarray) -> float:
 
 
 def test_cross_polytope_epsilon_is_one_over_sqrt_six():
-    w = np.hstack([np.eye(6), -np.eye(6)])
-    result = ferrari_canny_from_wrench(w)
+    result = ferrari_canny_from_wrench(CROSS_POLYTOPE)
     assert result.status == "ok" and result.rank == 6
     assert result.epsilon == pytest.approx(1 / np.sqrt(6), abs=1e-12)
     assert result.facets == 64  # 2⁶ facets of the 6-D cross-polytope
@@ -43,22 +35,22 @@ def test_cross_polytope_epsilon_is_one_over_sqrt_six():
 @pytest.mark.parametrize("phase", np.linspace(0.0, np.pi / 4, 7))
 def test_three_contacts_on_the_equator_eight_edges(phase):
     points = equator(3)
-    result = ferrari_canny(points, points, mu=0.5, edges=8, phase=phase)
+    result = ferrari_canny(points, points, mu=0.5, edges=8, phase=phase, contact="hard")
     assert result.status == "ok"
     assert 0.266 <= result.epsilon <= 0.2765
     # ε is a min over facets; sampled directions can only find values at or above it.
-    w = primitive_wrench_matrix(points, points, mu=0.5, edges=8, phase=phase)
+    w = primitive_wrench_matrix(points, points, mu=0.5, edges=8, phase=phase, contact="hard")
     rng = np.random.default_rng(0)
     assert support_minimum(w, unit(rng.normal(size=(20000, 6)))) >= result.epsilon - 1e-12
 
 
 def test_three_contacts_epsilon_extremes_over_phase_and_convergence():
     points = equator(3)
-    edge_on_plane = ferrari_canny(points, points, mu=0.5, edges=8, phase=0.0).epsilon
-    face_on_plane = ferrari_canny(points, points, mu=0.5, edges=8, phase=np.pi / 8).epsilon
+    edge_on_plane = ferrari_canny(points, points, mu=0.5, edges=8, phase=0.0, contact="hard").epsilon
+    face_on_plane = ferrari_canny(points, points, mu=0.5, edges=8, phase=np.pi / 8, contact="hard").epsilon
     assert edge_on_plane == pytest.approx(0.2759, abs=5e-4)
     assert face_on_plane == pytest.approx(0.2667, abs=5e-4)
-    values = [ferrari_canny(points, points, mu=0.5, edges=m).epsilon for m in (8, 16, 32, 64)]
+    values = [ferrari_canny(points, points, mu=0.5, edges=m, contact="hard").epsilon for m in (8, 16, 32, 64)]
     fine = values[-1]
     assert fine == pytest.approx(0.2875, abs=1e-3)
     # Converging from below: the inscribed cones grow with m.
@@ -71,13 +63,13 @@ def test_rotating_tangent_frames_only_changes_the_phase():
     t1, t2 = tangent_frame(points)
     for angle in (0.1, 0.3, -1.2):
         rotated = np.cos(angle) * t1 + np.sin(angle) * t2
-        by_frame = ferrari_canny(points, points, mu=0.5, tangent1=rotated).epsilon
-        by_phase = ferrari_canny(points, points, mu=0.5, phase=angle).epsilon
+        by_frame = ferrari_canny(points, points, mu=0.5, tangent1=rotated, contact="hard").epsilon
+        by_phase = ferrari_canny(points, points, mu=0.5, phase=angle, contact="hard").epsilon
         assert by_frame == pytest.approx(by_phase, abs=1e-12)
     # A frame rotated by a whole edge spacing is the same cone.
     rotated = np.cos(np.pi / 4) * t1 + np.sin(np.pi / 4) * t2
-    assert ferrari_canny(points, points, mu=0.5, tangent1=rotated).epsilon == pytest.approx(
-        ferrari_canny(points, points, mu=0.5).epsilon, abs=1e-12
+    assert ferrari_canny(points, points, mu=0.5, tangent1=rotated, contact="hard").epsilon == pytest.approx(
+        ferrari_canny(points, points, mu=0.5, contact="hard").epsilon, abs=1e-12
     )
 
 
@@ -103,20 +95,20 @@ def test_epsilon_unchanged_when_object_and_contacts_are_scaled(scale, contacts, 
 
 def test_statuses_for_degenerate_and_open_hulls():
     antipodal = np.array([[0, 0, 1.0], [0, 0, -1.0]])
-    hard_pair = ferrari_canny(antipodal, antipodal, mu=0.5)
+    hard_pair = ferrari_canny(antipodal, antipodal, mu=0.5, contact="hard")
     assert hard_pair.status == "degenerate_hull" and hard_pair.epsilon == 0.0 and hard_pair.rank == 5
     soft_pair = ferrari_canny(antipodal, antipodal, mu=0.5, contact="soft")
     assert soft_pair.status == "ok" and soft_pair.epsilon > 0.01
     # Equal normals: every column has f_z = −1, so conv W lies in a hyperplane (flat)
     # although rank W = 6.
     same_side = np.array([[0, 0, 1.0], [0.1, 0, 1.0], [0, 0.1, 1.0]])
-    one_face = ferrari_canny(same_side, np.tile([0, 0, 1.0], (3, 1)), mu=0.5)
+    one_face = ferrari_canny(same_side, np.tile([0, 0, 1.0], (3, 1)), mu=0.5, contact="hard")
     assert one_face.status == "degenerate_hull" and one_face.epsilon == 0.0 and one_face.rank == 6
     assert "qhull" in one_face.message
     # Three contacts within a half equator: a full-dimensional hull missing the origin.
     angles = np.deg2rad([0.0, 50.0, 100.0])
     half = np.stack([np.cos(angles), np.sin(angles), np.zeros(3)], axis=1)
-    open_hull = ferrari_canny(half, half, mu=0.2)
+    open_hull = ferrari_canny(half, half, mu=0.2, contact="hard")
     assert open_hull.status == "not_force_closure" and open_hull.epsilon == 0.0
     assert open_hull.facets > 0
 

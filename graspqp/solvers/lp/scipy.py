@@ -8,17 +8,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lp import ClosureLP
-from .base import SOLVER_TOL, ClosureBackend, LPAnswer
+from ...optim.lp import LPProblem
+from ..base import Backend, BackendAnswer
+from . import SOLVER_TOL
 
-__all__ = ["ScipyHighsBackend"]
+__all__ = ["ScipyLPBackend"]
 
 
-class ScipyHighsBackend(ClosureBackend):
+class ScipyLPBackend(Backend):
     """``scipy.optimize.linprog`` with ``method="highs"``, all variables free."""
 
+    kind = "lp"
+    requires = ("scipy",)
     name = "scipy"
-    package = "scipy"
 
     def __init__(self) -> None:
         from scipy.optimize import linprog
@@ -29,7 +31,7 @@ class ScipyHighsBackend(ClosureBackend):
             "dual_feasibility_tolerance": SOLVER_TOL,
         }
 
-    def solve(self, lp: ClosureLP) -> LPAnswer:
+    def solve(self, lp: LPProblem) -> BackendAnswer:
         result = self._linprog(
             lp.c, A_ub=lp.A_ub, b_ub=lp.b_ub, A_eq=lp.A_eq, b_eq=lp.b_eq,
             bounds=(None, None), method="highs", options=self._options,
@@ -37,10 +39,9 @@ class ScipyHighsBackend(ClosureBackend):
         duals = None
         if result.x is not None and getattr(result, "ineqlin", None) is not None:
             duals = np.array(result.ineqlin.marginals)
-        return LPAnswer(
-            backend=self.name,
-            status=f"status {result.status}: {result.message}",
-            optimal=result.status == 0,
+        return BackendAnswer(
             x=None if result.x is None else np.array(result.x),
-            bound_duals=duals,
+            status=f"status {result.status}: {result.message}",
+            duals=duals,
+            optimal=result.status == 0,
         )

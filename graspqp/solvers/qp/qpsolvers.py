@@ -5,7 +5,8 @@ nothing is kept between calls, so this is the slow, general path (and the refere
 "what a plain qpsolvers call costs"). qpsolvers itself is imported on first use: it
 imports every installed backend when it loads (~0.5 s here).
 
-Per-solver options, chosen against the traps in DESIGN.md:
+Per-solver options, each chosen against a wrong answer that looked like success when
+measured here (the re-check caught it; these settings avoid it):
 
 * osqp: eps_abs = eps_rel = 1e-9 (its 1e-3 default is off by up to 1e-2); polishing off
   (OSQP 1.x prints on every solve without an active set, osqp/osqp#785).
@@ -34,12 +35,14 @@ from typing import Any
 
 import numpy as np
 
-from ..qp import QPDuals, QPProblem
-from .base import Backend, BackendAnswer, modules_installed
+from ...optim.qp import QPProblem
+from ...optim.solution import QPDuals
+from ..base import Backend, BackendAnswer, modules_installed
 
-__all__ = ["QpsolversBackend", "QPSOLVERS_OPTIONS", "QPSOLVERS_MODULES"]
+__all__ = ["QpsolversQPBackend", "QPSOLVERS_OPTIONS", "QPSOLVERS_MODULES"]
 
-#: The module each qpsolvers solver needs (what qpsolvers itself tries to import).
+#: The module each qpsolvers solver needs (what qpsolvers itself tries to import; each is
+#: also the name of the pip package that provides it).
 QPSOLVERS_MODULES: dict[str, str] = {
     "daqp": "daqp",
     "osqp": "osqp",
@@ -72,7 +75,7 @@ QPSOLVERS_OPTIONS: dict[str, dict[str, Any]] = {
 _SPARSE = {"osqp", "clarabel", "highs"}
 
 
-class QpsolversBackend(Backend):
+class QpsolversQPBackend(Backend):
     """One qpsolvers solver, called through :func:`qpsolvers.solve_problem` each time."""
 
     requires = ("qpsolvers",)
@@ -87,6 +90,11 @@ class QpsolversBackend(Backend):
         """True if qpsolvers and this solver's package are installed."""
         module = QPSOLVERS_MODULES.get(solver)
         return module is not None and modules_installed("qpsolvers", module)
+
+    @classmethod
+    def install_for(cls, solver: str) -> str:
+        """What to ``pip install`` for this solver through qpsolvers."""
+        return f"qpsolvers {QPSOLVERS_MODULES.get(solver, solver)}"
 
     def solve(self, problem: QPProblem) -> BackendAnswer:
         import qpsolvers

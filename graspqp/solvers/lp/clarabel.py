@@ -13,17 +13,20 @@ from typing import Any
 
 import numpy as np
 
-from ..lp import ClosureLP
-from .base import SOLVER_TOL, ClosureBackend, LPAnswer
+from ...optim.lp import LPProblem
+from ..base import Backend, BackendAnswer
+from . import SOLVER_TOL
 
-__all__ = ["ClarabelBackend"]
+__all__ = ["ClarabelLPBackend"]
 
 
-class ClarabelBackend(ClosureBackend):
+class ClarabelLPBackend(Backend):
     """Clarabel's ``DefaultSolver``, updated in place between solves."""
 
+    kind = "lp"
+    requires = ("clarabel", "scipy")
+    install = "clarabel scipy"
     name = "clarabel"
-    package = "clarabel"
 
     def __init__(self) -> None:
         import clarabel
@@ -41,7 +44,7 @@ class ClarabelBackend(ClosureBackend):
         settings.tol_feas = SOLVER_TOL
         return settings
 
-    def _solver(self, lp: ClosureLP) -> tuple[Any, ...]:
+    def _solver(self, lp: LPProblem) -> tuple[Any, ...]:
         key = lp.A_eq.shape
         if key not in self._solvers:
             from scipy import sparse
@@ -71,17 +74,16 @@ class ClarabelBackend(ClosureBackend):
             self._solvers[key] = (solver, full, columns_first)
         return self._solvers[key]
 
-    def solve(self, lp: ClosureLP) -> LPAnswer:
+    def solve(self, lp: LPProblem) -> BackendAnswer:
         solver, full, columns_first = self._solver(lp)
         equalities = lp.A_eq.shape[0]
         full[:equalities] = lp.A_eq
         solver.update(A=full.T.ravel()[columns_first])
         solution = solver.solve()
         status = str(solution.status)
-        return LPAnswer(
-            backend=self.name,
-            status=status,
-            optimal=status == "Solved",
+        return BackendAnswer(
             x=np.array(solution.x),
-            bound_duals=np.array(solution.z[equalities:]),
+            status=status,
+            duals=np.array(solution.z[equalities:]),
+            optimal=status == "Solved",
         )

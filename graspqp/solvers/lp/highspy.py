@@ -18,10 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from ..lp import ClosureLP
-from .base import SOLVER_TOL, ClosureBackend, LPAnswer
+from ...optim.lp import LPProblem
+from ..base import Backend, BackendAnswer
+from . import SOLVER_TOL
 
-__all__ = ["HighspyBackend"]
+__all__ = ["HighspyLPBackend"]
 
 
 def _new_highs() -> Any:
@@ -35,11 +36,12 @@ def _new_highs() -> Any:
         return highspy.Highs()
 
 
-class HighspyBackend(ClosureBackend):
+class HighspyLPBackend(Backend):
     """HiGHS via highspy's own API (``passModel`` + ``run``)."""
 
+    kind = "lp"
+    requires = ("highspy",)
     name = "highspy"
-    package = "highspy"
 
     def __init__(self) -> None:
         import highspy
@@ -57,7 +59,7 @@ class HighspyBackend(ClosureBackend):
             self._highs.setOptionValue(option, value)
         self._patterns: dict[tuple[int, int], tuple[Any, ...]] = {}
 
-    def _pattern(self, lp: ClosureLP) -> tuple[Any, ...]:
+    def _pattern(self, lp: LPProblem) -> tuple[Any, ...]:
         key = lp.A_eq.shape
         if key not in self._patterns:
             equalities, variables = key
@@ -82,7 +84,7 @@ class HighspyBackend(ClosureBackend):
             )
         return self._patterns[key]
 
-    def solve(self, lp: ClosureLP) -> LPAnswer:
+    def solve(self, lp: LPProblem) -> BackendAnswer:
         full, columns_first, start, index, cost, col_lo, col_up, row_lo, row_up, integrality = (
             self._pattern(lp)
         )
@@ -97,10 +99,9 @@ class HighspyBackend(ClosureBackend):
         highs.run()
         status = highs.getModelStatus()
         solution = highs.getSolution()
-        return LPAnswer(
-            backend=self.name,
-            status=highs.modelStatusToString(status),
-            optimal=status == self._optimal,
+        return BackendAnswer(
             x=np.array(solution.col_value),
-            bound_duals=np.array(solution.row_dual[equalities:]),
+            status=highs.modelStatusToString(status),
+            duals=np.array(solution.row_dual[equalities:]),
+            optimal=status == self._optimal,
         )

@@ -24,11 +24,12 @@ from typing import Any
 
 import numpy as np
 
-from ..qp import QPDuals, QPProblem
+from ...optim.qp import QPProblem
+from ...optim.solution import QPDuals
 from ._sparse import DensePattern, UpperPattern
-from .base import Backend, BackendAnswer
+from ..base import Backend, BackendAnswer
 
-__all__ = ["OsqpBackend", "OSQP_SETTINGS"]
+__all__ = ["OsqpQPBackend", "OSQP_SETTINGS"]
 
 OSQP_SETTINGS: dict[str, Any] = {
     "eps_abs": 1e-9,
@@ -39,10 +40,11 @@ OSQP_SETTINGS: dict[str, Any] = {
 }
 
 
-class OsqpBackend(Backend):
+class OsqpQPBackend(Backend):
     """OSQP native with tight tolerances (keyword arguments override OSQP settings)."""
 
     requires = ("osqp", "scipy")
+    install = "osqp scipy"
     name = "osqp"
 
     def __init__(self, *, warm_start: bool = True, **settings: Any) -> None:

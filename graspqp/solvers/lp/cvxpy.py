@@ -12,17 +12,19 @@ from typing import Any
 
 import numpy as np
 
-from ..lp import ClosureLP
-from .base import ClosureBackend, LPAnswer
+from ...optim.lp import LPProblem
+from ..base import Backend, BackendAnswer
 
-__all__ = ["CvxpyBackend"]
+__all__ = ["CvxpyLPBackend"]
 
 
-class CvxpyBackend(ClosureBackend):
+class CvxpyLPBackend(Backend):
     """cvxpy problem per size, re-solved with a new parameter value."""
 
+    kind = "lp"
+    requires = ("cvxpy",)
+    install = "graspqp[cvxpy]"
     name = "cvxpy"
-    package = "cvxpy"
 
     def __init__(self) -> None:
         import cvxpy
@@ -30,7 +32,7 @@ class CvxpyBackend(ClosureBackend):
         self._cp = cvxpy
         self._problems: dict[tuple[int, int], tuple[Any, ...]] = {}
 
-    def _problem(self, lp: ClosureLP) -> tuple[Any, ...]:
+    def _problem(self, lp: LPProblem) -> tuple[Any, ...]:
         key = lp.wrench.shape
         if key not in self._problems:
             cp = self._cp
@@ -44,23 +46,17 @@ class CvxpyBackend(ClosureBackend):
             self._problems[key] = (problem, wrench, weights, margin, bound)
         return self._problems[key]
 
-    def solve(self, lp: ClosureLP) -> LPAnswer:
+    def solve(self, lp: LPProblem) -> BackendAnswer:
         problem, wrench, weights, margin, bound = self._problem(lp)
         wrench.value = lp.wrench
         try:
             problem.solve(warm_start=False)
         except self._cp.error.SolverError as error:
-            return self.failed(f"error: {error}")
+            return BackendAnswer(x=None, status=f"error: {error}", optimal=False)
         status = str(problem.status)
         solver = problem.solver_stats.solver_name if problem.solver_stats else "?"
         if weights.value is None or margin.value is None:
-            return self.failed(f"{status} ({solver})")
+            return BackendAnswer(x=None, status=f"{status} ({solver})", optimal=False)
         x = np.append(weights.value, margin.value)
         duals = None if bound.dual_value is None else np.array(bound.dual_value, dtype=float)
-        return LPAnswer(
-            backend=self.name,
-            status=f"{status} ({solver})",
-            optimal=status == self._cp.OPTIMAL,
-            x=x,
-            bound_duals=duals,
-        )
+        return BackendAnswer(x=x, status=f"{status} ({solver})", duals=duals, optimal=status == self._cp.OPTIMAL)

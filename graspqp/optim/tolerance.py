@@ -1,0 +1,107 @@
+"""How far a solver's answer may be from exact before graspqp's re-check rejects it.
+
+Two problem kinds, two tolerance bundles:
+
+* :class:`Tolerance` for a :class:`~graspqp.optim.qp.QPProblem` (feasibility and the KKT
+  conditions, :mod:`graspqp.optim.kkt`);
+* :class:`LPTolerance` for the force-closure :class:`~graspqp.optim.lp.LPProblem` (its six
+  residuals and the margin that decides a verdict).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import InvalidInputError
+
+__all__ = ["DEFAULT_TOLERANCE", "LPTolerance", "MARGIN_TOL", "RECHECK_TOL", "Tolerance"]
+
+RECHECK_TOL = 1e-7
+"""Largest accepted LP residual (W is dimensionless with entries of order 1)."""
+
+MARGIN_TOL = 1e-7
+"""A grasp is force closure only if t* > MARGIN_TOL (t* is at most 1/M, e.g. 1/24)."""
+
+
+def _positive_finite(value: object, name: str) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise InvalidInputError(f"tolerance {name} must be a finite number > 0, got {value!r}", f"tolerance.{name}")
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """How far a QP answer may be from exact before :meth:`QPProblem.check` rejects it.
+
+    All three are relative to the problem's right-hand-side scale
+    ``s = max(1, largest finite |entry| of h, b, lb, ub)`` — absolute for step problems
+    measured in metres and radians. See :mod:`graspqp.optim.kkt` for the exact test.
+
+    Attributes:
+        primal: allowed constraint violation / s.
+        optimality: allowed KKT stationarity residual relative to max(‖Px‖∞, ‖q‖∞).
+        active: a row side whose slack is ≤ active·s counts as binding: for reporting
+            active rows, and for the multipliers the re-check computes itself when the
+            solver's fail or are missing.
+    """
+
+    primal: float = 1e-7
+    optimality: float = 1e-6
+    active: float = 1e-6
+
+    def __post_init__(self) -> None:
+        for name in ("primal", "optimality", "active"):
+            _positive_finite(getattr(self, name), name)
+
+    @classmethod
+    def of(cls, value: "Tolerance | float | None") -> "Tolerance":
+        """Accept a :class:`Tolerance`, None (the defaults), or one number for all three."""
+        if value is None:
+            return DEFAULT_TOLERANCE
+        if isinstance(value, Tolerance):
+            return value
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"tolerance must be a Tolerance or a number, got {value!r}", "tolerance") from None
+        return cls(primal=number, optimality=number, active=number)
+
+
+DEFAULT_TOLERANCE = Tolerance()
+
+
+@dataclass(frozen=True)
+class LPTolerance:
+    """How the force-closure LP's answers are judged (:func:`graspqp.optim.kkt.lp_accepted`).
+
+    Attributes:
+        residual: largest accepted residual (:data:`RECHECK_TOL`); the gap is compared
+            with it relative to max(1, |min λ|).
+        margin: the verdict threshold t* > margin (:data:`MARGIN_TOL`): an answer whose gap
+            is not closed still decides the verdict when its certified bounds lie on one
+            side of it.
+    """
+
+    residual: float = RECHECK_TOL
+    margin: float = MARGIN_TOL
+
+    def __post_init__(self) -> None:
+        _positive_finite(self.residual, "residual")
+        if not (isinstance(self.margin, (int, float)) and math.isfinite(self.margin)):
+            raise InvalidInputError(f"tolerance margin must be a finite number, got {self.margin!r}", "tolerance.margin")
+
+    @classmethod
+    def of(cls, value: "LPTolerance | float | None") -> "LPTolerance":
+        """Accept an :class:`LPTolerance`, None (the defaults), or a number (the residual tolerance)."""
+        if value is None:
+            return DEFAULT_LP_TOLERANCE
+        if isinstance(value, LPTolerance):
+            return value
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"tolerance must be an LPTolerance or a number, got {value!r}", "tolerance") from None
+        return cls(residual=number)
+
+
+DEFAULT_LP_TOLERANCE = LPTolerance()
