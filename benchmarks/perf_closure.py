@@ -165,7 +165,7 @@ def main() -> None:
             print(f"{label:18s} {name:9s} batched {row['batched_checks_per_s']:9.0f}/s "
                   f"single {row['single_checks_per_s']:8.0f}/s solver {row['solver_only_us']:7.1f} µs "
                   f"rejected {row['rejected_answers']}", flush=True)
-        entry["epsilon"] = time_epsilon(points, normals, contact, 100 if args.quick else 400)
+        entry["epsilon"] = time_epsilon(points, normals, settings, 100 if args.quick else 400)
         print(f"{label:18s} epsilon batched {entry['epsilon']['batched_ms_per_grasp']:.3f} ms, "
               f"single {entry['epsilon']['single_ms_per_grasp']:.3f} ms", flush=True)
         results["configs"][label] = entry

@@ -20,7 +20,7 @@ for contact in ("hard", "soft"):
 # Three hard contacts 120 degrees apart on the unit sphere's equator.
 angles = np.radians([0.0, 120.0, 240.0])
 equator = np.stack([np.cos(angles), np.sin(angles), np.zeros(3)], axis=1)
-quality = gq.ferrari_canny(equator, equator, mu=0.5, contact="hard", characteristic_length=1.0)
 hard = gq.ClosureSettings(mu=0.5, contact="hard")
+quality = gq.ferrari_canny(equator, equator, hard, characteristic_length=1.0)
 print(f"three hard contacts at 120 deg: force closure {gq.force_closure(equator, equator, hard).is_force_closure}, "
       f"eps = {quality.epsilon:.4f}")

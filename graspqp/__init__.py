@@ -32,8 +32,9 @@ from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, 
 
 __version__ = "0.1.0"
 
-# Loaded on first use so that `import graspqp` (and the CLI) start fast: the closure module
-# pulls in scipy.spatial (qhull) and LP solvers, the limits FCL and trimesh.
+# Loaded on first use so that `import graspqp` (and the CLI) start fast: the limits pull in
+# FCL and trimesh, the hands and objects more. (The closure package itself is light: its
+# qhull and LP solvers load when a function first needs them.)
 _LAZY = {
     **{
         name: "closure"

@@ -75,6 +75,7 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from .closure.settings import DEFAULT_CLOSURE
 from .errors import InvalidInputError, NoSolutionFound, SolverNotAvailable, UnknownNameError
 from .optim import QPProblem, Tolerance
 from .solvers.base import Backend, BackendAnswer
@@ -247,8 +248,8 @@ class GraspSet:
     contact: str
     center: Array | None = None
     characteristic_length: Array | None = None
-    mu: float = 0.5
-    edges: int = 8
+    mu: float = DEFAULT_CLOSURE.mu
+    edges: int = DEFAULT_CLOSURE.edges
 
     def __len__(self) -> int:
         return int(self.points.shape[0])
@@ -821,9 +822,8 @@ def closure_comparison(
         (one row per backend, a summary per grasp set: grasps, LPs solved, decided before
         solving, references found).
     """
-    from .optim.kkt import lp_residuals
-    from .optim.tolerance import RECHECK_TOL
-    from .solvers.registry import closure_backends, get_backend
+    from .optim import RECHECK_TOL, lp_residuals
+    from .solvers import closure_backends, get_backend
     from .solvers.compare import shifted_geometric_mean
 
     names = list(closure_backends() if backends is None else backends)
@@ -1034,8 +1034,7 @@ def quick_bench(
         UnknownNameError, SolverNotAvailable: a backend name that is unknown or not installed.
         InvalidInputError: a count below 1.
     """
-    from .solvers.registry import closure_backends, default_closure_backend
-    from .solvers import available_solvers, backend_names, default_solver
+    from .solvers import available_solvers, backend_names, closure_backends, default_closure_backend, default_solver
 
     installed = available_solvers()
     chosen = list(installed if backends is None else backends)

@@ -150,7 +150,7 @@ class OverclaimingLPBackend:
 
 
 def test_lp_success_counts_only_answers_that_pass_the_recheck(monkeypatch):
-    import graspqp.solvers.registry as backends
+    import graspqp.solvers as backends
 
     original = backends.get_backend
     monkeypatch.setattr(backends, "get_backend",

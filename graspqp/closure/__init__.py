@@ -14,41 +14,22 @@ rank test, the LP of W), ``force_closure``, ``quality`` (ε), ``results``. The L
 arrays and its re-check are :mod:`graspqp.optim`; its solvers :mod:`graspqp.solvers`.
 """
 
+from ..optim.lp import LPProblem
+from ..optim.solution import LPResiduals
+from ..optim.tolerance import MARGIN_TOL, RECHECK_TOL
+from ..solvers.registry import closure_backends, default_closure_backend
+from .contacts import CONTACT_MODELS, ContactModel, HardFinger, SoftFinger
+from .force_closure import (
+    force_closure,
+    force_closure_batch,
+    force_closure_from_wrench,
+    force_closure_from_wrenches,
+)
+from .lp import RANK_RTOL, ClosureLP, build_closure_lp, wrench_rank
+from .quality import ferrari_canny, ferrari_canny_batch, ferrari_canny_from_wrench, ferrari_canny_from_wrenches
+from .results import ForceClosureBatch, ForceClosureResult, QualityBatch, QualityResult
 from .settings import DEFAULT_CLOSURE, ClosureSettings, contact_model
-
-# The rest loads on first use: `import graspqp` imports ClosureSettings (the refinement
-# loop's default), and should not pay for the LP, the wrench matrices and the result types.
-_LAZY = {
-    "LPProblem": "..optim.lp",
-    "LPResiduals": "..optim.solution",
-    "MARGIN_TOL": "..optim.tolerance",
-    "RECHECK_TOL": "..optim.tolerance",
-    "closure_backends": "..solvers.registry",
-    "default_closure_backend": "..solvers.registry",
-    **{name: ".contacts" for name in ("CONTACT_MODELS", "ContactModel", "HardFinger", "SoftFinger")},
-    **{name: ".force_closure" for name in (
-        "force_closure", "force_closure_batch", "force_closure_from_wrench", "force_closure_from_wrenches")},
-    **{name: ".lp" for name in ("RANK_RTOL", "ClosureLP", "build_closure_lp", "wrench_rank")},
-    **{name: ".quality" for name in (
-        "ferrari_canny", "ferrari_canny_batch", "ferrari_canny_from_wrench", "ferrari_canny_from_wrenches")},
-    **{name: ".results" for name in ("ForceClosureBatch", "ForceClosureResult", "QualityBatch", "QualityResult")},
-    **{name: ".wrench" for name in ("primitive_wrench_matrix", "primitive_wrench_matrix_batch")},
-}
-
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'graspqp.closure' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
-
+from .wrench import primitive_wrench_matrix, primitive_wrench_matrix_batch
 
 __all__ = [
     "CONTACT_MODELS",

@@ -76,6 +76,15 @@ def validate_grasps(
         InvalidInputError: wrong shapes, fewer than two contacts, NaN/inf, zero normals, a
             tangent parallel to its normal, or a characteristic length that is not > 0.
     """
+    p, n = _contacts(points, normals, batched)
+    t1, t2 = _tangents(tangent1, n, batched)
+    c = _center(center, p, batched)
+    length = _length(characteristic_length, p)
+    return GraspArrays(points=p, normals=n, tangent1=t1, tangent2=t2, center=c, length=length)
+
+
+def _contacts(points: ArrayLike, normals: ArrayLike, batched: bool) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(B, k, 3) finite points and unit normals."""
     ndim = 3 if batched else 2
     expected = "(B, k, 3)" if batched else "(k, 3)"
     p = _as_float_array(points, "points")
@@ -104,43 +113,54 @@ def validate_grasps(
             f"{length_n[bad]:.3g}",
             "normals",
         )
-    n = n / length_n[..., None]
+    return p, n / length_n[..., None]
 
+
+def _tangents(
+    tangent1: ArrayLike | None, n: NDArray[np.float64], batched: bool
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(t₁, t₂) for (B, k, 3) unit normals: the default frame, or t₁ projected and normalised."""
     if tangent1 is None:
-        t1, t2 = tangent_frame(n)
-    else:
-        t = _as_float_array(tangent1, "tangent1")
-        if not batched:
-            t = t[None]
-        if t.shape != n.shape:
-            raise InvalidInputError(
-                f"tangent1 must have the shape of normals {n.shape[int(not batched):]}, "
-                f"got {t.shape[int(not batched):]}",
-                "tangent1",
-            )
-        check_finite(t, "tangent1")
-        t = t - dot(t, n)[..., None] * n
-        length_t = norm(t)
-        if np.any(length_t < _MIN_DIRECTION):
-            raise InvalidInputError(
-                "tangent1 must not be parallel to its normal (it is projected onto the tangent plane)",
-                "tangent1",
-            )
-        t1 = t / length_t[..., None]
-        t2 = cross(n, t1)
+        return tangent_frame(n)
+    t = _as_float_array(tangent1, "tangent1")
+    if not batched:
+        t = t[None]
+    if t.shape != n.shape:
+        raise InvalidInputError(
+            f"tangent1 must have the shape of normals {n.shape[int(not batched):]}, "
+            f"got {t.shape[int(not batched):]}",
+            "tangent1",
+        )
+    check_finite(t, "tangent1")
+    t = t - dot(t, n)[..., None] * n
+    length_t = norm(t)
+    if np.any(length_t < _MIN_DIRECTION):
+        raise InvalidInputError(
+            "tangent1 must not be parallel to its normal (it is projected onto the tangent plane)",
+            "tangent1",
+        )
+    t1 = t / length_t[..., None]
+    return t1, cross(n, t1)
 
+
+def _center(center: ArrayLike | None, p: NDArray[np.float64], batched: bool) -> NDArray[np.float64]:
+    """(B, 3) torque reference points (default: each grasp's contact centroid)."""
     count = p.shape[0]
     if center is None:
-        c = p.mean(axis=1)
-    else:
-        c = _as_float_array(center, "center")
-        if c.shape == (3,):
-            c = np.broadcast_to(c, (count, 3))
-        if c.shape != (count, 3):
-            shape = f"(3,) or ({count}, 3)" if batched else "(3,)"
-            raise InvalidInputError(f"center must have shape {shape}, got {c.shape}", "center")
-        check_finite(c, "center")
+        return p.mean(axis=1)
+    c = _as_float_array(center, "center")
+    if c.shape == (3,):
+        c = np.broadcast_to(c, (count, 3))
+    if c.shape != (count, 3):
+        shape = f"(3,) or ({count}, 3)" if batched else "(3,)"
+        raise InvalidInputError(f"center must have shape {shape}, got {c.shape}", "center")
+    check_finite(c, "center")
+    return c
 
+
+def _length(characteristic_length: ArrayLike | None, p: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(B,) characteristic lengths L > 0 (default: :func:`default_characteristic_length`)."""
+    count = p.shape[0]
     if characteristic_length is None:
         length = default_characteristic_length(p)
         scale = np.abs(p).max(axis=(1, 2))
@@ -151,18 +171,18 @@ def validate_grasps(
                 "from them; pass characteristic_length= (e.g. the object's radius)",
                 "characteristic_length",
             )
-    else:
-        length = _as_float_array(characteristic_length, "characteristic_length")
-        if length.ndim == 0:
-            length = np.full(count, float(length))
-        if length.shape != (count,):
-            raise InvalidInputError(
-                f"characteristic_length must be a number or shape ({count},), got {length.shape}",
-                "characteristic_length",
-            )
-        if not np.all(np.isfinite(length)) or np.any(length <= 0):
-            raise InvalidInputError(
-                f"characteristic_length must be finite and > 0 (metres), got {characteristic_length!r}",
-                "characteristic_length",
-            )
-    return GraspArrays(points=p, normals=n, tangent1=t1, tangent2=t2, center=c, length=length)
+        return length
+    length = _as_float_array(characteristic_length, "characteristic_length")
+    if length.ndim == 0:
+        length = np.full(count, float(length))
+    if length.shape != (count,):
+        raise InvalidInputError(
+            f"characteristic_length must be a number or shape ({count},), got {length.shape}",
+            "characteristic_length",
+        )
+    if not np.all(np.isfinite(length)) or np.any(length <= 0):
+        raise InvalidInputError(
+            f"characteristic_length must be finite and > 0 (metres), got {characteristic_length!r}",
+            "characteristic_length",
+        )
+    return length

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError, NoSolutionFound
-from ..optim.solution import RESIDUAL_NAMES, Attempt
+from ..optim.solution import RESIDUAL_NAMES, Attempt, LPSolution
 from ..optim.tolerance import DEFAULT_LP_TOLERANCE, MARGIN_TOL, RECHECK_TOL, LPTolerance
 from ..solvers.chain import LPSolver
 from .lp import RANK_RTOL, closure_lp_unchecked, equilibrium_feasible_given_rank, reduce_rows, wrench_ranks
@@ -83,15 +83,42 @@ def force_closure_from_wrenches(
     w = as_wrench_stack(wrenches)
     tolerance = DEFAULT_LP_TOLERANCE if margin_tol == MARGIN_TOL else LPTolerance(margin=margin_tol)
     solver = LPSolver.make(backend, fallback=fallback, tolerance=tolerance)
-    count, dimension, columns = w.shape
+    count, dimension, _ = w.shape
     rank = wrench_ranks(w, rank_rtol)
     feasible = equilibrium_feasible_given_rank(w, rank, rank_rtol)
-
     margin = np.full(count, -np.inf)
     residuals = np.full((count, len(RESIDUAL_NAMES)), np.nan)
     solved_by: list[str | None] = [None] * count
-
     pending = np.nonzero(feasible)[0]
+    if pending.size:
+        solutions = _solve_lps(solver, w, rank, pending, rank_rtol)
+        margin[pending] = [solution.check.margin for solution in solutions]
+        residuals[pending] = [solution.check.row for solution in solutions]
+        for i, solution in zip(pending.tolist(), solutions):
+            solved_by[i] = solution.backend
+
+    full_rank = rank == dimension
+    is_closure = full_rank & feasible & (margin > margin_tol)
+    status = np.where(
+        ~full_rank,
+        "rank_deficient",
+        np.where(~feasible, "lp_infeasible", np.where(is_closure, "force_closure", "margin_not_positive")),
+    )
+    return ForceClosureBatch(
+        is_force_closure=is_closure,
+        margin=margin,
+        rank=rank.astype(np.int64),
+        solver=tuple(solved_by),
+        residuals=residuals,
+        status=tuple(status.tolist()),
+    )
+
+
+def _solve_lps(
+    solver: LPSolver, w: NDArray[np.float64], rank: NDArray[np.int64], pending: NDArray[np.intp], rank_rtol: float
+) -> list[LPSolution]:
+    """The re-checked LP solution of each grasp in ``pending`` (NoSolutionFound for the first unsolved)."""
+    count, dimension, _ = w.shape
     lps = []
     for i in pending:
         wrench = w[i]
@@ -112,28 +139,7 @@ def force_closure_from_wrenches(
             problem=lps[unsolved[0]],
             results=tried,
         )
-    if pending.size:
-        checks = [solution.check for solution in outcome.solutions]
-        margin[pending] = [check.margin for check in checks]
-        residuals[pending] = [check.row for check in checks]
-        for i, solution in zip(pending.tolist(), outcome.solutions):
-            solved_by[i] = solution.backend
-
-    full_rank = rank == dimension
-    is_closure = full_rank & feasible & (margin > margin_tol)
-    status = np.where(
-        ~full_rank,
-        "rank_deficient",
-        np.where(~feasible, "lp_infeasible", np.where(is_closure, "force_closure", "margin_not_positive")),
-    )
-    return ForceClosureBatch(
-        is_force_closure=is_closure,
-        margin=margin,
-        rank=rank.astype(np.int64),
-        solver=tuple(solved_by),
-        residuals=residuals,
-        status=tuple(status.tolist()),
-    )
+    return outcome.solutions  # type: ignore[return-value]  # none is None: every LP was solved
 
 
 def force_closure_from_wrench(

@@ -24,6 +24,13 @@ MARGIN_TOL = 1e-7
 """A grasp is force closure only if t* > MARGIN_TOL (t* is at most 1/M, e.g. 1/24)."""
 
 
+def _number(value: object, kind: str) -> float:
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"tolerance must be a {kind} or a number, got {value!r}", "tolerance") from None
+
+
 def _positive_finite(value: object, name: str) -> None:
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise InvalidInputError(f"tolerance {name} must be a finite number > 0, got {value!r}", f"tolerance.{name}")
@@ -56,14 +63,9 @@ class Tolerance:
     @classmethod
     def of(cls, value: "Tolerance | float | None") -> "Tolerance":
         """Accept a :class:`Tolerance`, None (the defaults), or one number for all three."""
-        if value is None:
-            return DEFAULT_TOLERANCE
-        if isinstance(value, Tolerance):
-            return value
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"tolerance must be a Tolerance or a number, got {value!r}", "tolerance") from None
+        if value is None or isinstance(value, Tolerance):
+            return DEFAULT_TOLERANCE if value is None else value
+        number = _number(value, cls.__name__)
         return cls(primal=number, optimality=number, active=number)
 
 
@@ -93,15 +95,9 @@ class LPTolerance:
     @classmethod
     def of(cls, value: "LPTolerance | float | None") -> "LPTolerance":
         """Accept an :class:`LPTolerance`, None (the defaults), or a number (the residual tolerance)."""
-        if value is None:
-            return DEFAULT_LP_TOLERANCE
-        if isinstance(value, LPTolerance):
-            return value
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"tolerance must be an LPTolerance or a number, got {value!r}", "tolerance") from None
-        return cls(residual=number)
+        if value is None or isinstance(value, LPTolerance):
+            return DEFAULT_LP_TOLERANCE if value is None else value
+        return cls(residual=_number(value, cls.__name__))
 
 
 DEFAULT_LP_TOLERANCE = LPTolerance()

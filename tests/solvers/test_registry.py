@@ -65,7 +65,7 @@ def test_unknown_and_uninstalled_names_and_bad_problems():
 
 def test_importing_the_package_loads_no_solver():
     code = (
-        "import sys, graspqp.solvers, graspqp.qp; "
+        "import sys, graspqp.solvers, graspqp.optim; "
         "heavy = [m for m in ('cvxpy', 'qpsolvers', 'daqp', 'osqp', 'clarabel', 'proxsuite', 'piqp', 'highspy') "
         "if m in sys.modules]; print(heavy); sys.exit(1 if heavy else 0)"
     )
