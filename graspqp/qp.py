@@ -4,6 +4,8 @@
 :mod:`graspqp.optim` (or from :mod:`graspqp`) instead.
 """
 
+import warnings
+
 from .optim import (
     DEFAULT_TOLERANCE,
     Attempt,
@@ -31,3 +33,10 @@ __all__ = [
     "Tolerance",
     "soften",
 ]
+
+warnings.warn(
+    "graspqp.qp is deprecated and will be removed in the next release; import QPProblem, soften, "
+    "Tolerance, ... from graspqp.optim (or graspqp) instead",
+    DeprecationWarning,
+    stacklevel=2,
+)

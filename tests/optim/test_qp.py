@@ -82,3 +82,15 @@ def test_to_qpsolvers_carries_every_group():
     converted = problem.to_qpsolvers()
     for name in ("P", "q", "G", "h", "A", "b", "lb", "ub"):
         assert np.array_equal(getattr(converted, name), getattr(problem, name))
+
+
+def test_the_old_graspqp_qp_path_still_works_and_says_where_to_go():
+    import importlib
+    import sys
+
+    import graspqp.optim as optim
+
+    sys.modules.pop("graspqp.qp", None)
+    with pytest.warns(DeprecationWarning, match="graspqp.optim"):
+        old = importlib.import_module("graspqp.qp")
+    assert old.QPProblem is QPProblem and old.soften is optim.soften and old.Tolerance is optim.Tolerance
