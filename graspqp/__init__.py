@@ -23,16 +23,18 @@ from .errors import (
     UnknownNameError,
 )
 from .laws import LAWS, ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching, get_law
-from .qp import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
-from .refinement import ClosureSettings, RefineResult, StepRecords, refine, refine_batch
+from .closure.settings import ClosureSettings
+from .optim import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
+from .refinement import RefineResult, StepRecords, refine, refine_batch
 from .residuals import Residuals, compute_residuals, force_residual, moment_residual
 from .solvers import QPSolver, available_solvers, default_solver, make_solver, solve_qp
 from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, SurfacePoint
 
 __version__ = "0.1.0"
 
-# Loaded on first use so that `import graspqp` (and the CLI) start fast: the closure module
-# pulls in scipy.spatial (qhull) and LP solvers, the limits FCL and trimesh.
+# Loaded on first use so that `import graspqp` (and the CLI) start fast: the limits pull in
+# FCL and trimesh, the hands and objects more. (The closure package itself is light: its
+# qhull and LP solvers load when a function first needs them.)
 _LAZY = {
     **{
         name: "closure"

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..qp import QPProblem
+from ..optim import QPProblem
 
 __all__ = ["RefineResult", "StepRecords"]
 

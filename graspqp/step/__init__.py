@@ -4,7 +4,7 @@
     s.t.     lower ≤ Δq ≤ upper,  G Δq ≤ h
 
 * :mod:`~graspqp.step.build`: :func:`build_step` — the QP as plain, inspectable arrays
-  (:class:`~graspqp.qp.QPProblem`) and the :class:`StepMetadata` to read it back;
+  (:class:`~graspqp.optim.QPProblem`) and the :class:`StepMetadata` to read it back;
 * :mod:`~graspqp.step.relax`: the two-phase relaxation of rows violated at the start;
 * :mod:`~graspqp.step.solve`: :func:`solve_step` (any backend chain, re-checked) →
   :class:`StepOutcome` with the binding limits' labels, and :func:`take_step`, one whole

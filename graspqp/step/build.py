@@ -43,7 +43,7 @@ from .._validate import check_finite
 from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..limits.base import Box, Constraint, Limit
-from ..qp import QPProblem
+from ..optim import QPProblem
 from ..surfaces.base import SurfacePoint
 from .settings import StepSettings
 
@@ -196,7 +196,7 @@ def build_step(
         settings: the QP's weights (:class:`~graspqp.step.StepSettings`).
 
     Returns:
-        (the :class:`~graspqp.qp.QPProblem`, the :class:`StepMetadata` to read it back).
+        (the :class:`~graspqp.optim.QPProblem`, the :class:`StepMetadata` to read it back).
         When ``metadata.soft_rows`` is not empty the problem is infeasible or nearly so
         as built; :func:`graspqp.step.solve_step` relaxes it first.
 

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
-from ..qp import QPProblem, SlackMap, soften
+from ..optim import QPProblem, SlackMap, soften
 from .build import StepMetadata
 
 __all__ = ["build_relaxation", "relaxed_step"]
@@ -40,7 +40,7 @@ def build_relaxation(problem: QPProblem, metadata: StepMetadata) -> tuple[QPProb
     """Phase 1 for a step with violated rows: the smallest violations s* (module docstring).
 
     Returns:
-        (the relaxation QP over (Δq, s), the :class:`~graspqp.qp.SlackMap` that reads s).
+        (the relaxation QP over (Δq, s), the :class:`~graspqp.optim.SlackMap` that reads s).
 
     Raises:
         InvalidInputError: the step has no violated rows.

@@ -8,7 +8,7 @@ import pytest
 from graspqp.errors import InvalidInputError, UnknownNameError
 from graspqp.hands import FreeContacts
 
-from conftest import finite_difference_jacobian
+from tests.conftest import finite_difference_jacobian
 
 
 def test_free_contacts_identity_jacobian_and_integration():

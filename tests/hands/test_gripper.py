@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from graspqp.errors import InvalidInputError, UnknownNameError
 from graspqp.hands import Body, FreeContacts, TwoFingerGripper
 
-from conftest import finite_difference_jacobian
+from tests.conftest import finite_difference_jacobian
 
 
 def random_gripper_configuration(gripper, rng):

@@ -91,7 +91,7 @@ def recorded_references():
     where quadprog (another active-set method) agrees to 1e-10 and it passes a re-check
     100x tighter than the default.
     """
-    from graspqp.qp import Tolerance
+    from graspqp.optim import Tolerance
     from graspqp.solvers.compare import polish
 
     problems, meta = _recorded_problems()

@@ -14,10 +14,8 @@ __all__ = ["run"]
 
 def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
     """List the QP backends (step QP) and LP backends (force-closure test); ``--json`` writes them."""
-    from ...closure.backends import FALLBACK_ORDER as LP_ORDER
-    from ...closure.backends import closure_backends
-    from ...solvers import available_solvers, backend_names, default_solver
-    from ...solvers import registry
+    from ...solvers import LP_FALLBACK_ORDER as LP_ORDER
+    from ...solvers import available_solvers, backend_names, closure_backends, default_solver, registry
 
     qp_installed = available_solvers()
     lp_installed = closure_backends()
