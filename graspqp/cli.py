@@ -944,7 +944,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_epilog(examples=True),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{refine,check,solvers,bench}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{refine,check,solvers,bench,dataset}")
     refine = commands.add_parser(
         "refine",
         help="refine grasps from random starts on an object",
@@ -1029,6 +1029,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", type=_output_path, metavar="PATH", help="write the comparison as JSON")
     bench.add_argument("--quiet", "-q", action="store_true", help="print only the summary line")
     bench.set_defaults(handler=_bench)
+    from .dataset.command import add_dataset_parser  # the dataset command: all of it in graspqp/dataset/command.py
+
+    add_dataset_parser(commands)
     return parser
 
 

@@ -1,0 +1,149 @@
+"""``mesh-grasp dataset``: the subcommand's options and what it does with them.
+
+``graspqp/cli.py`` only registers it (:func:`add_dataset_parser`); every option and the
+run itself live here. Importing this module is cheap (argparse only): pyarrow, ray and the
+refinement are imported when the command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any, Callable, Sequence, TextIO
+
+from .engines import ENGINES, TASKS
+from .settings import CONTACT_MODELS, HANDS, LAW_NAMES, DatasetSettings
+
+EXAMPLES = """examples:
+  mesh-grasp dataset meshes/ --out grasps --trials 50 --workers 2
+  mesh-grasp dataset objects.csv --out grasps --hand gripper          manifest: path,id,scale,mass
+  mesh-grasp dataset sphere:0.05 ellipsoid:0.03,0.06,0.09 --out grasps --trials 10
+  mesh-grasp dataset meshes/ --out grasps --resume                   continue an interrupted run
+  mesh-grasp dataset meshes/ --out grasps --engine ray --address auto join a running Ray cluster
+  mesh-grasp dataset --summary grasps                                  per-object convergence, closure, eps
+
+Output: DIR/object=<id>/part-0.parquet (one row per trial) and DIR/_manifest.json;
+the columns and how to read them (pandas, pyarrow, duckdb): docs/dataset.md.
+"""
+
+
+def _integer(minimum: int) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}")
+        return value
+
+    return parse
+
+
+def _real(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def _add_grasp_options(parser: argparse.ArgumentParser) -> None:
+    defaults = DatasetSettings()
+    group = parser.add_argument_group("grasps (change the rows; --resume needs the same)")
+    group.add_argument("--hand", choices=HANDS, default=defaults.hand, help="free contacts (default) or the two-finger gripper")
+    group.add_argument("--law", choices=LAW_NAMES, default=defaults.law, help="control law (default exact)")
+    group.add_argument("--contacts", type=int, choices=(2, 3), default=defaults.contacts, help="contacts per grasp (default 2)")
+    group.add_argument("--trials", type=_integer(1), default=defaults.trials, help=f"trials per object (default {defaults.trials})")
+    group.add_argument("--seed", type=_integer(0), default=defaults.seed, help="base seed; each trial's seed derives from it, the object id and the trial index")
+    group.add_argument("--max-steps", type=_integer(0), default=defaults.max_steps, help=f"iteration budget per trial (default {defaults.max_steps})")
+    group.add_argument("--tol", type=_real, default=defaults.tol, help=f"convergence tolerance (default {defaults.tol:g})")
+    group.add_argument("--finger-radius", type=_real, default=defaults.finger_radius, metavar="RHO", help=f"fingertip radius in metres (default {defaults.finger_radius:g})")
+    group.add_argument("--solver", metavar="NAME", help="QP backend of the gripper's step QP (see mesh-grasp solvers)")
+    group.add_argument("--chunk", type=_integer(1), default=defaults.chunk, help=f"trials refined as one batch (default {defaults.chunk})")
+    group.add_argument("--mu", type=_real, default=defaults.mu, help=f"friction coefficient of the closure test (default {defaults.mu:g})")
+    group.add_argument("--contact", choices=CONTACT_MODELS, default=defaults.contact, help="soft (default) or hard contacts")
+    group.add_argument("--edges", type=_integer(3), default=defaults.edges, help=f"friction-cone edges (default {defaults.edges})")
+
+
+def add_dataset_parser(commands: Any) -> argparse.ArgumentParser:
+    """Register ``dataset`` on the ``mesh-grasp`` subparsers ``commands``."""
+    parser = commands.add_parser(
+        "dataset", help="refine N grasps on each of many objects into a Parquet dataset",
+        description=("Refine N seeded trials on every object of INPUTS (mesh files, folders of meshes, manifests "
+                     ".csv/.json with path,id,scale,mass, analytic specs) and write one Parquet partition per object "
+                     "to DIR. A mesh that cannot be used is recorded with its reason and skipped."),
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("inputs", nargs="*", metavar="INPUT", help="mesh file, folder, manifest (.csv/.json) or spec")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="the dataset directory (new or empty, or with --resume)")
+    parser.add_argument("--resume", action="store_true", help="continue the dataset in DIR: keep complete objects, run the rest")
+    parser.add_argument("--summary", type=Path, metavar="DIR", help="print the per-object summary of the dataset in DIR")
+    group = parser.add_argument_group("engine (does not change the rows)")
+    group.add_argument("--engine", choices=ENGINES, default="local", help="local: a process pool here (default); ray: a Ray cluster")
+    group.add_argument("--workers", type=_integer(0), help="local: processes (default: one per CPU; 0: in this process); ray: CPUs of the local cluster")
+    group.add_argument("--address", metavar="ADDR", help="ray: join this running cluster (auto, ray://head:10001)")
+    group.add_argument("--task", choices=TASKS, default="object", help="one task per object (default) or per chunk of trials")
+    group.add_argument("--retries", type=_integer(0), default=2, help="re-runs of a task whose worker died (default 2)")
+    _add_grasp_options(parser)
+    parser.add_argument("--quiet", "-q", action="store_true", help="print only the summary line, no progress bar")
+    parser.set_defaults(handler=run_command)
+    return parser
+
+
+def _settings(args: argparse.Namespace) -> DatasetSettings:
+    return DatasetSettings(
+        hand=args.hand, law=args.law, contacts=args.contacts, trials=args.trials, seed=args.seed,
+        max_steps=args.max_steps, tol=args.tol, finger_radius=args.finger_radius, mu=args.mu,
+        contact=args.contact, edges=args.edges, solver=args.solver, chunk=args.chunk)
+
+
+def _summary_line(report: Any) -> str:
+    from .summary import totals
+
+    total = totals(report.summaries)
+    return (f"{total['objects']} objects: {total['done']} done, {total['skipped']} skipped, {total['failed']} failed, "
+            f"{total['pending']} pending ({report.reused} kept from an earlier run); {report.rows} rows written in "
+            f"{report.wall_time:.1f} s ({report.grasps_per_second:.1f} grasps/s); dataset {report.root}")
+
+
+def run_command(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
+    """Run ``mesh-grasp dataset`` (or print ``--summary``); return the exit code."""
+    from ..cli import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, CommandError
+    from ..errors import InvalidInputError
+    from .engines import EngineOptions
+    from .errors import ExtraNotInstalled
+
+    try:
+        if args.summary is not None:
+            if args.inputs or args.out is not None:
+                raise CommandError("--summary DIR prints a dataset's summary: give no INPUT and no --out", EXIT_USAGE)
+            from .read import read_summaries
+            from .summary import format_summary
+
+            print(format_summary(read_summaries(args.summary)), file=out)
+            return EXIT_OK
+        if not args.inputs or args.out is None:
+            raise CommandError("dataset needs INPUT... and --out DIR (or --summary DIR)", EXIT_USAGE)
+        try:
+            settings = _settings(args)
+            options = EngineOptions(args.engine, args.workers, args.address, args.task, args.retries)
+        except InvalidInputError as error:
+            raise CommandError(str(error), EXIT_USAGE) from None
+        from .run import run_dataset
+
+        progress = not args.quiet and hasattr(err, "isatty") and err.isatty()
+        report = run_dataset(args.inputs, args.out, settings, options, resume=args.resume, progress=progress,
+                             stream=err, argv=argv)
+    except ExtraNotInstalled as error:
+        raise CommandError(str(error), EXIT_USAGE) from None
+    except KeyboardInterrupt:
+        raise CommandError(f"interrupted; the objects written to {args.out} are complete: continue with the same "
+                           "command and --resume", EXIT_INTERRUPTED) from None
+    for summary in report.summaries:
+        if summary["state"] in ("skipped", "failed") and not args.quiet:
+            print(f"mesh-grasp: {summary['state']} {summary['object_id']}: {summary['reason']}", file=err)
+    print(_summary_line(report), file=out)
+    failed = [summary["object_id"] for summary in report.summaries if summary["state"] == "failed"]
+    if failed:
+        raise CommandError(f"{len(failed)} object(s) failed ({', '.join(failed[:5])}); the manifest says why; "
+                           "run again with --resume to retry them", EXIT_INTERNAL)
+    return EXIT_OK

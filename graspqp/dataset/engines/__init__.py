@@ -1,0 +1,66 @@
+"""Where the units run: ``local`` (a process pool on this machine) or ``ray`` (a Ray cluster).
+
+Both take the same :class:`~graspqp.dataset.worker.WorkUnit` list and yield one
+:class:`~graspqp.dataset.worker.UnitResult` (or :class:`~graspqp.dataset.worker.UnitFailure`)
+per unit as it completes, in any order; the rows depend on the units only, so any engine
+and worker count give the same dataset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterator, Sequence
+
+from ...errors import InvalidInputError, UnknownNameError
+from ..worker import UnitFailure, UnitResult, WorkUnit
+
+ENGINES = ("local", "ray")
+TASKS = ("object", "chunk")
+
+
+@dataclass(frozen=True)
+class EngineOptions:
+    """How to run the units (none of this changes a row).
+
+    Attributes:
+        engine: "local" or "ray".
+        workers: local: pool processes (0: in this process; None: one per CPU); ray: the CPUs
+            of the local cluster it starts (None: all; ignored with ``address``).
+        address: ray only: join this running cluster ("auto", "ray://head:10001").
+        task: "object" (one task per object) or "chunk" (one per chunk of trials).
+        retries: re-runs of a unit whose worker died (local: of the broken pool's unfinished
+            units; ray: the task's ``max_retries``).
+    """
+
+    engine: str = "local"
+    workers: int | None = None
+    address: str | None = None
+    task: str = "object"
+    retries: int = 2
+
+    def __post_init__(self) -> None:
+        if self.engine not in ENGINES:
+            raise UnknownNameError("engine", self.engine, ENGINES)
+        if self.task not in TASKS:
+            raise UnknownNameError("task", self.task, TASKS)
+        if self.workers is not None and (not isinstance(self.workers, int) or self.workers < 0):
+            raise InvalidInputError(f"workers must be an integer >= 0, got {self.workers!r}", "workers")
+        if not isinstance(self.retries, int) or self.retries < 0:
+            raise InvalidInputError(f"retries must be an integer >= 0, got {self.retries!r}", "retries")
+        if self.address is not None and self.engine != "ray":
+            raise InvalidInputError("address joins a Ray cluster: it needs engine 'ray'", "address")
+
+    def to_dict(self) -> dict[str, object]:
+        return {"engine": self.engine, "workers": self.workers, "address": self.address, "task": self.task,
+                "retries": self.retries}
+
+
+def execute(units: Sequence[WorkUnit], options: EngineOptions) -> Iterator[UnitResult | UnitFailure]:
+    """Run ``units`` on the chosen engine, yielding each outcome as it completes."""
+    if options.engine == "ray":
+        from .ray_engine import run_on_ray
+
+        return run_on_ray(units, options)
+    from .local import run_locally
+
+    return run_locally(units, options)

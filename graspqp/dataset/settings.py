@@ -1,0 +1,77 @@
+"""What every trial of a dataset run is refined and judged with: one frozen bundle."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from .._validate import as_positive
+from ..errors import InvalidInputError, UnknownNameError
+
+#: The hands a dataset can be made with: free-floating contacts, the two-finger gripper.
+HANDS = ("free", "gripper")
+#: The control laws (graspqp.LAWS) by name.
+LAW_NAMES = ("exact", "approximate", "switching", "force", "moment")
+CONTACT_MODELS = ("soft", "hard")
+
+
+@dataclass(frozen=True)
+class DatasetSettings:
+    """Every setting that changes a row (the engine, worker count and task size do not).
+
+    Attributes:
+        hand: "free" (free-floating contacts) or "gripper" (graspqp.TwoFingerGripper).
+        law: control law name (see graspqp.LAWS).
+        contacts: contacts per grasp, 2 or 3 (the gripper has 2).
+        trials: random starts per object.
+        seed: base seed; trial t of object o starts from
+            ``numpy.random.default_rng(trial_seed(seed, o, t))`` (see :mod:`.seeds`).
+        max_steps: iteration budget per trial.
+        tol: converged when ‖f‖ ≤ tol and ‖m‖/L ≤ tol.
+        finger_radius: fingertip radius ρ in metres (a mesh needs ρ > 0).
+        mu, contact, edges: friction model of the force-closure verdict and ε.
+        solver: QP backend of the gripper's step QP (None: the default).
+        chunk: trials refined together in one batch (fixed, so that the rows do not depend
+            on how the work is split between workers).
+    """
+
+    hand: str = "free"
+    law: str = "exact"
+    contacts: int = 2
+    trials: int = 50
+    seed: int = 0
+    max_steps: int = 2000
+    tol: float = 1e-4
+    finger_radius: float = 0.01
+    mu: float = 0.5
+    contact: str = "soft"
+    edges: int = 8
+    solver: str | None = None
+    chunk: int = 10
+
+    def __post_init__(self) -> None:
+        for name, value, choices in (("hand", self.hand, HANDS), ("law", self.law, LAW_NAMES),
+                                     ("contact", self.contact, CONTACT_MODELS)):
+            if value not in choices:
+                raise UnknownNameError(name, value, choices)
+        if self.contacts not in (2, 3):
+            raise InvalidInputError(f"contacts must be 2 or 3, got {self.contacts!r}", "contacts")
+        if self.hand == "gripper" and self.contacts != 2:
+            raise InvalidInputError("the gripper has two fingers: contacts must be 2", "contacts")
+        for name, minimum in (("trials", 1), ("seed", 0), ("max_steps", 0), ("edges", 3), ("chunk", 1)):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
+                raise InvalidInputError(f"{name} must be an integer >= {minimum}, got {value!r}", name)
+        as_positive(self.tol, "tol")
+        as_positive(self.finger_radius, "finger_radius", allow_zero=True)
+        as_positive(self.mu, "mu", allow_zero=True)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def fingerprint(self) -> str:
+        """A short hash of every setting: a partition written with other settings is not reused."""
+        text = json.dumps(self.to_dict(), sort_keys=True)
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]

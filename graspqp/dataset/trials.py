@@ -1,0 +1,188 @@
+"""The adapter: the ONE module of graspqp.dataset that calls the rest of graspqp.
+
+Everything the dataset needs from the refinement side goes through the two functions
+here, so that a change of graspqp's public face is re-pointed in one place:
+
+- :func:`load_object` — ``graspqp.load_mesh`` (then the manifest's scale) and
+  ``graspqp.load_surface`` (repair, offset by the fingertip radius); a mesh that cannot be
+  used raises a :class:`~graspqp.errors.GraspQPError` whose message is the recorded reason.
+- :func:`run_trials` — per trial the seeded start (free contacts:
+  ``surface.sample(k, rng=numpy.random.default_rng(seed))``; the gripper:
+  ``graspqp.cli.gripper_starts(surface, hand, 1, seed)``), then one
+  ``graspqp.refine_batch(surface, starts, law, hand=, limits=, solver=, closure=)`` per
+  chunk (the hand ``graspqp.TwoFingerGripper``, its limits ``graspqp.default_limits``),
+  which scores every final grasp (``.closure``, ``.quality``); returns one row dict per trial
+  (columns: :mod:`.schema`).
+
+Physics validation hook: :func:`validation_fields` fills the ``validation_*`` columns. It
+returns nulls until ``graspqp.physics.validate`` exists; then it is the one function to
+change (call the validator on the final grasp, with ``spec.mass``).
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..errors import GraspQPError, GraspQPWarning
+from .inputs import ObjectSpec
+from .seeds import trial_seed
+from .settings import DatasetSettings
+
+
+@dataclass
+class LoadedObject:
+    """A usable object: its surface, the warnings loading it gave, and the time it took."""
+
+    surface: Any
+    warnings: list[str] = field(default_factory=list)
+    load_time: float = 0.0
+
+
+def load_object(spec: ObjectSpec, settings: DatasetSettings) -> LoadedObject:
+    """Load, scale, repair and offset the object of ``spec``.
+
+    Raises:
+        GraspQPError: MeshError (missing, unreadable, empty, unrepairable mesh) or
+            InvalidInputError (bad spec, mesh with a zero fingertip radius).
+    """
+    import graspqp as gq
+
+    began = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", GraspQPWarning)
+        if spec.kind == "spec":
+            surface = gq.load_surface(spec.source, settings.finger_radius)
+        else:
+            mesh = gq.load_mesh(spec.source)
+            if spec.scale != 1.0:
+                mesh.apply_scale(spec.scale)
+            surface = gq.load_surface(mesh, settings.finger_radius)
+    texts = list(dict.fromkeys(" ".join(str(w.message).split()) for w in caught if issubclass(w.category, GraspQPWarning)))
+    return LoadedObject(surface, texts, time.perf_counter() - began)
+
+
+def validation_fields(surface: Any, result: Any, spec: ObjectSpec) -> dict[str, Any]:
+    """The ``validation_*`` columns of one refined trial: all null (not validated) for now.
+
+    The hook for ``graspqp.physics.validate``: when it lands, call it here on ``result``
+    (final contacts, normals, configuration) with ``spec.mass`` and map its typed result to
+    status, success, drift (m) and rotation (degrees).
+    """
+    return {"validation_status": None, "validation_success": None, "validation_drift_m": None,
+            "validation_rotation_deg": None}
+
+
+def _grasp(surface: Any, points: np.ndarray, configuration: np.ndarray, errors: np.ndarray, when: str) -> dict[str, Any]:
+    query = surface.query(points)
+    return {
+        f"{when}_points": points.tolist(),
+        f"{when}_contacts": query.contact.tolist(),
+        f"{when}_normals": query.normal.tolist(),
+        f"{when}_configuration": configuration.tolist(),
+        f"{when}_force_error": float(errors[0]),
+        f"{when}_moment_error": float(errors[1]),
+    }
+
+
+def _result_fields(surface: Any, result: Any, spec: ObjectSpec) -> dict[str, Any]:
+    """The columns a refined trial fills: status, grasps, residuals, closure, ε, validation."""
+    configuration = result.configuration
+    closure, quality = result.closure, result.quality
+    return {
+        "status": result.status,
+        "converged": bool(result.converged),
+        "message": None,
+        "steps": int(result.steps),
+        **_grasp(surface, result.trajectory[0], configuration[0], result.history[0], "initial"),
+        **_grasp(surface, result.points, configuration[-1], result.history[-1], "final"),
+        # The final contacts and normals are the result's own (a hand's may differ from a re-query).
+        "final_contacts": result.contacts.tolist(),
+        "final_normals": result.normals.tolist(),
+        "final_force": np.asarray(result.force).tolist(),
+        "final_moment": np.asarray(result.moment).tolist(),
+        "force_closure": bool(closure.is_force_closure),
+        "closure_margin": float(closure.margin),
+        "closure_rank": int(closure.rank),
+        "closure_status": closure.status,
+        "epsilon": float(quality.epsilon),
+        "quality_status": quality.status,
+        **validation_fields(surface, result, spec),
+    }
+
+
+def _failed_fields(status: str, message: str) -> dict[str, Any]:
+    """The columns of a trial that has no refinement result (no start found, or an error)."""
+    from .schema import COLUMNS
+
+    fields = {column.name: None for column in COLUMNS if column.nullable}
+    return {**fields, "status": status, "converged": False, "message": " ".join(message.split())}
+
+
+def _starts(surface: Any, hand: Any, seeds: Sequence[int], contacts: int) -> list[Any]:
+    """Per seed the start (free: (k, 3) points; gripper: (n,) configuration), or the reason there is none."""
+    if hand is None:
+        return [surface.sample(contacts, rng=np.random.default_rng(seed)) for seed in seeds]
+    from ..cli import CommandError, gripper_starts
+
+    starts: list[Any] = []
+    for seed in seeds:
+        try:
+            starts.append(gripper_starts(surface, hand, 1, seed)[0])
+        except (CommandError, GraspQPError) as error:
+            starts.append(str(error))
+    return starts
+
+
+def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: DatasetSettings) -> list[Any]:
+    """graspqp.refine_batch over ``starts``; a GraspQPError is returned in place of the results."""
+    import graspqp as gq
+
+    options: dict[str, Any] = {}
+    if hand is not None:
+        options = {"hand": hand, "limits": gq.default_limits(hand, surface), "solver": settings.solver}
+    closure = gq.ClosureSettings(mu=settings.mu, contact=settings.contact, edges=settings.edges)
+    try:
+        return gq.refine_batch(surface, np.stack(starts), settings.law, max_steps=settings.max_steps,
+                               tol=settings.tol, closure=closure, **options)
+    except GraspQPError as error:
+        if len(starts) == 1:
+            return [error]
+        # Which trial failed? Refine one by one (deterministic: the same chunk fails the same way).
+        return [outcome for start in starts for outcome in _refine(surface, hand, [start], settings)]
+
+
+def run_trials(loaded: LoadedObject, spec: ObjectSpec, content_hash: str | None, settings: DatasetSettings,
+               trials: Sequence[int]) -> list[dict[str, Any]]:
+    """One row dict per trial in ``trials`` (refined together, as one chunk)."""
+    import graspqp as gq
+
+    began = time.perf_counter()
+    surface = loaded.surface
+    hand = gq.TwoFingerGripper(fingertip_radius=settings.finger_radius) if settings.hand == "gripper" else None
+    seeds = [trial_seed(settings.seed, spec.id, trial) for trial in trials]
+    starts = _starts(surface, hand, seeds, settings.contacts)
+    ready = [index for index, start in enumerate(starts) if not isinstance(start, str)]
+    outcomes: list[Any] = list(starts)
+    if ready:
+        for index, outcome in zip(ready, _refine(surface, hand, [starts[i] for i in ready], settings)):
+            outcomes[index] = outcome
+    share = (time.perf_counter() - began) / len(trials)
+    rows = []
+    for trial, seed, outcome in zip(trials, seeds, outcomes):
+        if isinstance(outcome, str):
+            fields = _failed_fields("no_start", outcome)
+        elif isinstance(outcome, GraspQPError):
+            fields = _failed_fields("error", f"{type(outcome).__name__}: {outcome}")
+        else:
+            fields = _result_fields(surface, outcome, spec)
+        rows.append({
+            "object_id": spec.id, "mesh_sha256": content_hash, "source": spec.source, "scale": spec.scale,
+            "mass": spec.mass, "hand": settings.hand, "law": settings.law, "trial": int(trial), "seed": seed,
+            **fields, "time_load_s": loaded.load_time, "time_trial_s": share,
+        })
+    return rows

@@ -1,0 +1,90 @@
+"""A unit of work (one object, some chunks of its trials) and the function that runs it.
+
+:func:`run_unit` is what every engine executes, in a pool process, a Ray task or in
+process: a top-level function of picklable arguments (spawn-safe). Its answer depends on
+the unit alone, never on where or when it runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import GraspQPError
+from .inputs import ObjectSpec
+from .settings import DatasetSettings
+from .trials import LoadedObject, load_object, run_trials
+
+
+@dataclass(frozen=True)
+class WorkUnit:
+    """Chunks of one object's trials, run in one task.
+
+    Attributes:
+        spec: the object.
+        content_hash: its mesh's SHA-256 (as the driver read it), written on every row.
+        settings: the run's settings.
+        chunks: trial index ranges, each refined as one batch.
+    """
+
+    spec: ObjectSpec
+    content_hash: str | None
+    settings: DatasetSettings
+    chunks: tuple[tuple[int, ...], ...]
+
+    @property
+    def trials(self) -> int:
+        return sum(len(chunk) for chunk in self.chunks)
+
+
+@dataclass
+class UnitResult:
+    """What a unit produced: its rows, or why the object was skipped (then ``table`` is None).
+
+    Attributes:
+        unit: the unit that ran.
+        table: a ``pyarrow.Table`` of the unit's rows (:mod:`.schema`), or None.
+        skipped: the reason the object cannot be used (its load error), or None.
+        warnings: what loading the object warned about (repairs...).
+        load_time: seconds to load the object in this task (0 when cached).
+    """
+
+    unit: WorkUnit
+    table: Any = None
+    skipped: str | None = None
+    warnings: tuple[str, ...] = ()
+    load_time: float = 0.0
+
+
+@dataclass
+class UnitFailure:
+    """A unit that raised something other than a GraspQPError (after the engine's retries)."""
+
+    unit: WorkUnit
+    error: str
+
+
+# One object kept loaded per process: a task per chunk often follows a chunk of the same object.
+_cache: dict[tuple[Any, ...], LoadedObject] = {}
+
+
+def _load(unit: WorkUnit) -> LoadedObject:
+    key = (unit.spec, unit.content_hash, unit.settings.finger_radius)
+    if key not in _cache:
+        _cache.clear()
+        _cache[key] = load_object(unit.spec, unit.settings)
+    return _cache[key]
+
+
+def run_unit(unit: WorkUnit) -> UnitResult:
+    """Load the unit's object and refine its trials; an unusable object gives ``skipped``."""
+    from .schema import rows_to_table
+
+    try:
+        loaded = _load(unit)
+    except GraspQPError as error:
+        return UnitResult(unit, skipped=" ".join(f"{type(error).__name__}: {error}".split()))
+    rows = []
+    for chunk in unit.chunks:
+        rows += run_trials(loaded, unit.spec, unit.content_hash, unit.settings, chunk)
+    return UnitResult(unit, rows_to_table(rows), warnings=tuple(loaded.warnings), load_time=loaded.load_time)
