@@ -72,6 +72,7 @@ _LAZY = {
     },
     **{name: "step" for name in ("QPStepper", "StepSettings", "build_step", "refine_hand", "refine_hand_batch", "solve_step")},
     **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
+    **{name: "dataset" for name in ("DatasetSettings", "read_dataset", "run_dataset")},
 }
 
 

@@ -20,7 +20,7 @@ from typing import Any, Iterable, Sequence, TextIO
 
 from .. import __version__
 from .engines import EngineOptions, execute
-from .extras import require_pyarrow
+from .extras import require_pyarrow, require_ray
 from .inputs import ObjectSpec, content_hash, resolve_inputs
 from .manifest import build_manifest, check_resumable, now
 from .progress import RunProgress
@@ -132,6 +132,8 @@ def run_dataset(inputs: Sequence[str], out: str | Path, settings: DatasetSetting
         KeyboardInterrupt: after writing the manifest (status "interrupted").
     """
     require_pyarrow()
+    if options.engine == "ray":
+        require_ray()  # before anything is written
     began = time.perf_counter()
     objects = resolve_inputs(inputs)
     store = DatasetStore(out)
