@@ -6,13 +6,12 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
 
-from graspqp.dataset import DatasetSettings, EngineOptions, read_dataset, run_dataset
+from graspqp.dataset import DatasetSettings, EngineOptions, read_dataset, resolve_inputs, run_dataset
+from graspqp.dataset.faults import complete_partitions, kill_run, pool_workers, start_run, wait_for_partition
 from graspqp.dataset.store import PARTITION_FILE, DatasetStore
 
 from .conftest import comparable_rows
@@ -26,32 +25,7 @@ OPTIONS = ["--trials", "4", "--chunk", "2", "--max-steps", "150", "--quiet"]
 
 
 def start(root: Path, *extra: str) -> subprocess.Popen:
-    """``mesh-grasp dataset OBJECTS --out root`` in its own process group."""
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    command = [sys.executable, "-m", "graspqp.cli", "dataset", *OBJECTS, "--out", str(root), *OPTIONS, *extra]
-    return subprocess.Popen(command, env=env, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def wait_for_first_partition(root: Path, process: subprocess.Popen) -> None:
-    deadline = time.monotonic() + 300  # a generous guard against a hung run, not a timed assertion
-    while not any(DatasetStore(root).partitions()):
-        assert process.poll() is None, process.communicate()
-        assert time.monotonic() < deadline, "no partition was written"
-        time.sleep(0.02)
-
-
-def workers_of(parent: int) -> list[int]:
-    """Pool processes started by ``parent`` (not its multiprocessing resource tracker)."""
-    found = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-            cmdline = (stat.parent / "cmdline").read_bytes().decode(errors="replace")
-        except OSError:
-            continue
-        if int(fields[1]) == parent and "spawn_main" in cmdline and "resource_tracker" not in cmdline:
-            found.append(int(stat.parent.name))
-    return found
+    return start_run(OBJECTS, root, [*OPTIONS, *extra], pythonpath=str(REPO))
 
 
 def assert_every_row_once(root: Path) -> None:
@@ -62,13 +36,12 @@ def assert_every_row_once(root: Path) -> None:
 def test_a_killed_driver_resumes_without_losing_or_duplicating_rows(tmp_path: Path) -> None:
     root = tmp_path / "data"
     process = start(root, "--workers", "1")
-    wait_for_first_partition(root, process)
-    os.killpg(process.pid, signal.SIGKILL)  # the driver and its workers, as a killed job
-    process.communicate()
+    wait_for_partition(root, process)
+    kill_run(process)  # the driver and its workers, as a killed job
     written = [object_id for object_id, _ in DatasetStore(root).partitions()]
     assert 0 < len(written) < len(OBJECTS), "the kill must land mid-run"
-    unfinished = [path for path in sorted(root.glob("object=*")) if path.name.split("=", 1)[1] not in written]
-    stale = (unfinished[0] if unfinished else root / "object=x").joinpath(f".{PARTITION_FILE}.abc.tmp")
+    unfinished = [spec.id for spec in resolve_inputs(OBJECTS) if spec.id not in written]
+    stale = root / f"object={unfinished[0]}" / f".{PARTITION_FILE}.abc.tmp"  # as if killed while writing
     stale.parent.mkdir(exist_ok=True)
     stale.write_bytes(b"half a file")
     report = run_dataset(OBJECTS, root, SETTINGS, EngineOptions(workers=0), resume=True)
@@ -84,15 +57,15 @@ def test_a_killed_worker_is_replaced_and_no_row_is_lost_or_duplicated(tmp_path: 
     root = tmp_path / "data"
     process = start(root, "--workers", "2", "--task", "chunk")
     try:
-        wait_for_first_partition(root, process)
-        victims = workers_of(process.pid)
+        wait_for_partition(root, process)
+        victims = pool_workers(process.pid)
         assert victims, "the pool has workers"
         os.kill(victims[0], signal.SIGKILL)
-        assert len(list(DatasetStore(root).partitions())) < len(OBJECTS), "the kill must land mid-run"
+        assert complete_partitions(root) < len(OBJECTS), "the kill must land mid-run"
         out, err = process.communicate(timeout=300)
     finally:
         if process.poll() is None:
-            os.killpg(process.pid, signal.SIGKILL)
+            kill_run(process)
     assert process.returncode == 0, err
     assert_every_row_once(root)
 
