@@ -131,12 +131,12 @@ def read_manifest(path: Path) -> list[ObjectSpec]:
 
 def _classify(text: str, base: Path) -> ObjectSpec:
     """A single path/spec/bundled name (no folder, no manifest) as an ObjectSpec."""
-    from .. import bundled_meshes
+    from .trials import bundled_mesh_paths
 
     candidate = Path(text) if Path(text).is_absolute() else base / text  # absolute: workers run elsewhere
     if not candidate.exists() and _SPEC.match(text):
         return ObjectSpec(safe_id(text.replace(":", "-").replace(",", "-")), text.strip(), "spec")
-    bundled = bundled_meshes()
+    bundled = bundled_mesh_paths()
     if not candidate.exists() and text in bundled:
         candidate = bundled[text]
     return ObjectSpec(safe_id(candidate.stem if candidate.suffix.lower() in MESH_SUFFIXES else candidate.name), str(candidate))

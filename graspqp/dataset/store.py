@@ -23,9 +23,9 @@ import os
 from pathlib import Path
 from typing import Any, Iterator
 
-from ..report import AtomicOutputs, atomic_write
 from .errors import DatasetError
 from .extras import require_pyarrow
+from .trials import atomic_outputs, write_text_atomically
 
 PARTITION_KEY = "object"
 PARTITION_FILE = "part-0.parquet"
@@ -51,7 +51,7 @@ class DatasetStore:
         path = self.partition_path(object_id)
         path.parent.mkdir(parents=True, exist_ok=True)
         table = table.replace_schema_metadata({METADATA_KEY: json.dumps(summary, allow_nan=False, default=str)})
-        with AtomicOutputs() as outputs:
+        with atomic_outputs() as outputs:
             temporary = outputs.reserve(path)
             pa.parquet.write_table(table, temporary, compression="zstd")
             with open(temporary, "rb") as file:
@@ -98,7 +98,7 @@ class DatasetStore:
             raise DatasetError(f"cannot read {self.manifest_path}: {error}", str(self.manifest_path)) from None
 
     def write_manifest(self, manifest: dict[str, Any]) -> None:
-        atomic_write(self.manifest_path, json.dumps(manifest, indent=2, allow_nan=False, default=str) + "\n")
+        write_text_atomically(self.manifest_path, json.dumps(manifest, indent=2, allow_nan=False, default=str) + "\n")
 
     # ------------------------------------------------------------------ lock
 

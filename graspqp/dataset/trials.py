@@ -1,7 +1,8 @@
 """The adapter: the ONE module of graspqp.dataset that calls the rest of graspqp.
 
-Everything the dataset needs from the refinement side goes through the two functions
-here, so that a change of graspqp's public face is re-pointed in one place:
+Everything the dataset needs from the rest of the package (beyond the exceptions, the
+input checks and ``__version__``) goes through the functions here, so that a change of
+graspqp's public face is re-pointed in one place:
 
 - :func:`load_object` — ``graspqp.load_mesh`` (then the manifest's scale) and
   ``graspqp.load_surface`` (repair, offset by the fingertip radius); a mesh that cannot be
@@ -13,6 +14,10 @@ here, so that a change of graspqp's public face is re-pointed in one place:
   chunk (the hand ``graspqp.TwoFingerGripper``, its limits ``graspqp.default_limits``),
   which scores every final grasp (``.closure``, ``.quality``); returns one row dict per trial
   (columns: :mod:`.schema`).
+- :func:`bundled_mesh_paths` — ``graspqp.bundled_meshes`` (names accepted as inputs).
+- :func:`atomic_outputs`, :func:`write_text_atomically` — the report writer's
+  ``AtomicOutputs`` and ``atomic_write`` (temporary file beside the target, then
+  ``os.replace``), used for the partitions and the manifest.
 
 Physics validation hook: :func:`validation_fields` fills the ``validation_*`` columns. It
 returns nulls until ``graspqp.physics.validate`` exists; then it is the one function to
@@ -24,6 +29,7 @@ from __future__ import annotations
 import time
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
@@ -32,6 +38,27 @@ from ..errors import GraspQPError, GraspQPWarning
 from .inputs import ObjectSpec
 from .seeds import trial_seed
 from .settings import DatasetSettings
+
+
+def bundled_mesh_paths() -> dict[str, Path]:
+    """Name -> path of the bundled meshes (``graspqp.bundled_meshes``)."""
+    import graspqp as gq
+
+    return gq.bundled_meshes()
+
+
+def atomic_outputs() -> Any:
+    """A ``graspqp.report.AtomicOutputs``: ``reserve(path)`` a temporary beside it, ``commit()``."""
+    from ..report import AtomicOutputs
+
+    return AtomicOutputs()
+
+
+def write_text_atomically(path: Path, text: str) -> None:
+    """``graspqp.report.atomic_write``: the file is the old one or the new one, never half."""
+    from ..report import atomic_write
+
+    atomic_write(path, text)
 
 
 @dataclass
