@@ -105,45 +105,72 @@ def _summary_line(report: Any) -> str:
             f"{report.wall_time:.1f} s ({report.grasps_per_second:.1f} grasps/s); dataset {report.root}")
 
 
-def run_command(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
-    """Run ``mesh-grasp dataset`` (or print ``--summary``); return the exit code."""
-    from ..cli import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, CommandError
+def _fail(err: TextIO, message: str, code: int) -> int:
+    """One ``mesh-grasp: error:`` line, as the command's own errors look, and the exit code.
+
+    (Not a raised CommandError: under ``python -m graspqp.cli`` that module is ``__main__``,
+    and a CommandError imported from ``graspqp.cli`` would be another class.)
+    """
+    print(f"mesh-grasp: error: {' '.join(message.split())}", file=err)
+    return code
+
+
+def _run(args: argparse.Namespace, argv: Sequence[str], err: TextIO) -> Any:
+    """The run's RunReport, or an exit code for a usage error."""
+    from ..cli import EXIT_USAGE
     from ..errors import InvalidInputError
     from .engines import EngineOptions
+    from .run import run_dataset
+
+    if not args.inputs or args.out is None:
+        return _fail(err, "dataset needs INPUT... and --out DIR (or --summary DIR)", EXIT_USAGE)
+    try:
+        settings = _settings(args)
+        options = EngineOptions(args.engine, args.workers, args.address, args.task, args.retries)
+    except InvalidInputError as error:
+        return _fail(err, str(error), EXIT_USAGE)
+    progress = not args.quiet and hasattr(err, "isatty") and err.isatty()
+    return run_dataset(args.inputs, args.out, settings, options, resume=args.resume, progress=progress,
+                       stream=err, argv=argv)
+
+
+def _print_summary(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    from ..cli import EXIT_OK, EXIT_USAGE
+    from .read import read_summaries
+    from .summary import format_summary
+
+    if args.inputs or args.out is not None:
+        return _fail(err, "--summary DIR prints a dataset's summary: give no INPUT and no --out", EXIT_USAGE)
+    print(format_summary(read_summaries(args.summary)), file=out)
+    return EXIT_OK
+
+
+def run_command(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
+    """Run ``mesh-grasp dataset`` (or print ``--summary``); return the exit code.
+
+    Bad inputs and unusable directories raise a GraspQPError, which the command line shows
+    as one line with exit code 3.
+    """
+    from ..cli import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
     from .errors import ExtraNotInstalled
 
     try:
         if args.summary is not None:
-            if args.inputs or args.out is not None:
-                raise CommandError("--summary DIR prints a dataset's summary: give no INPUT and no --out", EXIT_USAGE)
-            from .read import read_summaries
-            from .summary import format_summary
-
-            print(format_summary(read_summaries(args.summary)), file=out)
-            return EXIT_OK
-        if not args.inputs or args.out is None:
-            raise CommandError("dataset needs INPUT... and --out DIR (or --summary DIR)", EXIT_USAGE)
-        try:
-            settings = _settings(args)
-            options = EngineOptions(args.engine, args.workers, args.address, args.task, args.retries)
-        except InvalidInputError as error:
-            raise CommandError(str(error), EXIT_USAGE) from None
-        from .run import run_dataset
-
-        progress = not args.quiet and hasattr(err, "isatty") and err.isatty()
-        report = run_dataset(args.inputs, args.out, settings, options, resume=args.resume, progress=progress,
-                             stream=err, argv=argv)
+            return _print_summary(args, out, err)
+        report = _run(args, argv, err)
     except ExtraNotInstalled as error:
-        raise CommandError(str(error), EXIT_USAGE) from None
+        return _fail(err, str(error), EXIT_USAGE)
     except KeyboardInterrupt:
-        raise CommandError(f"interrupted; the objects written to {args.out} are complete: continue with the same "
-                           "command and --resume", EXIT_INTERRUPTED) from None
+        return _fail(err, f"interrupted; the objects written to {args.out} are complete: continue with the same "
+                     "command and --resume", EXIT_INTERRUPTED)
+    if isinstance(report, int):
+        return report
     for summary in report.summaries:
         if summary["state"] in ("skipped", "failed") and not args.quiet:
             print(f"mesh-grasp: {summary['state']} {summary['object_id']}: {summary['reason']}", file=err)
     print(_summary_line(report), file=out)
     failed = [summary["object_id"] for summary in report.summaries if summary["state"] == "failed"]
     if failed:
-        raise CommandError(f"{len(failed)} object(s) failed ({', '.join(failed[:5])}); the manifest says why; "
-                           "run again with --resume to retry them", EXIT_INTERNAL)
+        return _fail(err, f"{len(failed)} object(s) failed ({', '.join(failed[:5])}); the manifest says why; "
+                     "run again with --resume to retry them", EXIT_INTERNAL)
     return EXIT_OK

@@ -3,7 +3,8 @@
 A run is started as a real ``mesh-grasp dataset`` process in its own process group
 (:func:`start_run`); :func:`wait_for_partition` waits until it has written an object;
 :func:`kill_run` kills the driver and its workers (a killed job), :func:`pool_workers`
-finds the pool processes to kill one (a killed worker). Linux only (``/proc``).
+finds the pool processes to kill one (a killed worker), :func:`ray_task_workers` the Ray
+workers running a task. Linux only (``/proc``).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Sequence
@@ -54,8 +56,8 @@ def wait_for_partition(out: str | Path, process: subprocess.Popen, timeout: floa
         time.sleep(0.02)
 
 
-def pool_workers(parent: int) -> list[int]:
-    """Pids of the pool processes of the driver ``parent`` (not its resource tracker)."""
+def _processes() -> list[tuple[int, int, str]]:
+    """(pid, parent pid, command line) of every process this user can see."""
     found = []
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
@@ -63,9 +65,19 @@ def pool_workers(parent: int) -> list[int]:
             cmdline = (stat.parent / "cmdline").read_bytes().decode(errors="replace")
         except (OSError, IndexError, ValueError):
             continue
-        if parent_pid == parent and "spawn_main" in cmdline and "resource_tracker" not in cmdline:
-            found.append(int(stat.parent.name))
-    return sorted(found)
+        found.append((int(stat.parent.name), parent_pid, cmdline))
+    return found
+
+
+def pool_workers(parent: int) -> list[int]:
+    """Pids of the pool processes of the driver ``parent`` (not its resource tracker)."""
+    return sorted(pid for pid, parent_pid, cmdline in _processes()
+                  if parent_pid == parent and "spawn_main" in cmdline and "resource_tracker" not in cmdline)
+
+
+def ray_task_workers() -> list[int]:
+    """Pids of Ray workers running a dataset task now (Ray titles them ``ray::run_unit``)."""
+    return sorted(pid for pid, _, cmdline in _processes() if cmdline.startswith("ray::run_unit"))
 
 
 def kill_run(process: subprocess.Popen) -> None:
@@ -75,3 +87,24 @@ def kill_run(process: subprocess.Popen) -> None:
     except ProcessLookupError:
         pass
     process.communicate()
+
+
+def kill_a_ray_task_later(out: str | Path, timeout: float = PARTITION_TIMEOUT) -> list[int]:
+    """Once ``out`` holds a partition, SIGKILL one Ray worker running a task (from a thread).
+
+    Returns the list the killed pid is appended to (empty if no task was running by then).
+    """
+    killed: list[int] = []
+
+    def kill() -> None:
+        deadline = time.monotonic() + timeout
+        while not complete_partitions(out) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        while time.monotonic() < deadline and not killed:
+            for pid in ray_task_workers()[:1]:
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+            time.sleep(0.01)
+
+    threading.Thread(target=kill, daemon=True).start()
+    return killed
