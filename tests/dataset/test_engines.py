@@ -27,3 +27,11 @@ def test_a_local_ray_cluster_writes_the_rows_of_the_reference(inputs, reference,
         ray.shutdown()
     assert report.status == "complete"
     assert comparable_rows(tmp_path / "data") == comparable_rows(reference)
+
+
+def test_resuming_a_complete_dataset_on_a_pool_runs_nothing(reference, inputs, tmp_path: Path) -> None:
+    import shutil
+
+    shutil.copytree(reference, tmp_path / "data")
+    report = run_dataset(inputs, tmp_path / "data", SETTINGS, EngineOptions(workers=2), resume=True)
+    assert (report.status, report.ran, report.reused, report.rows) == ("complete", 0, 5, 0)

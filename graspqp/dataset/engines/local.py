@@ -46,24 +46,48 @@ def _in_process(units: Sequence[WorkUnit]) -> Iterator[UnitResult | UnitFailure]
 
 
 def _one_pool(pending: dict[int, WorkUnit], workers: int) -> Iterator[tuple[int, UnitResult | UnitFailure | None]]:
-    """Run ``pending`` in one pool: (index, outcome), outcome None for a unit lost with a broken pool."""
+    """Run ``pending`` in one pool: (index, outcome), outcome None for a unit lost with a broken pool.
+
+    At most ``2 × workers`` units are in flight, so the driver holds few results at a time.
+    """
     context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(min(workers, len(pending)), mp_context=context, initializer=watch_parent,
                                initargs=(os.getpid(),))
-    finished = False
+    queue = iter(pending.items())
+    futures: dict[Future, int] = {}
+    broken = finished = False
+
+    def refill() -> list[int]:
+        """Submit units until 2 × workers are in flight; return those the broken pool refused."""
+        nonlocal broken
+        refused = []
+        while not broken and len(futures) < 2 * workers:
+            item = next(queue, None)
+            if item is None:
+                break
+            try:
+                futures[pool.submit(run_unit, item[1])] = item[0]
+            except BrokenProcessPool:
+                broken = True
+                refused.append(item[0])
+        return refused
+
     try:
-        futures: dict[Future, int] = {pool.submit(run_unit, unit): index for index, unit in pending.items()}
-        remaining = set(futures)
-        while remaining:
-            done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
+        yield from ((index, None) for index in refill())
+        while futures:
+            done, _ = wait(futures, return_when=FIRST_COMPLETED)
             for future in done:
-                index = futures[future]
+                index = futures.pop(future)
                 try:
                     yield index, future.result()
                 except BrokenProcessPool:
+                    broken = True
                     yield index, None
                 except Exception as error:
                     yield index, UnitFailure(pending[index], f"{type(error).__name__}: {error}")
+            yield from ((index, None) for index in refill())
+        for index, _ in queue:  # never submitted: the pool broke first
+            yield index, None
         finished = True
     finally:
         if not finished:
@@ -81,7 +105,9 @@ def run_locally(units: Sequence[WorkUnit], options: EngineOptions) -> Iterator[U
         yield from _in_process(units)
         return
     pending = dict(enumerate(units))
-    for attempt in range(options.retries + 1):
+    for _ in range(options.retries + 1):
+        if not pending:
+            return
         lost: dict[int, WorkUnit] = {}
         for index, outcome in _one_pool(pending, workers):
             if outcome is None:
@@ -89,7 +115,5 @@ def run_locally(units: Sequence[WorkUnit], options: EngineOptions) -> Iterator[U
             else:
                 yield outcome
         pending = lost
-        if not pending:
-            return
     for unit in pending.values():
         yield UnitFailure(unit, f"a worker process died {options.retries + 1} times while this object was running")
