@@ -76,6 +76,7 @@ _LAZY = {
     # refine_hand(_batch): deprecated wrappers of refine(_batch)(..., hand=...), kept for one release.
     **{name: "refinement" for name in ("QPStepper", "refine_hand", "refine_hand_batch")},
     **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
+    **{name: "dataset" for name in ("DatasetSettings", "read_dataset", "run_dataset")},
 }
 
 

@@ -48,7 +48,7 @@ DEFAULT_FINGER_RADIUS = 0.01
 DEFAULT_MU = DEFAULT_CLOSURE.mu
 DEFAULT_TRIALS = 5
 #: The subcommands, each run by ``graspqp.app.commands.<name>.run`` (imported only when it runs).
-COMMANDS = ("refine", "check", "solvers", "bench")
+COMMANDS = ("refine", "check", "solvers", "bench", "dataset")
 
 EXAMPLES = """examples:
   mesh-grasp refine                                   5 grasps on the towel roll
@@ -203,6 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_check(commands)
     _add_solvers(commands)
     _add_bench(commands)
+    from .dataset_parser import add_dataset_parser  # argparse only: pyarrow and ray load when it runs
+
+    add_dataset_parser(commands)
     return parser
 
 

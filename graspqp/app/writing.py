@@ -10,11 +10,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+
+from ..atomic import AtomicOutputs, atomic_write  # noqa: F401  (re-exported: the report writers use them)
 
 __all__ = ["jsonable", "dump_report", "atomic_write", "AtomicOutputs"]
 
@@ -57,64 +58,3 @@ def _format(value: Any, indent: int) -> str:
 def dump_report(report: Mapping[str, Any]) -> str:
     """The report as strict JSON text (no NaN or inf), with a final newline."""
     return _format(jsonable(report), 0) + "\n"
-
-
-def _default_file_mode() -> int:
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
-
-
-def _temporary_beside(path: Path) -> Path:
-    handle, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(handle)
-    return Path(name)
-
-
-class AtomicOutputs:
-    """Output files that appear together, complete, or not at all.
-
-    ``reserve(path)`` returns a temporary path in the same directory (so the final
-    ``os.replace`` is atomic on one file system); write there. ``commit()`` moves every
-    temporary file to its destination; leaving the ``with`` block without committing (an
-    error, Ctrl-C) deletes them, so a failed run leaves no partial output behind.
-    """
-
-    def __init__(self) -> None:
-        self._pending: list[tuple[Path, Path]] = []
-
-    def reserve(self, path: str | os.PathLike[str]) -> Path:
-        destination = Path(path)
-        temporary = _temporary_beside(destination)
-        self._pending.append((temporary, destination))
-        return temporary
-
-    def commit(self) -> None:
-        mode = _default_file_mode()
-        for temporary, destination in self._pending:
-            os.chmod(temporary, mode)  # mkstemp makes 0600 files; give the usual umask-based mode
-            os.replace(temporary, destination)
-        self._pending.clear()
-
-    def discard(self) -> None:
-        for temporary, _ in self._pending:
-            try:
-                temporary.unlink()
-            except FileNotFoundError:
-                pass
-        self._pending.clear()
-
-    def __enter__(self) -> "AtomicOutputs":
-        return self
-
-    def __exit__(self, *exc_info: Any) -> None:
-        self.discard()
-
-
-def atomic_write(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and ``os.replace`` (never half-written)."""
-    with AtomicOutputs() as outputs:
-        temporary = outputs.reserve(path)
-        temporary.write_text(text, encoding="utf-8")
-        outputs.commit()
-
