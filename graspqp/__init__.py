@@ -71,7 +71,9 @@ _LAZY = {
         )
     },
     **{name: "step" for name in ("QPStepper", "StepSettings", "build_step", "refine_hand", "refine_hand_batch", "solve_step")},
-    **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
+    **{name: "geometry.meshes" for name in ("bundled_meshes", "load_mesh")},
+    **{name: "geometry.repair" for name in ("repair_mesh",)},
+    **{name: "surfaces.load" for name in ("load_surface", "parse_spec")},
 }
 
 

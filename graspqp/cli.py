@@ -158,7 +158,7 @@ def _reported_warnings(stream: TextIO, collected: list[str]) -> Iterator[None]:
 
 
 def _default_object() -> str:
-    from .objects import bundled_meshes
+    from .geometry.meshes import bundled_meshes
 
     return DEFAULT_OBJECT if DEFAULT_OBJECT in bundled_meshes() else DEFAULT_ANALYTIC_OBJECT
 
@@ -169,7 +169,8 @@ def load_object(text: str, finger_radius: float, stream: TextIO = sys.stderr) ->
     Raises:
         CommandError: EXIT_INPUT for a bad spec or an unusable mesh.
     """
-    from .objects import bundled_meshes, load_surface
+    from .geometry.meshes import bundled_meshes
+    from .surfaces.load import load_surface
 
     repairs: list[str] = []
     try:
@@ -889,7 +890,7 @@ def _epilog(examples: bool = False) -> str:
 
 
 def _object_help() -> str:
-    from .objects import bundled_meshes
+    from .geometry.meshes import bundled_meshes
 
     names = ", ".join(bundled_meshes()) or "none installed"
     return (

@@ -18,7 +18,7 @@ from graspqp.limits import (
     TablePlane,
     default_limits,
 )
-from graspqp.limits.collision import convex_pieces
+from graspqp.geometry.meshes import convex_pieces
 from graspqp.surfaces import Box, Cylinder, Ellipsoid, Sphere
 
 RHO = 0.0125

@@ -10,7 +10,7 @@ import pytest
 import trimesh
 
 from graspqp.errors import GraspQPWarning, InvalidInputError, MeshError, UnknownNameError
-from graspqp.objects import bundled_meshes, load_mesh, load_surface, parse_spec, repair_mesh
+from graspqp import bundled_meshes, load_mesh, load_surface, parse_spec, repair_mesh
 from graspqp.surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere
 
 RHO = 0.01

@@ -45,7 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validate import as_positive, as_vector
 from ..errors import InvalidInputError, UnknownNameError
-from ._rotation import cross_matrix, exp_so3, log_so3, rotation_matrix, rotation_vector
+from ..geometry.rotation import cross_matrix, exp_so3, log_so3, rotation_matrix, rotation_vector
 from .base import Body, Hand
 
 __all__ = ["TwoFingerGripper"]

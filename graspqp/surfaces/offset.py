@@ -29,7 +29,9 @@ vertices): K = 0. A vertex with a reflex incident edge whose normal cone still h
 interior (tested with its pseudonormal) keeps K = I/rho: S_rho there really is a sphere.
 Flat edges and vertices (coplanar faces, like a box face's diagonal or a cylinder cap's
 centre) give K = 0; a vertex in the middle of a straight convex crease gives the crease's
-cylinder. A feature counts as flat below ``FLAT_ANGLE`` radians between normals.
+cylinder. A feature counts as flat below 1e-6 rad between normals
+(:data:`~graspqp.surfaces.offset_tables.FLAT_ANGLE`; the tables are built in
+:mod:`graspqp.surfaces.offset_tables`).
 
 Inside/outside. python-fcl returns *unsigned* distances (inside points get a positive
 distance to the nearest triangle). The sign is taken from the angle-weighted pseudonormal
@@ -75,23 +77,13 @@ from .._linalg import cross, dot, norm
 from .._validate import as_positive
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
 from .base import Surface, SurfacePoint
+from .offset_tables import KIND_FLAT, KIND_SPHERE, build_offset_tables
 
 __all__ = ["OffsetSurface"]
-
-# Normals closer than this angle (radians) count as parallel: the edge or vertex is flat.
-FLAT_ANGLE = 1e-6
-
-# Feature kinds: how S_rho curves over the feature (see the module docstring).
-_KIND_FLAT = 0  # K = 0
-_KIND_LINE = 1  # K = (1/rho)(I - e eᵀ) in the tangent plane: a cylinder about axis e
-_KIND_SPHERE = 2  # K = I / rho
 
 # Regions of a triangle (v0, v1, v2) holding its closest point: 0 = face interior,
 # 1..3 = edges (v0 v1), (v1 v2), (v2 v0), 4..6 = vertices v0, v1, v2.
 _FACE_REGION = 0
-
-# Width of a face row of OffsetSurface's table (see _build_tables).
-_ROW_WIDTH = 36
 
 # What a closest-triangle search returns: face, its table row, closest point, region, and
 # the number of walk moves it took.
@@ -158,25 +150,12 @@ def _snap_region(px: float, py: float, pz: float, row: list[float], tolerance: f
     return _FACE_REGION
 
 
-def _sum_rows(index: NDArray[np.int64], values: NDArray[np.float64], count: int) -> NDArray[np.float64]:
-    """(count, C) sums of the rows of ``values`` (M, C) grouped by ``index`` (M,)."""
-    return np.stack([np.bincount(index, weights=values[:, j], minlength=count) for j in range(values.shape[1])], axis=1)
-
-
-def _unit_rows(vectors: NDArray[np.float64], fallback: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Normalize rows, replacing (near) zero rows by the matching ``fallback`` rows."""
-    length = norm(vectors)
-    small = length < 1e-300
-    safe = np.where(small, 1.0, length)
-    return np.where(small[:, None], fallback, vectors / safe[:, None])
-
-
 class OffsetSurface(Surface):
     """The offset surface S_rho of a triangle mesh, rho = ``radius`` (the fingertip radius).
 
     Args:
         mesh: a ``trimesh.Trimesh`` in metres with outward winding (use
-            :func:`graspqp.objects.repair_mesh` on scans first).
+            :func:`graspqp.repair_mesh` on scans first).
         radius: fingertip radius rho > 0, in metres.
         max_walk: the most triangle-to-triangle moves a warm-started query makes before it
             falls back to the BVH (convex meshes only).
@@ -205,13 +184,13 @@ class OffsetSurface(Surface):
         if isinstance(mesh, trimesh.Scene):
             raise MeshError(
                 "OffsetSurface needs one trimesh.Trimesh, got a trimesh.Scene; "
-                "load it with graspqp.objects.load_mesh, which concatenates the scene",
+                "load it with graspqp.load_mesh, which concatenates the scene",
                 None,
             )
         if not isinstance(mesh, trimesh.Trimesh):
             raise InvalidInputError(
                 f"mesh must be a trimesh.Trimesh, got {type(mesh).__name__}; for a file or a "
-                "spec string use graspqp.objects.load_surface",
+                "spec string use graspqp.load_surface",
                 "mesh",
             )
         self.fingertip_radius = as_positive(radius, "radius")
@@ -230,18 +209,22 @@ class OffsetSurface(Surface):
         self.mesh = mesh
         self.is_watertight = bool(mesh.is_watertight)
         self.is_convex = bool(mesh.is_convex)
-        self._build_tables(vertices, faces, name)
+        tables = build_offset_tables(vertices, faces, self.is_convex, name)
+        self._scale = tables.scale
+        self._face_table, self._feature_table = tables.face_table, tables.feature_table
+        self._vertex_dirs, self._vertex_faces = tables.vertex_dirs, tables.vertex_faces
+        self.reflex_edge_count = tables.reflex_edge_count
         if self.is_watertight and float(mesh.volume) < 0.0:
             raise MeshError(
                 "the mesh is closed but wound inside out (negative volume), so its normals point "
-                "inwards; fix it with graspqp.objects.repair_mesh(mesh)",
+                "inwards; fix it with graspqp.repair_mesh(mesh)",
                 name,
             )
         if not self.is_watertight:
             warnings.warn(
                 "OffsetSurface of a mesh that is not watertight: inside/outside (the sign of "
                 "distance) only means 'behind / in front of the nearest face'; "
-                "graspqp.objects.repair_mesh can often close it",
+                "graspqp.repair_mesh can often close it",
                 GraspQPWarning,
                 stacklevel=2,
             )
@@ -249,170 +232,6 @@ class OffsetSurface(Surface):
         self.stats = {"queries": 0, "warm": 0, "walk_moves": 0, "bvh": 0, "fallback": 0}
 
     # ------------------------------------------------------------------ set-up
-
-    def _build_tables(self, vertices: NDArray[np.float64], faces: NDArray[np.int64], name: str | None) -> None:
-        """Per-face, per-edge and per-vertex tables the scalar query reads row by row."""
-        face_count = faces.shape[0]
-        vertex_count = vertices.shape[0]
-        a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
-        ab, ac = b - a, c - a
-        area_normal = cross(ab, ac)
-        double_area = norm(area_normal)
-        scale = float(np.max(np.ptp(vertices, axis=0)))
-        if scale <= 0.0:
-            raise MeshError("the mesh has zero size (all vertices coincide)", name)
-        self._scale = scale
-        degenerate = double_area <= 1e-12 * scale * scale
-        if np.any(degenerate):
-            raise MeshError(
-                f"the mesh has {int(degenerate.sum())} zero-area (degenerate) triangles, e.g. face "
-                f"{int(np.argmax(degenerate))}; remove them with graspqp.objects.repair_mesh(mesh)",
-                name,
-            )
-        normals = area_normal / double_area[:, None]
-        self._face_normals = normals
-
-        # Edges: slot (f, k) is the directed edge (v_k, v_{k+1}) of face f.
-        directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)
-        low, high = np.minimum(directed[:, 0], directed[:, 1]), np.maximum(directed[:, 0], directed[:, 1])
-        keys, edge_of_slot, edge_use = np.unique(low * vertex_count + high, return_inverse=True, return_counts=True)
-        edges = np.stack([keys // vertex_count, keys % vertex_count], axis=1)
-        edge_of_slot = edge_of_slot.reshape(-1)
-        edge_count = edges.shape[0]
-        slot_face = np.repeat(np.arange(face_count), 3)
-        slot_k = np.tile(np.arange(3), face_count)
-        # The face across each slot's edge: -1 on a boundary edge, -2 on a non-manifold one.
-        order = np.argsort(edge_of_slot, kind="stable")
-        first_slot = np.zeros(edge_count, dtype=np.int64)
-        np.cumsum(edge_use[:-1], out=first_slot[1:])
-        across = np.full(3 * face_count, -1, dtype=np.int64)
-        manifold = edge_use == 2
-        s0 = order[first_slot[manifold]]
-        s1 = order[first_slot[manifold] + 1]
-        across[s0] = slot_face[s1]
-        across[s1] = slot_face[s0]
-        across[edge_use[edge_of_slot] > 2] = -2
-
-        # Edge directions, pseudonormals and convexity.
-        edge_vector = vertices[edges[:, 1]] - vertices[edges[:, 0]]
-        edge_dir = edge_vector / norm(edge_vector)[:, None]
-        normal_sum = _sum_rows(edge_of_slot, normals[slot_face], edge_count)
-        first_face = slot_face[order[first_slot]]
-        edge_pseudonormal = _unit_rows(normal_sum, normals[first_face])
-        # For manifold edges: angle between the two normals, and reflex test with the
-        # opposite vertex of the neighbour (above the face's plane = reflex).
-        f0, f1 = slot_face[s0], slot_face[s1]
-        n0, n1 = normals[f0], normals[f1]
-        angle = np.arctan2(norm(cross(n0, n1)), dot(n0, n1))
-        opposite1 = vertices[faces[f1, (slot_k[s1] + 2) % 3]]
-        height = dot(n0, opposite1 - vertices[faces[f0, slot_k[s0]]])
-        flat = angle < FLAT_ANGLE
-        reflex = ~flat & (height > 0.0)
-        edge_kind = np.full(edge_count, _KIND_LINE, dtype=np.int64)  # boundary edges: half-cylinders
-        manifold_ids = np.flatnonzero(manifold)
-        edge_kind[manifold_ids[flat | reflex]] = _KIND_FLAT
-        edge_kind[edge_use > 2] = _KIND_FLAT
-        edge_reflex = np.zeros(edge_count, dtype=bool)
-        edge_reflex[manifold_ids[reflex]] = True
-        edge_reflex[edge_use > 2] = True
-        self._reflex_edge_count = int(edge_reflex.sum())
-
-        # Vertices: angle-weighted pseudonormals, rank of the incident normals, convexity.
-        corner_angle = np.empty((face_count, 3))
-        for k in range(3):
-            e1 = vertices[faces[:, (k + 1) % 3]] - vertices[faces[:, k]]
-            e2 = vertices[faces[:, (k + 2) % 3]] - vertices[faces[:, k]]
-            corner_angle[:, k] = np.arctan2(norm(cross(e1, e2)), dot(e1, e2))
-        corners = faces.reshape(-1)
-        weighted = _sum_rows(corners, (corner_angle[:, :, None] * normals[:, None, :]).reshape(-1, 3), vertex_count)
-        products = (normals[:, :, None] * normals[:, None, :]).reshape(face_count, 9)
-        outer = _sum_rows(corners, np.repeat(products, 3, axis=0), vertex_count).reshape(vertex_count, 3, 3)
-        used = np.zeros(vertex_count, dtype=bool)
-        used[faces.reshape(-1)] = True
-        vertex_pseudonormal = _unit_rows(weighted, np.tile([0.0, 0.0, 1.0], (vertex_count, 1)))
-        eigenvalues, eigenvectors = np.linalg.eigh(outer)
-        top = np.maximum(eigenvalues[:, 2], 1e-300)
-        rank = 1 + (eigenvalues[:, 1] > FLAT_ANGLE**2 * top) + (eigenvalues[:, 0] > FLAT_ANGLE**2 * top)
-        vertex_reflex = np.zeros(vertex_count, dtype=bool)
-        vertex_reflex[edges[edge_reflex].reshape(-1)] = True
-        # Interior test of the outer normal cone for non-convex vertices: ñ·(w − v) < 0 for
-        # every neighbour w.
-        both = np.concatenate([edges, edges[:, ::-1]])
-        toward = vertices[both[:, 1]] - vertices[both[:, 0]]
-        along = dot(vertex_pseudonormal[both[:, 0]], toward) / norm(toward)
-        cone_blocked = np.zeros(vertex_count, dtype=bool)
-        cone_blocked[both[along >= -FLAT_ANGLE, 0]] = True
-        vertex_kind = np.where(rank == 3, _KIND_SPHERE, np.where(rank == 2, _KIND_LINE, _KIND_FLAT))
-        vertex_kind = np.where(vertex_reflex, np.where(cone_blocked, _KIND_FLAT, _KIND_SPHERE), vertex_kind)
-        vertex_kind[~used] = _KIND_FLAT
-        vertex_axis = eigenvectors[:, :, 0]  # null direction of the normals, for rank 2
-
-        # Feature table: faces, then edges, then vertices; row = (pseudonormal, kind, axis).
-        feature_table = np.zeros((face_count + edge_count + vertex_count, 7))
-        feature_table[:face_count, :3] = normals
-        feature_table[face_count : face_count + edge_count, :3] = edge_pseudonormal
-        feature_table[face_count : face_count + edge_count, 3] = edge_kind
-        feature_table[face_count : face_count + edge_count, 4:] = edge_dir
-        feature_table[face_count + edge_count :, :3] = vertex_pseudonormal
-        feature_table[face_count + edge_count :, 3] = vertex_kind
-        feature_table[face_count + edge_count :, 4:] = vertex_axis
-        self._feature_table = feature_table
-        self._edge_base = face_count
-        self._vertex_base = face_count + edge_count
-
-        # One row per face, read with a single .tolist() per visited triangle (integers are
-        # exact in float64): 0:12 geometry for the point-triangle kernel, 12:15 normal,
-        # 15:24 the walk's edge directions u (into the neighbour across each edge, in its
-        # plane), 24:30 feature ids of regions 1..6, 30:33 the faces across edges 0..2
-        # (-1 boundary, -2 non-manifold), 33:36 the vertex ids.
-        face_table = np.zeros((face_count, _ROW_WIDTH))
-        face_table[:, 0:3] = a
-        face_table[:, 3:6] = ab
-        face_table[:, 6:9] = ac
-        face_table[:, 9] = dot(ab, ab)
-        face_table[:, 10] = dot(ab, ac)
-        face_table[:, 11] = dot(ac, ac)
-        face_table[:, 12:15] = normals
-        neighbour = across.clip(min=0)
-        slot_dir = vertices[directed[:, 1]] - vertices[directed[:, 0]]
-        into = cross(normals[neighbour], slot_dir)
-        opposite = vertices[faces[neighbour]]  # (S, 3, 3): the neighbour's three vertices
-        # The neighbour's vertex not on this edge decides the sign of u.
-        lone = np.where(
-            (faces[neighbour] != directed[:, :1]) & (faces[neighbour] != directed[:, 1:]), True, False
-        )
-        lone_vertex = opposite[np.arange(3 * face_count), np.argmax(lone, axis=1)]
-        sign = np.sign(dot(into, lone_vertex - vertices[directed[:, 0]]))
-        into = into * np.where(sign == 0, 1.0, sign)[:, None]
-        into = _unit_rows(into, np.zeros((3 * face_count, 3)))
-        face_table[:, 15:24] = into.reshape(face_count, 9)
-        face_table[:, 24:27] = face_count + edge_of_slot.reshape(face_count, 3)
-        face_table[:, 27:30] = face_count + edge_count + faces
-        face_table[:, 30:33] = across.reshape(face_count, 3)
-        face_table[:, 33:36] = faces
-        self._face_table = face_table
-
-        # Vertex neighbours for the walk (convex meshes only): unit directions to each
-        # neighbour, padded with zeros, and a face holding each of those edges.
-        self._vertex_dirs: NDArray[np.float64] | None = None
-        self._vertex_faces: NDArray[np.int64] | None = None
-        if self.is_convex:
-            source = both[:, 0]
-            order_v = np.argsort(source, kind="stable")
-            degree = np.bincount(source, minlength=vertex_count)
-            width = int(degree.max())
-            if vertex_count * width <= 20_000_000:
-                start = np.zeros(vertex_count, dtype=np.int64)
-                np.cumsum(degree[:-1], out=start[1:])
-                sorted_source = source[order_v]
-                column = np.arange(order_v.size) - start[sorted_source]
-                dirs = np.zeros((vertex_count, width, 3))
-                dirs[sorted_source, column] = (toward / norm(toward)[:, None])[order_v]
-                edge_face = np.concatenate([first_face, first_face])[order_v]
-                holders = np.zeros((vertex_count, width), dtype=np.int64)
-                holders[sorted_source, column] = edge_face
-                self._vertex_dirs = dirs.reshape(vertex_count, 3 * width)
-                self._vertex_faces = holders
 
     def _build_bvh(self, vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> None:
         import fcl
@@ -560,9 +379,9 @@ class OffsetSurface(Surface):
             length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
             t1x, t1y, t1z = t1x / length, t1y / length, t1z / length
             t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
-            if kind == _KIND_FLAT:
+            if kind == KIND_FLAT:
                 k11 = k12 = k22 = 0.0
-            elif kind == _KIND_SPHERE:
+            elif kind == KIND_SPHERE:
                 k11, k12, k22 = inverse_rho, 0.0, inverse_rho
             else:
                 e1 = ex * t1x + ey * t1y + ez * t1z
