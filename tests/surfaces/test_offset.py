@@ -17,7 +17,7 @@ from graspqp.errors import GraspQPWarning, InvalidInputError, MeshError
 from graspqp.surfaces import Box, Cylinder, OffsetSurface, Sphere, tangent_frame
 
 RHO = 0.01
-MESHES = Path(__file__).resolve().parent.parent / "meshes"
+MESHES = Path(__file__).resolve().parents[2] / "meshes"
 TIGHT = 1e-9
 
 
@@ -381,19 +381,16 @@ def test_bvh_answer_is_rechecked(monkeypatch, icosphere):
     points = np.random.default_rng(14).normal(size=(20, 3)) * 0.08
     expected = mesh.query(points)
 
-    real = mesh._fcl
+    import fcl
 
-    class WrongFCL:
-        DistanceResult = real.DistanceResult
+    real_distance = fcl.distance
 
-        @staticmethod
-        def distance(first, second, request, result):
-            real.distance(first, second, request, result)
-            reported = result.min_distance
-            result.b1 = (result.b1 + 7) % len(mesh.mesh.faces)
-            return reported
+    def wrong_distance(first, second, request, result):
+        reported = real_distance(first, second, request, result)
+        result.b1 = (result.b1 + 7) % len(mesh.mesh.faces)
+        return reported
 
-    monkeypatch.setattr(mesh, "_fcl", WrongFCL)
+    monkeypatch.setattr(fcl, "distance", wrong_distance)
     before = mesh.stats["fallback"]
     got = mesh.query(points)
     assert mesh.stats["fallback"] - before == 20

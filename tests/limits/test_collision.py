@@ -1,115 +1,19 @@
-"""Limits: exact rows, clipping, collision distances and their gradients against finite differences."""
+"""Collision limits and their obstacles: distances, rows and gradients against finite differences."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import trimesh
+from conftest import finite_difference_jacobian
 
 from graspqp.errors import InvalidInputError
-from graspqp.hands import FreeContacts, TwoFingerGripper
-from graspqp.limits import (
-    ApertureLimit,
-    CollisionLimit,
-    Constraint,
-    JointLimit,
-    ObjectObstacle,
-    StepLimit,
-    TablePlane,
-    default_limits,
-)
 from graspqp.geometry.meshes import convex_pieces
-from graspqp.surfaces import Box, Cylinder, Ellipsoid, Sphere
+from graspqp.hands import TwoFingerGripper
+from graspqp.limits import CollisionLimit, ObjectObstacle, TablePlane
+from graspqp.surfaces import Box, Ellipsoid, Sphere
 
-RHO = 0.0125
-
-
-def towel_roll() -> Cylinder:
-    return Cylinder(0.05, 0.20, RHO, center=(0.0, 0.0, 0.10))
-
-
-def side_grasp(gripper: TwoFingerGripper, height: float = 0.1, approach=(0.0, -1.0, 0.0)) -> np.ndarray:
-    r = 0.05 + RHO
-    return gripper.from_contacts([r, 0.0, height], [-r, 0.0, height], approach=approach)
-
-
-# --------------------------------------------------------------------------- joint and step limits
-
-
-def test_joint_limit_rows_are_the_scaled_bounds():
-    gripper = TwoFingerGripper(workspace=([-1.0, -1.0, 0.0], [1.0, 1.0, 2.0]))
-    q = gripper.configuration([0.2, -0.3, 0.5], np.zeros(3), 0.05)
-    constraint = JointLimit(gain=0.5).compute(gripper, q)
-    rows = dict(zip(constraint.labels, zip(constraint.G, constraint.h)))
-    low, high = gripper.aperture_range
-    assert rows["joint:aperture:max"][1] == pytest.approx(0.5 * (high - 0.05))
-    assert rows["joint:aperture:min"][1] == pytest.approx(0.5 * (0.05 - low))
-    assert rows["joint:z:min"][1] == pytest.approx(0.25)
-    assert np.array_equal(rows["joint:x:max"][0], np.eye(7)[0])
-    assert np.array_equal(rows["joint:x:min"][0], -np.eye(7)[0])
-    # Rotations are unbounded: no rows for them.
-    assert not any(label.startswith("joint:w") for label in constraint.labels)
-    assert not constraint.softenable.any()
-
-
-def test_joint_limit_outside_bounds_keeps_zero_step_feasible():
-    gripper = TwoFingerGripper()
-    low, _ = gripper.aperture_range
-    q = gripper.configuration([0, 0, 0], np.zeros(3), low)
-    q[6] = low - 0.01  # already closed too far (e.g. a bad start)
-    constraint = JointLimit().compute(gripper, q)
-    assert np.all(constraint.h >= 0)
-    index = constraint.labels.index("joint:aperture:min")
-    assert constraint.h[index] == 0.0  # may not close further, not forced to open
-
-
-def test_joint_limit_rejects_bad_gain():
-    with pytest.raises(InvalidInputError):
-        JointLimit(gain=1.5)
-    with pytest.raises(InvalidInputError):
-        JointLimit(gain=0.0)
-
-
-def test_step_limit_uses_lengths_and_angles():
-    gripper = TwoFingerGripper()
-    limit = StepLimit(length=0.01, angle=0.1)
-    assert np.allclose(limit.bounds(gripper), [0.01] * 3 + [0.1] * 3 + [0.01])
-    constraint = limit.compute(gripper, side_grasp(gripper))
-    assert constraint.rows == 14
-    dq = np.array([0.01, -0.01, 0.0, 0.1, -0.1, 0.0, 0.01])
-    assert np.all(constraint.G @ dq <= constraint.h + 1e-15)
-    assert np.any(constraint.G @ (1.01 * dq) > constraint.h)
-    assert np.allclose(StepLimit(0.3).bounds(FreeContacts(2)), 0.3)
-    with pytest.raises(InvalidInputError, match="entries"):
-        StepLimit([0.1, 0.2]).bounds(gripper)
-    with pytest.raises(InvalidInputError):
-        StepLimit(-1.0)
-
-
-# --------------------------------------------------------------------------- aperture
-
-
-def test_aperture_limit_rows_linearize_the_aperture():
-    hand = FreeContacts(2, aperture_range=(0.02, 0.1))
-    q = np.array([0.0, 0.0, 0.0, 0.06, 0.0, 0.0])
-    constraint = ApertureLimit().compute(hand, q)
-    assert constraint.labels == ("aperture:max", "aperture:min")
-    assert np.allclose(constraint.h, [0.04, 0.04])
-    assert np.allclose(constraint.G[0], [-1, 0, 0, 1, 0, 0])
-    assert constraint.softenable.all()
-    # The rows are exact along the line between the fingertips.
-    dq = np.array([-0.01, 0, 0, 0.01, 0, 0])
-    assert hand.aperture(hand.integrate(q, dq)) == pytest.approx(hand.aperture(q) + constraint.G[0] @ dq)
-
-
-def test_aperture_limit_needs_a_range():
-    with pytest.raises(InvalidInputError, match="aperture range"):
-        ApertureLimit().compute(FreeContacts(2), np.arange(6.0))
-    with pytest.raises(InvalidInputError):
-        ApertureLimit((0.2, 0.1))
-
-
-# --------------------------------------------------------------------------- collision
+from . import RHO, side_grasp, towel_roll
 
 
 def distance_of(obstacle, gripper, q, name):
@@ -118,9 +22,8 @@ def distance_of(obstacle, gripper, q, name):
 
 
 def numeric_gradient(function, hand, q, eps=1e-6):
-    return np.array(
-        [(function(hand.integrate(q, eps * e)) - function(hand.integrate(q, -eps * e))) / (2 * eps) for e in np.eye(hand.dof)]
-    )
+    """(dof,) central differences of a scalar function of q along the hand's tangent directions."""
+    return finite_difference_jacobian(function, q, dimension=hand.dof, step=hand.integrate, eps=eps)[0]
 
 
 @pytest.mark.parametrize(
@@ -304,26 +207,3 @@ def test_collision_limit_settings_are_checked():
         ObjectObstacle("a cylinder")
     with pytest.raises(InvalidInputError):
         TablePlane(watches=("elbow",))
-
-
-def test_constraint_validation_and_stack():
-    with pytest.raises(InvalidInputError):
-        Constraint(np.zeros((2, 3)), np.zeros(3), ("a", "b"))
-    first = Constraint(np.eye(2), np.ones(2), ("a:1", "a:2"))
-    second = Constraint(-np.eye(2)[:1], np.zeros(1), ("b:1",), [True])
-    stacked = Constraint.stack([first, second], 2)
-    assert stacked.rows == 3 and stacked.labels == ("a:1", "a:2", "b:1")
-    assert stacked.softenable.tolist() == [False, False, True]
-    assert np.allclose(stacked.violation(np.array([2.0, -1.0])), [1.0, 0.0, 0.0])
-    assert Constraint.stack([], 4).G.shape == (0, 4)
-
-
-def test_default_limits():
-    gripper = TwoFingerGripper()
-    limits = default_limits(gripper, towel_roll(), table_height=0.0)
-    kinds = [type(limit).__name__ for limit in limits]
-    assert kinds == ["JointLimit", "StepLimit", "CollisionLimit"]
-    assert [type(o).__name__ for o in limits[2].obstacles] == ["ObjectObstacle", "TablePlane"]
-    free = default_limits(FreeContacts(2, aperture_range=(0.0, 0.1)), towel_roll())
-    assert [type(limit).__name__ for limit in free] == ["JointLimit", "StepLimit", "ApertureLimit"]
-    assert len(default_limits(gripper, towel_roll(), 0.0, collisions=False)) == 2

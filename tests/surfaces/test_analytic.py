@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from conftest import finite_difference_jacobian
 
 import graspqp as gq
-from graspqp.surfaces.base import tangent_frame
+
 
 SURFACES = {
     "sphere": gq.Sphere(0.5, center=(0.1, -0.2, 0.3)),
@@ -79,11 +78,17 @@ def test_curvature_matches_finite_differences_of_the_normal(name: str) -> None:
     """∂n̂/∂u = (t₁, t₂) K, checked by central differences along each tangent."""
     surface = SURFACES[name]
     query = surface.query(surface.sample(400, rng=6))
-    step = 1e-6 * surface.characteristic_length
-    for column, tangent in enumerate((query.tangent1, query.tangent2)):
-        plus = surface.query(query.point + step * tangent).normal
-        minus = surface.query(query.point - step * tangent).normal
-        derivative = (plus - minus) / (2 * step)
+    tangents = (query.tangent1, query.tangent2)
+    # All samples at once: x ⊕ δ moves every point by δ₁ t₁ + δ₂ t₂ along its own tangents.
+    jacobian = finite_difference_jacobian(
+        lambda points: surface.query(points).normal,
+        query.point,
+        dimension=2,
+        step=lambda points, delta: points + delta[0] * tangents[0] + delta[1] * tangents[1],
+        eps=1e-6 * surface.characteristic_length,
+    )
+    for column in range(2):
+        derivative = jacobian[:, column].reshape(-1, 3)
         predicted = query.tangents @ query.curvature[:, :, column : column + 1]
         error = np.linalg.norm(derivative - predicted[..., 0], axis=1)
         scale = np.max(np.abs(query.curvature)) + 1.0 / surface.characteristic_length
@@ -155,16 +160,6 @@ def test_ellipsoid_sampling_is_area_uniform() -> None:
     assert tips < 0.08
 
 
-@given(st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 1e-3))
-@settings(max_examples=200, deadline=None)
-def test_tangent_frame_property(vector: list[float]) -> None:
-    normal = np.asarray(vector) / np.linalg.norm(vector)
-    tangent1, tangent2 = tangent_frame(normal[None])
-    frame = np.stack([tangent1[0], tangent2[0], normal], axis=1)
-    assert np.allclose(frame.T @ frame, np.eye(3), atol=1e-12)
-    assert np.isclose(np.linalg.det(frame), 1.0)
-
-
 @pytest.mark.parametrize(
     "make",
     [
@@ -184,17 +179,3 @@ def test_bad_shape_parameters_raise_package_error(make) -> None:
     with pytest.raises(gq.InvalidInputError) as info:
         make()
     assert str(info.value)
-
-
-@pytest.mark.parametrize(
-    "points, fragment",
-    [
-        ([[np.nan, 0.0, 0.0]], "NaN"),
-        ([[0.0, 0.0]], "shape"),
-        (np.zeros((2, 2, 3)), "shape"),
-        ("abc", "numeric"),
-    ],
-)
-def test_bad_query_points(points, fragment: str) -> None:
-    with pytest.raises(gq.InvalidInputError, match=fragment):
-        SURFACES["ellipsoid"].query(points)
