@@ -9,7 +9,9 @@ For a solid O and a point x, with p the closest point of O's boundary:
 
 * signed distance d(x) = ±‖x − p‖, positive outside O, negative inside;
 * outward normal n̂ = ∇d(x) (the direction in which d increases), so x = p + d n̂;
-* Hessian H(x) = ∇²d(x) = ∂n̂/∂x, symmetric with H n̂ = 0. At a point at distance d from a
+* Hessian H(x) = ∇²d(x) = ∂n̂/∂x, symmetric with H n̂ = 0 (defined off the medial set,
+  where two boundary points tie, and off the seams where the boundary's curvature jumps:
+  there either side's value is returned). At a point at distance d from a
   boundary point with shape operator S (in the tangent plane), H = S (I + d S)⁻¹: its
   tangent-plane restriction is the shape operator of the level set {d = d(x)}, which is
   what an offset surface's curvature is.
@@ -272,8 +274,8 @@ class CylinderSolid(Solid):
         c0, c1, c2 = self._c
         o0, o1, o2 = x[0] - c0, x[1] - c1, x[2] - c2
         radial = math.hypot(o0, o1)
-        if radial <= 1e-300 or radial <= self.radius:
-            return ZERO_MATRIX  # over a cap (or inside): flat
+        if radial <= 1e-300 or (radial <= self.radius and (d >= 0.0 or n[2] != 0.0)):
+            return ZERO_MATRIX  # over a cap, or inside nearer a cap: flat
         # Distance to the side line or the rim circle: curvature around the axis (ê_θ).
         a0, a1 = -o1 / radial, o0 / radial
         k = (n[0] * o0 + n[1] * o1) / radial / radial
