@@ -64,6 +64,32 @@ def _rotate_hessian(w: Mat, r00: float, r01: float, r02: float, r10: float, r11:
             r02 * a[2] + r12 * a[5] + r22 * a[8]]
 
 
+def _newton_step(H: list[float], gradient: list[float], index: list[int], d: float) -> list[float]:
+    """The Newton step −H_ff⁻¹ g_f on the free coordinates f = ``index`` (1, 2 or 3 of them).
+
+    Flat directions (a face over a face) have zero curvature and zero gradient: a small
+    ridge 1e-9/d only keeps the solve defined there. ``H`` (row-major) may be modified.
+    """
+    ridge = 1e-9 / max(d, 1e-9)
+    step = [0.0, 0.0, 0.0]
+    count = len(index)
+    if count == 3:
+        H[0] += ridge
+        H[4] += ridge
+        H[8] += ridge
+        return [-v for v in _solve3(H, gradient)]
+    if count == 1:
+        i = index[0]
+        step[i] = -gradient[i] / (H[4 * i] + ridge)
+        return step
+    i, j = index
+    a_, b_, c_ = H[4 * i] + ridge, H[3 * i + j], H[4 * j] + ridge
+    det = a_ * c_ - b_ * b_
+    step[i] = -(c_ * gradient[i] - b_ * gradient[j]) / det
+    step[j] = -(a_ * gradient[j] - b_ * gradient[i]) / det
+    return step
+
+
 def polish_box_distance(
     solid: Solid,
     rotation: Array,
@@ -78,8 +104,8 @@ def polish_box_distance(
     Runs on Python floats (the solid's :meth:`~graspqp.geometry.solids.Solid.closest_point`
     and :meth:`~graspqp.geometry.solids.Solid.hessian_at`): a few dozen flops per
     iteration, where numpy's per-call overhead on 3-vectors cost ~30 µs. One function of
-    ~95 lines: the projected Newton step, its three active-set cases and the backtracking
-    share the loop's float state, which helper calls would have to pack and unpack.
+    ~80 lines: the projected iteration and its backtracking share the loop's float state
+    (y, x, p, gap, d), which helper calls would have to pack and unpack.
 
     Args:
         solid: the convex object.
@@ -117,8 +143,7 @@ def polish_box_distance(
             i for i in range(3)
             if not ((y[i] <= lo[i] + 1e-15 and gradient[i] > 0.0) or (y[i] >= hi[i] - 1e-15 and gradient[i] < 0.0))
         ]
-        count = len(index)
-        if count == 0:
+        if not index:
             break
         # H = Rᵀ H_world R (zero over a flat face or inside a curved one: nothing to rotate).
         w = hessian(x, p, d, n)
@@ -126,24 +151,7 @@ def polish_box_distance(
             H = [0.0] * 9
         else:
             H = _rotate_hessian(w, r00, r01, r02, r10, r11, r12, r20, r21, r22)
-        # Flat directions (a face over a face) have zero curvature and zero gradient: the
-        # small ridge only keeps the solve defined there.
-        ridge = 1e-9 / max(d, 1e-9)
-        step = [0.0, 0.0, 0.0]
-        if count == 3:
-            H[0] += ridge
-            H[4] += ridge
-            H[8] += ridge
-            step = [-v for v in _solve3(H, gradient)]
-        elif count == 1:
-            i = index[0]
-            step[i] = -gradient[i] / (H[4 * i] + ridge)
-        else:
-            i, j = index
-            a_, b_, c_ = H[4 * i] + ridge, H[3 * i + j], H[4 * j] + ridge
-            det = a_ * c_ - b_ * b_
-            step[i] = -(c_ * gradient[i] - b_ * gradient[j]) / det
-            step[j] = -(a_ * gradient[j] - b_ * gradient[i]) / det
+        step = _newton_step(H, gradient, index, d)
         # Backtracking on the projected step: f is convex, so this terminates.
         scale = 1.0
         for _ in range(40):

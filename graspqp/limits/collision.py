@@ -13,23 +13,10 @@ the witness points swap sides and n̂ = (w − o)/d keeps that meaning), J_w the
 the body point w (:meth:`graspqp.hands.Hand.point_jacobian`). This is exact for convex
 pairs with unique witness points (envelope theorem).
 
-Obstacles (:mod:`graspqp.limits.proximity`, re-exported here):
-
-* :class:`ObjectObstacle`: the grasped object. Analytic shapes become FCL primitives
-  (exact signed distance by GJK/EPA). A mesh is split into convex pieces, the convex hulls
-  of ``pieces`` slabs along its longest axis; their union contains the object, so the
-  distance used by the limit is a lower bound of the true one (conservative: concavities
-  within a slab are filled). FCL on the raw mesh costs 0.5–7 ms per body on 16k-face
-  scans, the slab hulls ~15 µs each. :meth:`ObjectObstacle.distance` gives the exact
-  signed distance to the mesh itself, for verification.
-  By default it watches palms and links, not the fingertip spheres, which touch the
-  object by design. Besides the closest pair, each box corner within the detection
-  distance gets its own row (point-to-object distance: exact on primitives, the largest
-  face-plane value of the hull piece on meshes, a lower bound), so a face lying along the
-  object cannot be tilted into it about the current witness point.
-* :class:`TablePlane`: the half-space z ≥ height. It watches every body, fingertips
-  included: one row per box corner (and per sphere bottom) within the detection distance,
-  d = z − height, n̂ = ẑ.
+Distances come from the obstacles (re-exported here): :class:`TablePlane`
+(:mod:`graspqp.limits.proximity`) and :class:`ObjectObstacle`
+(:mod:`graspqp.limits.object_obstacle`, on the solids of :mod:`graspqp.geometry.solids` and
+FCL). This module only makes the rows.
 
 The limit is soft (``softenable``): when a pair is already closer than d_safe (h < 0) and
 the step limits keep the hand from clearing it in one step, the step QP relaxes that row
@@ -47,7 +34,8 @@ from .._validate import as_positive
 from ..errors import InvalidInputError
 from ..hands.base import BODY_KINDS, Body
 from .base import Constraint, Limit
-from .proximity import ObjectObstacle, Obstacle, Proximity, TablePlane
+from .object_obstacle import ObjectObstacle
+from .proximity import Obstacle, Proximity, TablePlane
 
 __all__ = [
     "Proximity",

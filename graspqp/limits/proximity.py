@@ -1,51 +1,31 @@
-"""Obstacles of the collision limits: signed distances between hand bodies and the object or the table.
+"""What the collision limits linearize: a body's distances to an obstacle, and the table.
 
 An :class:`Obstacle` answers, for a hand body, every :class:`Proximity` (signed distance d,
 a witness point w on the body, the unit direction n̂ = ∂d/∂w, a label) closer than a
 detection distance; :class:`~graspqp.limits.collision.CollisionLimit` turns them into rows.
 
-* :class:`ObjectObstacle`: the grasped object. Analytic shapes become FCL primitives
-  (exact signed distance by GJK/EPA), and a body clear of one is polished to the exact
-  closest pair on the solid (:mod:`graspqp.geometry.polish`, with the solid's closest
-  points and Hessians from :mod:`graspqp.geometry.solids`). A mesh is split into convex
-  pieces, the convex hulls of ``pieces`` slabs along its longest axis
-  (:func:`graspqp.geometry.meshes.convex_pieces`); their union contains the object, so the
-  distance used by the limit is a lower bound of the true one (conservative: concavities
-  within a slab are filled). FCL on the raw mesh costs 0.5–7 ms per body on 16k-face
-  scans, the slab hulls ~15 µs each. :meth:`ObjectObstacle.distance` gives the exact
-  signed distance to the mesh itself, for verification.
-  By default it watches palms and links, not the fingertip spheres, which touch the
-  object by design. Besides the closest pair, each box corner within the detection
-  distance gets its own row (point-to-object distance: exact on primitives, the largest
-  face-plane value of the hull piece on meshes, a lower bound), so a face lying along the
-  object cannot be tilted into it about the current witness point.
-* :class:`TablePlane`: the half-space z ≥ height. It watches every body, fingertips
+* :class:`TablePlane` (here): the half-space z ≥ height. It watches every body, fingertips
   included: one row per box corner (and per sphere bottom) within the detection distance,
   d = z − height, n̂ = ẑ.
+* :class:`~graspqp.limits.object_obstacle.ObjectObstacle`: the grasped object (analytic
+  solids and meshes, with FCL).
 """
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
-from ..geometry.meshes import convex_pieces
-from ..geometry.polish import polish_box_distance
-from ..geometry.solids import BoxSolid, CylinderSolid, EllipsoidSolid, Solid, SphereSolid
 from ..hands.base import BODY_KINDS, Body
 
-__all__ = ["ObjectObstacle", "Obstacle", "Proximity", "TablePlane"]
+__all__ = ["Obstacle", "Proximity", "TablePlane", "check_watches"]
 
 Array = NDArray[np.float64]
-
-# Witness points closer than this (m) give no usable direction; another source is used.
-_DEGENERATE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -89,7 +69,8 @@ class Obstacle(ABC):
         """The exact signed distance (m) between ``body`` and this obstacle."""
 
 
-def _check_watches(watches: Sequence[str]) -> tuple[str, ...]:
+def check_watches(watches: Sequence[str]) -> tuple[str, ...]:
+    """The body kinds an obstacle watches, checked against :data:`graspqp.hands.BODY_KINDS`."""
     watched = tuple(watches)
     unknown = [kind for kind in watched if kind not in BODY_KINDS]
     if unknown or not watched:
@@ -113,7 +94,7 @@ class TablePlane(Obstacle):
         if not np.isfinite(self.height):
             raise InvalidInputError(f"height must be finite, got {height!r}", "height")
         self.name = name
-        self.watches = _check_watches(watches)
+        self.watches = check_watches(watches)
 
     _UP = np.array([0.0, 0.0, 1.0])
 
@@ -142,321 +123,3 @@ class TablePlane(Obstacle):
 
     def __repr__(self) -> str:
         return f"TablePlane(height={self.height:g})"
-
-
-def _fcl():
-    import fcl  # lazy: the package imports fast without collision support in use
-
-    return fcl
-
-
-class ObjectObstacle(Obstacle):
-    """The grasped object as an obstacle for the palm and links.
-
-    Args:
-        shape: an analytic surface (``Sphere``, ``Ellipsoid``, ``Box``, ``Cylinder``: the
-            *object* inside it, its ``solid``, is used, not the offset surface), a
-            :class:`~graspqp.geometry.solids.Solid`, a surface with a ``mesh`` attribute
-            (an offset mesh surface), or a ``trimesh.Trimesh``.
-        name: label of the obstacle in row labels.
-        watches: body kinds checked (default palm and links).
-        pieces: slabs for the convex decomposition of a mesh (ignored for primitives).
-    """
-
-    def __init__(
-        self,
-        shape: Any,
-        name: str = "object",
-        watches: Sequence[str] = ("palm", "link"),
-        pieces: int = 8,
-    ) -> None:
-        fcl = _fcl()
-        self.name = name
-        self.watches = _check_watches(watches)
-        self._surface = shape if hasattr(shape, "query") else None
-        solid = shape if isinstance(shape, Solid) else getattr(shape, "solid", None)
-        self._solid: Solid | None = solid if isinstance(solid, Solid) else None
-        self._request = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
-        self._body_objects: dict[tuple[str, str, tuple[float, ...]], Any] = {}
-        self._mesh = None
-        self._exact = None
-        if self._solid is not None:
-            geometry, centre, bounds = self._primitive(self._solid, fcl)
-            self._pieces = [fcl.CollisionObject(geometry, fcl.Transform(np.eye(3), centre))]
-            self._piece_bounds = [bounds]
-            self._piece_centres = [centre]
-            self.kind = "primitive"
-            self._piece_limits = self._limits_of(self._piece_bounds)
-            return
-        mesh = getattr(shape, "mesh", shape)
-        if not hasattr(mesh, "vertices") or not hasattr(mesh, "faces"):
-            raise InvalidInputError(
-                f"cannot make an obstacle of {type(shape).__name__}: give an analytic surface, an offset mesh "
-                "surface or a trimesh.Trimesh",
-                "shape",
-            )
-        if int(pieces) != pieces or pieces < 1:
-            raise InvalidInputError(f"pieces must be a positive integer, got {pieces!r}", "pieces")
-        self._mesh = mesh
-        self._pieces, self._piece_bounds, self._piece_centres = [], [], []
-        self._piece_planes: list[tuple[Array, Array]] = []
-        for vertices, faces in convex_pieces(mesh, int(pieces)):
-            corners = vertices[faces]
-            normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-            self._piece_planes.append((normals, np.einsum("ij,ij->i", normals, corners[:, 0])))
-            flat = np.hstack([np.full((faces.shape[0], 1), 3), faces]).ravel()
-            convex = fcl.Convex(vertices, faces.shape[0], flat)
-            self._pieces.append(fcl.CollisionObject(convex, fcl.Transform()))
-            self._piece_bounds.append(np.stack([vertices.min(axis=0), vertices.max(axis=0)]))
-            self._piece_centres.append(vertices.mean(axis=0))
-        self.kind = "mesh"
-        self._piece_limits = self._limits_of(self._piece_bounds)
-
-    @staticmethod
-    def _limits_of(bounds: list[Array]) -> list[tuple[list[float], list[float]]]:
-        """The pieces' bounding boxes as float lists (the broad phase runs on floats)."""
-        return [(low.tolist(), high.tolist()) for low, high in bounds]
-
-    @classmethod
-    def from_surface(cls, surface: Any, **options: Any) -> "ObjectObstacle":
-        """The obstacle of the object a surface offsets (same as the constructor)."""
-        return cls(surface, **options)
-
-    @staticmethod
-    def _primitive(solid: Solid, fcl) -> tuple[Any, Array, Array]:
-        """The solid as an FCL geometry, its centre and its bounds."""
-        if isinstance(solid, SphereSolid):
-            geometry = fcl.Sphere(solid.radius)
-        elif isinstance(solid, EllipsoidSolid):
-            geometry = fcl.Ellipsoid(*solid.semi_axes)
-        elif isinstance(solid, BoxSolid):
-            geometry = fcl.Box(*solid.extents)
-        elif isinstance(solid, CylinderSolid):
-            geometry = fcl.Cylinder(solid.radius, solid.height)
-        else:
-            raise InvalidInputError(f"no FCL geometry for the solid {type(solid).__name__}", "shape")
-        return geometry, solid.center.copy(), solid.bounds
-
-    @property
-    def piece_count(self) -> int:
-        """Number of convex pieces (1 for a primitive)."""
-        return len(self._pieces)
-
-    def _body_object(self, body: Body):
-        fcl = _fcl()
-        key = (body.name, body.shape, body.size.tobytes())
-        cached = self._body_objects.get(key)
-        if cached is None:
-            geometry = fcl.Sphere(float(body.size[0])) if body.shape == "sphere" else fcl.Box(*body.size)
-            cached = fcl.CollisionObject(geometry, fcl.Transform())
-            self._body_objects[key] = cached
-        cached.setRotation(body.rotation)
-        cached.setTranslation(body.translation)
-        return cached
-
-    def _normal(self, body_point: Array, obstacle_point: Array, distance: float, piece: int) -> Array:
-        gap = body_point - obstacle_point
-        g0, g1, g2 = gap.tolist()
-        if abs(distance) > _DEGENERATE and math.sqrt(g0 * g0 + g1 * g1 + g2 * g2) > _DEGENERATE:
-            return gap / distance
-        # Touching: the witness points coincide. The object's outward normal there is the
-        # direction of increasing distance.
-        if self._solid is not None:
-            return np.array(self._solid.nearest(tuple(body_point.tolist()))[1])
-        if self._surface is not None:
-            return np.asarray(self._surface.query(body_point).normal[0], dtype=np.float64)
-        direction = body_point - self._piece_centres[piece]
-        return direction / max(float(np.linalg.norm(direction)), 1e-300)
-
-    def _piece_distance(self, body_object, piece: int) -> tuple[float, Array, Array]:
-        fcl = _fcl()
-        result = fcl.DistanceResult()  # fresh: a reused result keeps stale nearest points
-        distance = float(fcl.distance(body_object, self._pieces[piece], self._request, result))
-        return distance, np.asarray(result.nearest_points[0], dtype=np.float64), np.asarray(
-            result.nearest_points[1], dtype=np.float64
-        )
-
-    def _refine(self, body: Body, body_point: Array) -> tuple[float, Array, Array] | None:
-        """The exact pair for a body clear of an analytic object (FCL's is approximate on
-        curved shapes; see :mod:`graspqp.geometry.polish`), or None to keep FCL's."""
-        assert self._solid is not None
-        if body.shape == "sphere":
-            on_object = np.array(self._solid.closest_point(tuple(body.translation.tolist())))
-            gap = body.translation - on_object
-            length = float(np.sqrt(gap @ gap))
-            radius = float(body.size[0])
-            if length <= radius:
-                return None
-            return length - radius, body.translation - gap * (radius / length), on_object
-        return polish_box_distance(self._solid, body.rotation, body.translation, body.size / 2.0, body_point)
-
-    def _lower_bound(self, body: Body, piece: int) -> float:
-        """A lower bound of the body-piece distance from half-spaces containing the piece.
-
-        For a half-space {x : n·x ≤ b} ⊇ piece, d(body, piece) ≥ n·c − b − support(n), c the
-        body centre and support(n) = Σ hᵢ |n·rᵢ| for a box (r its axes, h its half sides),
-        the radius for a sphere. Primitives use the tangent plane at the object point
-        closest to c; meshes every face plane of the piece's hull.
-        """
-        centre = body.translation
-        if self._solid is not None:
-            value, (n0, n1, n2), _ = self._solid.nearest(tuple(centre.tolist()))
-            if body.shape == "sphere":
-                return value - float(body.size[0])
-            (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = body.rotation.tolist()
-            e0, e1, e2 = body.size.tolist()
-            return value - 0.5 * (e0 * abs(n0 * r00 + n1 * r10 + n2 * r20) + e1 * abs(n0 * r01 + n1 * r11 + n2 * r21)
-                                  + e2 * abs(n0 * r02 + n1 * r12 + n2 * r22))
-        normals, offsets = self._piece_planes[piece]
-        if body.shape == "sphere":
-            support = np.full(normals.shape[0], float(body.size[0]))
-        else:
-            support = np.abs(normals @ body.rotation) @ (body.size / 2.0)
-        return float(np.max(normals @ centre - offsets - support))
-
-    def _corner_distances(self, corners: Array, piece: int) -> tuple[Array, Array]:
-        """(signed distances, normals) of points to one piece: exact for primitives; for a
-        mesh piece the largest face-plane value, exact inside and a lower bound outside."""
-        if self._solid is not None:
-            return self._solid.nearest_points(corners)[:2]
-        normals, offsets = self._piece_planes[piece]
-        values = corners @ normals.T - offsets
-        best = np.argmax(values, axis=1)
-        return values[np.arange(corners.shape[0]), best], normals[best]
-
-    def proximities(self, body: Body, within: float) -> list[Proximity]:
-        """The closest pair of each nearby piece, plus each box corner closer than ``within``.
-
-        The corner rows matter when a face of the body lies along the object (face
-        contact): the closest pair then jumps between the face's corners, and one row for
-        the current witness does not stop a rotation from dipping another corner in.
-        """
-        return self.proximities_of((body,), within)[0]
-
-    def proximities_of(self, bodies: Sequence[Body], within: float) -> list[list[Proximity]]:
-        """:meth:`proximities` of several bodies, in order; on a primitive the corner
-        distances of every body are evaluated in one call of the distance field (each
-        call costs tens of µs of numpy overhead whatever the number of points)."""
-        found: list[list[Proximity]] = []
-        # (body index, insert position, label, corners, witness point) of the corner
-        # rows still to evaluate on the primitive.
-        pending: list[tuple[int, int, str, Array, Array]] = []
-        for index, body in enumerate(bodies):
-            rows: list[Proximity] = []
-            found.append(rows)
-            centre, radius = body.translation.tolist(), body.radius
-            candidates = []
-            for piece, (low, high) in enumerate(self._piece_limits):
-                # Broad phase: the body's bounding sphere against the piece's bounding box,
-                # then a separating half-space of the (convex) piece.
-                outside = [c - min(max(c, lo), hi) for c, lo, hi in zip(centre, low, high)]
-                gap = math.sqrt(outside[0] * outside[0] + outside[1] * outside[1] + outside[2] * outside[2]) - radius
-                if gap < within and self._lower_bound(body, piece) < within:
-                    candidates.append(piece)
-            if not candidates:
-                continue
-            body_object = self._body_object(body)
-            for piece in candidates:
-                distance, body_point, obstacle_point = self._piece_distance(body_object, piece)
-                if self._solid is not None and distance > _DEGENERATE:
-                    exact = self._refine(body, body_point)
-                    if exact is not None:
-                        distance, body_point, obstacle_point = exact
-                if distance >= within:
-                    continue
-                label = f"{body.name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
-                normal = self._normal(body_point, obstacle_point, distance, piece)
-                rows.append(Proximity(distance, body_point, normal, label))
-                if body.shape != "box":
-                    continue
-                if self._solid is not None:
-                    pending.append((index, len(rows), label, body.vertices(), body_point))
-                else:
-                    corners = body.vertices()
-                    values, normals = self._corner_distances(corners, piece)
-                    rows.extend(self._corner_rows(corners, values, normals, within, body_point, label))
-        if pending:
-            corners = np.concatenate([item[3] for item in pending])
-            witnesses = np.repeat(np.array([item[4] for item in pending]), 8, axis=0)
-            values, normals, _ = self._solid.nearest_points(corners)
-            rows_by_body: dict[int, list[Proximity]] = {}
-            for i in self._near_corners(corners, values, within, witnesses).tolist():
-                number, corner = divmod(i, 8)
-                rows_by_body.setdefault(number, []).append(
-                    Proximity(float(values[i]), corners[i], normals[i], f"{pending[number][2]}:c{corner}"))
-            # Later insertions first, so the earlier positions stay valid.
-            for number in sorted(rows_by_body, reverse=True):
-                index, position = pending[number][0], pending[number][1]
-                found[index][position:position] = rows_by_body[number]
-        return found
-
-    @staticmethod
-    def _near_corners(corners: Array, values: Array, within: float, witnesses: Array) -> Array:
-        """Indices of the corners closer than ``within``, except each closest pair's witness
-        itself (the same row twice)."""
-        near = values < within
-        offsets = corners - witnesses
-        near &= np.einsum("ij,ij->i", offsets, offsets) >= 1e-18
-        return np.flatnonzero(near)
-
-    @staticmethod
-    def _corner_rows(corners: Array, values: Array, normals: Array, within: float, body_point: Array,
-                     label: str) -> list[Proximity]:
-        """The corner rows of a box: each corner closer than ``within``, except the closest
-        pair's witness itself (the same row twice)."""
-        near = ObjectObstacle._near_corners(corners, values, within, body_point)
-        return [Proximity(float(values[i]), corners[i], normals[i], f"{label}:c{i}") for i in near.tolist()]
-
-    def approximate_distance(self, body: Body) -> float:
-        """Signed distance to the union of the convex pieces (exact for primitives; a lower
-        bound of :meth:`distance` for meshes)."""
-        body_object = self._body_object(body)
-        best = np.inf
-        for piece in range(len(self._pieces)):
-            distance, body_point, _ = self._piece_distance(body_object, piece)
-            if self._solid is not None and distance > _DEGENERATE:
-                exact = self._refine(body, body_point)
-                if exact is not None:
-                    distance = exact[0]
-            best = min(best, distance)
-        return float(best)
-
-    def distance(self, body: Body) -> float:
-        """Exact signed distance: FCL on the primitive, or on the mesh itself.
-
-        For a mesh, a body that intersects it gets minus the largest penetration depth
-        of FCL's contacts (the mesh BVH gives no signed distance).
-        """
-        if self._mesh is None:
-            return self.approximate_distance(body)
-        fcl = _fcl()
-        if self._exact is None:
-            model = fcl.BVHModel()
-            vertices = np.asarray(self._mesh.vertices, dtype=np.float64)
-            faces = np.asarray(self._mesh.faces, dtype=np.int64)
-            model.beginModel(len(vertices), len(faces))
-            model.addSubModel(vertices, faces)
-            model.endModel()
-            self._exact = fcl.CollisionObject(model, fcl.Transform())
-        body_object = self._body_object(body)
-        request = fcl.CollisionRequest(enable_contact=True, num_max_contacts=10_000)
-        result = fcl.CollisionResult()
-        if fcl.collide(body_object, self._exact, request, result) > 0 or result.is_collision:
-            depths = [float(contact.penetration_depth) for contact in result.contacts]
-            return -max(max(depths, default=0.0), 0.0)
-        if self._contains(body.translation):
-            # Wholly inside the mesh (no surface crossing): as deep as the nearest wall.
-            distance_result = fcl.DistanceResult()
-            gap = fcl.distance(body_object, self._exact, fcl.DistanceRequest(enable_nearest_points=True), distance_result)
-            return -float(gap)
-        distance_result = fcl.DistanceResult()
-        return float(
-            fcl.distance(body_object, self._exact, fcl.DistanceRequest(enable_nearest_points=True), distance_result)
-        )
-
-    def _contains(self, point: Array) -> bool:
-        return bool(self._mesh.contains(point[None, :])[0])
-
-    def __repr__(self) -> str:
-        return f"ObjectObstacle({self.kind}, pieces={len(self._pieces)})"

@@ -6,7 +6,7 @@ radius rho it is the extruded (offset) surface ``S_rho = {x : dist(x, object) = 
 (paper, Fig. 2). Both share one outward normal field, so the control laws never need
 to know which one they are on.
 
-Conventions (DESIGN.md; tested in ``tests/test_surfaces.py``):
+Conventions (every surface keeps them; tested in ``tests/surfaces/``):
 
 * ``normal`` is the **outward** unit normal n̂.
 * ``(tangent1, tangent2, normal)`` is orthonormal and right-handed: t₁ × t₂ = n̂.

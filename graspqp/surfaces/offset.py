@@ -76,78 +76,45 @@ from numpy.typing import NDArray
 from .._linalg import cross, dot, norm
 from .._validate import as_positive
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
+from ..geometry.triangles import FACE_REGION, closest_on_triangle, snap_region
 from .base import Surface, SurfacePoint
 from .offset_tables import KIND_FLAT, KIND_SPHERE, build_offset_tables
 
 __all__ = ["OffsetSurface"]
-
-# Regions of a triangle (v0, v1, v2) holding its closest point: 0 = face interior,
-# 1..3 = edges (v0 v1), (v1 v2), (v2 v0), 4..6 = vertices v0, v1, v2.
-_FACE_REGION = 0
 
 # What a closest-triangle search returns: face, its table row, closest point, region, and
 # the number of walk moves it took.
 _Found = tuple[int, list[float], float, float, float, int, int]
 
 
-def _closest_on_triangle(
-    x: float, y: float, z: float, row: list[float]
-) -> tuple[float, float, float, int]:
-    """Closest point of one triangle to (x, y, z) and the region holding it.
+def _frame_and_curvature(
+    nx: float, ny: float, nz: float, kind: int, ex: float, ey: float, ez: float, inverse_rho: float
+) -> tuple[float, ...]:
+    """(t₁, t₂, K₁₁, K₁₂, K₂₁, K₂₂) for the unit normal n̂ over a feature of ``kind`` with axis ẽ.
 
-    ``row`` = (a, b − a, c − a, |b − a|², (b − a)·(c − a), |c − a|², ...) of the triangle.
-    Ericson, Real-Time Collision Detection, 5.1.5, with d3..d6 expressed through the
-    precomputed dot products.
+    t₁ = e × n̂ / ‖e × n̂‖ for the coordinate axis e least aligned with n̂ (as
+    :func:`~graspqp.surfaces.base.tangent_frame` does), t₂ = n̂ × t₁; K = 0 (flat),
+    I/ρ (sphere) or (I₂ − ẽẽᵀ)/ρ with ẽ the axis in (t₁, t₂) (line).
     """
-    ax, ay, az, bx, by, bz, cx, cy, cz, bb, bc, cc = row[:12]
-    px, py, pz = x - ax, y - ay, z - az
-    d1 = bx * px + by * py + bz * pz
-    d2 = cx * px + cy * py + cz * pz
-    if d1 <= 0.0 and d2 <= 0.0:
-        return ax, ay, az, 4
-    d3 = d1 - bb
-    d4 = d2 - bc
-    if d3 >= 0.0 and d4 <= d3:
-        return ax + bx, ay + by, az + bz, 5
-    vc = d1 * d4 - d3 * d2
-    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
-        s = d1 / (d1 - d3)
-        return ax + s * bx, ay + s * by, az + s * bz, 1
-    d5 = d1 - bc
-    d6 = d2 - cc
-    if d6 >= 0.0 and d5 <= d6:
-        return ax + cx, ay + cy, az + cz, 6
-    vb = d5 * d2 - d1 * d6
-    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
-        t = d2 / (d2 - d6)
-        return ax + t * cx, ay + t * cy, az + t * cz, 3
-    va = d3 * d6 - d5 * d4
-    if va <= 0.0 and d4 >= d3 and d5 >= d6:
-        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        s = 1.0 - t
-        return ax + s * bx + t * cx, ay + s * by + t * cy, az + s * bz + t * cz, 2
-    inverse = 1.0 / (va + vb + vc)
-    s = vb * inverse
-    t = vc * inverse
-    return ax + s * bx + t * cx, ay + s * by + t * cy, az + s * bz + t * cz, _FACE_REGION
-
-
-def _snap_region(px: float, py: float, pz: float, row: list[float], tolerance: float) -> int:
-    """The region of a triangle holding p, counting p within ``tolerance`` of a vertex or an
-    edge as on it (vertices first)."""
-    ax, ay, az, bx, by, bz, cx, cy, cz = row[:9]
-    corners = ((ax, ay, az), (ax + bx, ay + by, az + bz), (ax + cx, ay + cy, az + cz))
-    for k, (vx, vy, vz) in enumerate(corners):
-        if (px - vx) ** 2 + (py - vy) ** 2 + (pz - vz) ** 2 <= tolerance * tolerance:
-            return 4 + k
-    for k in range(3):
-        (ux, uy, uz), (wx, wy, wz) = corners[k], corners[(k + 1) % 3]
-        ex, ey, ez = wx - ux, wy - uy, wz - uz
-        t = ((px - ux) * ex + (py - uy) * ey + (pz - uz) * ez) / (ex * ex + ey * ey + ez * ez)
-        t = min(max(t, 0.0), 1.0)
-        if (px - ux - t * ex) ** 2 + (py - uy - t * ey) ** 2 + (pz - uz - t * ez) ** 2 <= tolerance * tolerance:
-            return 1 + k
-    return _FACE_REGION
+    ax_, ay_, az_ = abs(nx), abs(ny), abs(nz)
+    if ax_ <= ay_ and ax_ <= az_:
+        t1x, t1y, t1z = 0.0, -nz, ny
+    elif ay_ <= az_:
+        t1x, t1y, t1z = nz, 0.0, -nx
+    else:
+        t1x, t1y, t1z = -ny, nx, 0.0
+    length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+    t1x, t1y, t1z = t1x / length, t1y / length, t1z / length
+    t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
+    if kind == KIND_FLAT:
+        k11 = k12 = k22 = 0.0
+    elif kind == KIND_SPHERE:
+        k11, k12, k22 = inverse_rho, 0.0, inverse_rho
+    else:
+        e1 = ex * t1x + ey * t1y + ez * t1z
+        e2 = ex * t2x + ey * t2y + ez * t2z
+        k11, k12, k22 = (1.0 - e1 * e1) * inverse_rho, -e1 * e2 * inverse_rho, (1.0 - e2 * e2) * inverse_rho
+    return t1x, t1y, t1z, t2x, t2y, t2z, k11, k12, k12, k22
 
 
 class OffsetSurface(Surface):
@@ -260,9 +227,9 @@ class OffsetSurface(Surface):
         vertex_dirs, vertex_faces = self._vertex_dirs, self._vertex_faces
         for moves in range(self.max_walk + 1):
             row = face_table[face].tolist()
-            px, py, pz, region = _closest_on_triangle(x, y, z, row)
+            px, py, pz, region = closest_on_triangle(x, y, z, row)
             dx, dy, dz = x - px, y - py, z - pz
-            if region == _FACE_REGION:
+            if region == FACE_REGION:
                 if dx * row[12] + dy * row[13] + dz * row[14] >= 0.0:
                     return face, row, px, py, pz, region, moves
                 return None  # inside: the BVH decides
@@ -300,7 +267,7 @@ class OffsetSurface(Surface):
         face_count = self._face_table.shape[0]
         if 0 <= face < face_count:
             row = self._face_table[face].tolist()
-            px, py, pz, region = _closest_on_triangle(x, y, z, row)
+            px, py, pz, region = closest_on_triangle(x, y, z, row)
             found = math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2)
             if abs(found - max(reported, 0.0)) <= 1e-9 * self._scale:
                 return face, row, px, py, pz, region, 0
@@ -324,7 +291,7 @@ class OffsetSurface(Surface):
         best_distance = math.inf
         for face in candidates.tolist():
             row = self._face_table[face].tolist()
-            px, py, pz, region = _closest_on_triangle(x, y, z, row)
+            px, py, pz, region = closest_on_triangle(x, y, z, row)
             gap = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
             if gap < best_distance:
                 best_distance, best = gap, (face, row, px, py, pz, region, 0)
@@ -357,8 +324,8 @@ class OffsetSurface(Surface):
             if gap <= on_surface:
                 # On the mesh itself the normal is the feature's pseudonormal, so the feature
                 # must not depend on which neighbouring triangle answered: snap to it.
-                region = _snap_region(px, py, pz, row, on_surface)
-            feature = face if region == _FACE_REGION else int(row[23 + region])
+                region = snap_region(px, py, pz, row, on_surface)
+            feature = face if region == FACE_REGION else int(row[23 + region])
             qx, qy, qz, kind, ex, ey, ez = feature_table[feature].tolist()
             if gap > on_surface:
                 side = 1.0 if dx * qx + dy * qy + dz * qz >= 0.0 else -1.0
@@ -368,29 +335,8 @@ class OffsetSurface(Surface):
             else:
                 nx, ny, nz = qx, qy, qz
                 distance = -rho
-            # Tangent t1 = e × n̂ for the axis e least aligned with n̂ (as tangent_frame does).
-            ax_, ay_, az_ = abs(nx), abs(ny), abs(nz)
-            if ax_ <= ay_ and ax_ <= az_:
-                t1x, t1y, t1z = 0.0, -nz, ny
-            elif ay_ <= az_:
-                t1x, t1y, t1z = nz, 0.0, -nx
-            else:
-                t1x, t1y, t1z = -ny, nx, 0.0
-            length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
-            t1x, t1y, t1z = t1x / length, t1y / length, t1z / length
-            t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
-            if kind == KIND_FLAT:
-                k11 = k12 = k22 = 0.0
-            elif kind == KIND_SPHERE:
-                k11, k12, k22 = inverse_rho, 0.0, inverse_rho
-            else:
-                e1 = ex * t1x + ey * t1y + ez * t1z
-                e2 = ex * t2x + ey * t2y + ez * t2z
-                k11, k12, k22 = (1.0 - e1 * e1) * inverse_rho, -e1 * e2 * inverse_rho, (1.0 - e2 * e2) * inverse_rho
-            rows.append([
-                px + rho * nx, py + rho * ny, pz + rho * nz, px, py, pz, nx, ny, nz,
-                t1x, t1y, t1z, t2x, t2y, t2z, k11, k12, k12, k22, distance, face,
-            ])  # fmt: skip
+            frame = _frame_and_curvature(nx, ny, nz, kind, ex, ey, ez, inverse_rho)
+            rows.append([px + rho * nx, py + rho * ny, pz + rho * nz, px, py, pz, nx, ny, nz, *frame, distance, face])
         stats["queries"] += len(rows)
         table = np.array(rows)
         return SurfacePoint(
