@@ -37,7 +37,14 @@ Array = NDArray[np.float64]
 
 @dataclass
 class RepairReport:
-    """What :func:`repair_mesh` found and did. ``actions`` lists the changes in words."""
+    """What :func:`repair_mesh` found and did. ``actions`` lists the changes in words.
+
+    ``flipped_faces`` counts the triangles whose winding changed; ``inverted_bodies`` the
+    closed bodies :func:`trimesh.repair.fix_inversion` turned after the winding was made
+    consistent (which way :func:`trimesh.repair.fix_winding` leaves an inconsistently
+    wound body depends on the face its walk starts from, so this count may differ from
+    graspqp 0.1.0's own walk; the repaired triangles are the same).
+    """
 
     source: str | None
     faces_before: int

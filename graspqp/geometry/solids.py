@@ -71,6 +71,14 @@ SPEC_KINDS = {
 ON_SURFACE = 1e-12
 
 
+def _positive_triple(value: ArrayLike, name: str) -> Array:
+    """Three finite lengths > 0 (m), or InvalidInputError naming ``name``."""
+    triple = as_vector(value, name, 3)
+    if np.any(triple <= 0):
+        raise InvalidInputError(f"{name} must all be > 0, got {triple.tolist()}", name)
+    return triple
+
+
 class Solid:
     """An analytic solid: subclasses implement the float pair (:meth:`nearest`,
     :meth:`hessian_at`) or the array pair (:meth:`nearest_points`, :meth:`hessian_points`).
@@ -171,9 +179,7 @@ class BoxSolid(Solid):
     """
 
     def __init__(self, extents: ArrayLike, center: ArrayLike = (0.0, 0.0, 0.0)) -> None:
-        sides = as_vector(extents, "extents", 3)
-        if np.any(sides <= 0):
-            raise InvalidInputError(f"extents must all be > 0, got {sides.tolist()}", "extents")
+        sides = _positive_triple(extents, "extents")
         self.extents = sides
         self.center = as_vector(center, "center", 3)
         self._half = sides / 2.0
@@ -306,10 +312,7 @@ class EllipsoidSolid(Solid):
     _NEWTON_ITERATIONS = 60
 
     def __init__(self, semi_axes: ArrayLike, center: ArrayLike = (0.0, 0.0, 0.0)) -> None:
-        axes = as_vector(semi_axes, "semi_axes", 3)
-        if np.any(axes <= 0):
-            raise InvalidInputError(f"semi_axes must all be > 0, got {axes.tolist()}", "semi_axes")
-        self.semi_axes = axes
+        self.semi_axes = _positive_triple(semi_axes, "semi_axes")
         self.center = as_vector(center, "center", 3)
 
     @property
@@ -362,8 +365,15 @@ class EllipsoidSolid(Solid):
     def hessian_points(self, points: Array, closest: Array, distance: Array, normal: Array) -> Array:
         inverse_square = 1.0 / (self.semi_axes * self.semi_axes)
         gradient_norm = np.linalg.norm((closest - self.center) * inverse_square, axis=1)
-        projector = np.eye(3) - normal[:, :, None] * normal[:, None, :]
-        shape = projector * (inverse_square / gradient_norm[:, None])[:, None, :] @ projector  # P D P / ‖g‖
+        # P D P = D − n (Dn)ᵀ − (Dn) nᵀ + (nᵀDn) n nᵀ for D = diag(1/a²): whole-array products,
+        # cheaper than batched 3 x 3 matrix products (Experiment 1 queries 200 points a step).
+        scaled = normal * inverse_square
+        cross_terms = normal[:, :, None] * scaled[:, None, :]
+        shape = np.sum(scaled * normal, axis=1)[:, None, None] * (normal[:, :, None] * normal[:, None, :])
+        shape -= cross_terms
+        shape -= np.swapaxes(cross_terms, 1, 2)
+        shape[:, [0, 1, 2], [0, 1, 2]] += inverse_square
+        shape /= gradient_norm[:, None, None]
         if not np.any(distance):
             return shape
         # S (I + d S)⁻¹: S and (I + d S)⁻¹ commute, so the product is symmetric.
