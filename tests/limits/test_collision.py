@@ -207,3 +207,17 @@ def test_collision_limit_settings_are_checked():
         ObjectObstacle("a cylinder")
     with pytest.raises(InvalidInputError):
         TablePlane(watches=("elbow",))
+
+
+def test_object_obstacle_of_a_solid_equals_that_of_its_surface():
+    """The obstacle uses the surface's solid: giving the solid itself yields the same rows."""
+    gripper = TwoFingerGripper()
+    roll = towel_roll()
+    from_surface = CollisionLimit([ObjectObstacle(roll)], detection_distance=0.05)
+    from_solid = CollisionLimit([ObjectObstacle(roll.solid)], detection_distance=0.05)
+    for height in (0.05, 0.1, 0.15):
+        q = side_grasp(gripper, height=height, approach=[0.0, -1.0, 0.3])
+        first, second = from_surface.compute(gripper, q), from_solid.compute(gripper, q)
+        assert first.labels == second.labels and first.rows > 0
+        np.testing.assert_array_equal(first.G, second.G)
+        np.testing.assert_array_equal(first.h, second.h)
