@@ -75,7 +75,9 @@ _LAZY = {
     **{name: "step" for name in ("StepSettings", "build_step", "solve_step")},
     # refine_hand(_batch): deprecated wrappers of refine(_batch)(..., hand=...), kept for one release.
     **{name: "refinement" for name in ("QPStepper", "refine_hand", "refine_hand_batch")},
-    **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
+    **{name: "geometry.meshes" for name in ("bundled_meshes", "load_mesh")},
+    **{name: "geometry.repair" for name in ("repair_mesh",)},
+    **{name: "surfaces.load" for name in ("load_surface", "parse_spec")},
     **{name: "dataset" for name in ("DatasetSettings", "read_dataset", "run_dataset")},
 }
 

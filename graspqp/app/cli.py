@@ -70,7 +70,7 @@ def _epilog(examples: bool = False) -> str:
 
 
 def _object_help() -> str:
-    from ..objects import bundled_meshes
+    from ..geometry.meshes import bundled_meshes
 
     names = ", ".join(bundled_meshes()) or "none installed"
     return (

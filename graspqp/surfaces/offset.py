@@ -29,7 +29,9 @@ vertices): K = 0. A vertex with a reflex incident edge whose normal cone still h
 interior (tested with its pseudonormal) keeps K = I/rho: S_rho there really is a sphere.
 Flat edges and vertices (coplanar faces, like a box face's diagonal or a cylinder cap's
 centre) give K = 0; a vertex in the middle of a straight convex crease gives the crease's
-cylinder. A feature counts as flat below ``FLAT_ANGLE`` radians between normals.
+cylinder. A feature counts as flat below 1e-6 rad between normals
+(:data:`~graspqp.surfaces.offset_tables.FLAT_ANGLE`; the tables are built in
+:mod:`graspqp.surfaces.offset_tables`).
 
 Inside/outside. python-fcl returns *unsigned* distances (inside points get a positive
 distance to the nearest triangle). The sign is taken from the angle-weighted pseudonormal
@@ -74,101 +76,45 @@ from numpy.typing import NDArray
 from .._linalg import cross, dot, norm
 from .._validate import as_positive
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
+from ..geometry.triangles import FACE_REGION, closest_on_triangle, snap_region
 from .base import Surface, SurfacePoint
+from .offset_tables import KIND_FLAT, KIND_SPHERE, build_offset_tables
 
 __all__ = ["OffsetSurface"]
-
-# Normals closer than this angle (radians) count as parallel: the edge or vertex is flat.
-FLAT_ANGLE = 1e-6
-
-# Feature kinds: how S_rho curves over the feature (see the module docstring).
-_KIND_FLAT = 0  # K = 0
-_KIND_LINE = 1  # K = (1/rho)(I - e eᵀ) in the tangent plane: a cylinder about axis e
-_KIND_SPHERE = 2  # K = I / rho
-
-# Regions of a triangle (v0, v1, v2) holding its closest point: 0 = face interior,
-# 1..3 = edges (v0 v1), (v1 v2), (v2 v0), 4..6 = vertices v0, v1, v2.
-_FACE_REGION = 0
-
-# Width of a face row of OffsetSurface's table (see _build_tables).
-_ROW_WIDTH = 36
 
 # What a closest-triangle search returns: face, its table row, closest point, region, and
 # the number of walk moves it took.
 _Found = tuple[int, list[float], float, float, float, int, int]
 
 
-def _closest_on_triangle(
-    x: float, y: float, z: float, row: list[float]
-) -> tuple[float, float, float, int]:
-    """Closest point of one triangle to (x, y, z) and the region holding it.
+def _frame_and_curvature(
+    nx: float, ny: float, nz: float, kind: int, ex: float, ey: float, ez: float, inverse_rho: float
+) -> tuple[float, ...]:
+    """(t₁, t₂, K₁₁, K₁₂, K₂₁, K₂₂) for the unit normal n̂ over a feature of ``kind`` with axis ẽ.
 
-    ``row`` = (a, b − a, c − a, |b − a|², (b − a)·(c − a), |c − a|², ...) of the triangle.
-    Ericson, Real-Time Collision Detection, 5.1.5, with d3..d6 expressed through the
-    precomputed dot products.
+    t₁ = e × n̂ / ‖e × n̂‖ for the coordinate axis e least aligned with n̂ (as
+    :func:`~graspqp.surfaces.base.tangent_frame` does), t₂ = n̂ × t₁; K = 0 (flat),
+    I/ρ (sphere) or (I₂ − ẽẽᵀ)/ρ with ẽ the axis in (t₁, t₂) (line).
     """
-    ax, ay, az, bx, by, bz, cx, cy, cz, bb, bc, cc = row[:12]
-    px, py, pz = x - ax, y - ay, z - az
-    d1 = bx * px + by * py + bz * pz
-    d2 = cx * px + cy * py + cz * pz
-    if d1 <= 0.0 and d2 <= 0.0:
-        return ax, ay, az, 4
-    d3 = d1 - bb
-    d4 = d2 - bc
-    if d3 >= 0.0 and d4 <= d3:
-        return ax + bx, ay + by, az + bz, 5
-    vc = d1 * d4 - d3 * d2
-    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
-        s = d1 / (d1 - d3)
-        return ax + s * bx, ay + s * by, az + s * bz, 1
-    d5 = d1 - bc
-    d6 = d2 - cc
-    if d6 >= 0.0 and d5 <= d6:
-        return ax + cx, ay + cy, az + cz, 6
-    vb = d5 * d2 - d1 * d6
-    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
-        t = d2 / (d2 - d6)
-        return ax + t * cx, ay + t * cy, az + t * cz, 3
-    va = d3 * d6 - d5 * d4
-    if va <= 0.0 and d4 >= d3 and d5 >= d6:
-        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        s = 1.0 - t
-        return ax + s * bx + t * cx, ay + s * by + t * cy, az + s * bz + t * cz, 2
-    inverse = 1.0 / (va + vb + vc)
-    s = vb * inverse
-    t = vc * inverse
-    return ax + s * bx + t * cx, ay + s * by + t * cy, az + s * bz + t * cz, _FACE_REGION
-
-
-def _snap_region(px: float, py: float, pz: float, row: list[float], tolerance: float) -> int:
-    """The region of a triangle holding p, counting p within ``tolerance`` of a vertex or an
-    edge as on it (vertices first)."""
-    ax, ay, az, bx, by, bz, cx, cy, cz = row[:9]
-    corners = ((ax, ay, az), (ax + bx, ay + by, az + bz), (ax + cx, ay + cy, az + cz))
-    for k, (vx, vy, vz) in enumerate(corners):
-        if (px - vx) ** 2 + (py - vy) ** 2 + (pz - vz) ** 2 <= tolerance * tolerance:
-            return 4 + k
-    for k in range(3):
-        (ux, uy, uz), (wx, wy, wz) = corners[k], corners[(k + 1) % 3]
-        ex, ey, ez = wx - ux, wy - uy, wz - uz
-        t = ((px - ux) * ex + (py - uy) * ey + (pz - uz) * ez) / (ex * ex + ey * ey + ez * ez)
-        t = min(max(t, 0.0), 1.0)
-        if (px - ux - t * ex) ** 2 + (py - uy - t * ey) ** 2 + (pz - uz - t * ez) ** 2 <= tolerance * tolerance:
-            return 1 + k
-    return _FACE_REGION
-
-
-def _sum_rows(index: NDArray[np.int64], values: NDArray[np.float64], count: int) -> NDArray[np.float64]:
-    """(count, C) sums of the rows of ``values`` (M, C) grouped by ``index`` (M,)."""
-    return np.stack([np.bincount(index, weights=values[:, j], minlength=count) for j in range(values.shape[1])], axis=1)
-
-
-def _unit_rows(vectors: NDArray[np.float64], fallback: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Normalize rows, replacing (near) zero rows by the matching ``fallback`` rows."""
-    length = norm(vectors)
-    small = length < 1e-300
-    safe = np.where(small, 1.0, length)
-    return np.where(small[:, None], fallback, vectors / safe[:, None])
+    ax_, ay_, az_ = abs(nx), abs(ny), abs(nz)
+    if ax_ <= ay_ and ax_ <= az_:
+        t1x, t1y, t1z = 0.0, -nz, ny
+    elif ay_ <= az_:
+        t1x, t1y, t1z = nz, 0.0, -nx
+    else:
+        t1x, t1y, t1z = -ny, nx, 0.0
+    length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+    t1x, t1y, t1z = t1x / length, t1y / length, t1z / length
+    t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
+    if kind == KIND_FLAT:
+        k11 = k12 = k22 = 0.0
+    elif kind == KIND_SPHERE:
+        k11, k12, k22 = inverse_rho, 0.0, inverse_rho
+    else:
+        e1 = ex * t1x + ey * t1y + ez * t1z
+        e2 = ex * t2x + ey * t2y + ez * t2z
+        k11, k12, k22 = (1.0 - e1 * e1) * inverse_rho, -e1 * e2 * inverse_rho, (1.0 - e2 * e2) * inverse_rho
+    return t1x, t1y, t1z, t2x, t2y, t2z, k11, k12, k12, k22
 
 
 class OffsetSurface(Surface):
@@ -176,7 +122,7 @@ class OffsetSurface(Surface):
 
     Args:
         mesh: a ``trimesh.Trimesh`` in metres with outward winding (use
-            :func:`graspqp.objects.repair_mesh` on scans first).
+            :func:`graspqp.repair_mesh` on scans first).
         radius: fingertip radius rho > 0, in metres.
         max_walk: the most triangle-to-triangle moves a warm-started query makes before it
             falls back to the BVH (convex meshes only).
@@ -205,13 +151,13 @@ class OffsetSurface(Surface):
         if isinstance(mesh, trimesh.Scene):
             raise MeshError(
                 "OffsetSurface needs one trimesh.Trimesh, got a trimesh.Scene; "
-                "load it with graspqp.objects.load_mesh, which concatenates the scene",
+                "load it with graspqp.load_mesh, which concatenates the scene",
                 None,
             )
         if not isinstance(mesh, trimesh.Trimesh):
             raise InvalidInputError(
                 f"mesh must be a trimesh.Trimesh, got {type(mesh).__name__}; for a file or a "
-                "spec string use graspqp.objects.load_surface",
+                "spec string use graspqp.load_surface",
                 "mesh",
             )
         self.fingertip_radius = as_positive(radius, "radius")
@@ -230,18 +176,22 @@ class OffsetSurface(Surface):
         self.mesh = mesh
         self.is_watertight = bool(mesh.is_watertight)
         self.is_convex = bool(mesh.is_convex)
-        self._build_tables(vertices, faces, name)
+        tables = build_offset_tables(vertices, faces, self.is_convex, name)
+        self._scale = tables.scale
+        self._face_table, self._feature_table = tables.face_table, tables.feature_table
+        self._vertex_dirs, self._vertex_faces = tables.vertex_dirs, tables.vertex_faces
+        self.reflex_edge_count = tables.reflex_edge_count
         if self.is_watertight and float(mesh.volume) < 0.0:
             raise MeshError(
                 "the mesh is closed but wound inside out (negative volume), so its normals point "
-                "inwards; fix it with graspqp.objects.repair_mesh(mesh)",
+                "inwards; fix it with graspqp.repair_mesh(mesh)",
                 name,
             )
         if not self.is_watertight:
             warnings.warn(
                 "OffsetSurface of a mesh that is not watertight: inside/outside (the sign of "
                 "distance) only means 'behind / in front of the nearest face'; "
-                "graspqp.objects.repair_mesh can often close it",
+                "graspqp.repair_mesh can often close it",
                 GraspQPWarning,
                 stacklevel=2,
             )
@@ -249,170 +199,6 @@ class OffsetSurface(Surface):
         self.stats = {"queries": 0, "warm": 0, "walk_moves": 0, "bvh": 0, "fallback": 0}
 
     # ------------------------------------------------------------------ set-up
-
-    def _build_tables(self, vertices: NDArray[np.float64], faces: NDArray[np.int64], name: str | None) -> None:
-        """Per-face, per-edge and per-vertex tables the scalar query reads row by row."""
-        face_count = faces.shape[0]
-        vertex_count = vertices.shape[0]
-        a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
-        ab, ac = b - a, c - a
-        area_normal = cross(ab, ac)
-        double_area = norm(area_normal)
-        scale = float(np.max(np.ptp(vertices, axis=0)))
-        if scale <= 0.0:
-            raise MeshError("the mesh has zero size (all vertices coincide)", name)
-        self._scale = scale
-        degenerate = double_area <= 1e-12 * scale * scale
-        if np.any(degenerate):
-            raise MeshError(
-                f"the mesh has {int(degenerate.sum())} zero-area (degenerate) triangles, e.g. face "
-                f"{int(np.argmax(degenerate))}; remove them with graspqp.objects.repair_mesh(mesh)",
-                name,
-            )
-        normals = area_normal / double_area[:, None]
-        self._face_normals = normals
-
-        # Edges: slot (f, k) is the directed edge (v_k, v_{k+1}) of face f.
-        directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)
-        low, high = np.minimum(directed[:, 0], directed[:, 1]), np.maximum(directed[:, 0], directed[:, 1])
-        keys, edge_of_slot, edge_use = np.unique(low * vertex_count + high, return_inverse=True, return_counts=True)
-        edges = np.stack([keys // vertex_count, keys % vertex_count], axis=1)
-        edge_of_slot = edge_of_slot.reshape(-1)
-        edge_count = edges.shape[0]
-        slot_face = np.repeat(np.arange(face_count), 3)
-        slot_k = np.tile(np.arange(3), face_count)
-        # The face across each slot's edge: -1 on a boundary edge, -2 on a non-manifold one.
-        order = np.argsort(edge_of_slot, kind="stable")
-        first_slot = np.zeros(edge_count, dtype=np.int64)
-        np.cumsum(edge_use[:-1], out=first_slot[1:])
-        across = np.full(3 * face_count, -1, dtype=np.int64)
-        manifold = edge_use == 2
-        s0 = order[first_slot[manifold]]
-        s1 = order[first_slot[manifold] + 1]
-        across[s0] = slot_face[s1]
-        across[s1] = slot_face[s0]
-        across[edge_use[edge_of_slot] > 2] = -2
-
-        # Edge directions, pseudonormals and convexity.
-        edge_vector = vertices[edges[:, 1]] - vertices[edges[:, 0]]
-        edge_dir = edge_vector / norm(edge_vector)[:, None]
-        normal_sum = _sum_rows(edge_of_slot, normals[slot_face], edge_count)
-        first_face = slot_face[order[first_slot]]
-        edge_pseudonormal = _unit_rows(normal_sum, normals[first_face])
-        # For manifold edges: angle between the two normals, and reflex test with the
-        # opposite vertex of the neighbour (above the face's plane = reflex).
-        f0, f1 = slot_face[s0], slot_face[s1]
-        n0, n1 = normals[f0], normals[f1]
-        angle = np.arctan2(norm(cross(n0, n1)), dot(n0, n1))
-        opposite1 = vertices[faces[f1, (slot_k[s1] + 2) % 3]]
-        height = dot(n0, opposite1 - vertices[faces[f0, slot_k[s0]]])
-        flat = angle < FLAT_ANGLE
-        reflex = ~flat & (height > 0.0)
-        edge_kind = np.full(edge_count, _KIND_LINE, dtype=np.int64)  # boundary edges: half-cylinders
-        manifold_ids = np.flatnonzero(manifold)
-        edge_kind[manifold_ids[flat | reflex]] = _KIND_FLAT
-        edge_kind[edge_use > 2] = _KIND_FLAT
-        edge_reflex = np.zeros(edge_count, dtype=bool)
-        edge_reflex[manifold_ids[reflex]] = True
-        edge_reflex[edge_use > 2] = True
-        self._reflex_edge_count = int(edge_reflex.sum())
-
-        # Vertices: angle-weighted pseudonormals, rank of the incident normals, convexity.
-        corner_angle = np.empty((face_count, 3))
-        for k in range(3):
-            e1 = vertices[faces[:, (k + 1) % 3]] - vertices[faces[:, k]]
-            e2 = vertices[faces[:, (k + 2) % 3]] - vertices[faces[:, k]]
-            corner_angle[:, k] = np.arctan2(norm(cross(e1, e2)), dot(e1, e2))
-        corners = faces.reshape(-1)
-        weighted = _sum_rows(corners, (corner_angle[:, :, None] * normals[:, None, :]).reshape(-1, 3), vertex_count)
-        products = (normals[:, :, None] * normals[:, None, :]).reshape(face_count, 9)
-        outer = _sum_rows(corners, np.repeat(products, 3, axis=0), vertex_count).reshape(vertex_count, 3, 3)
-        used = np.zeros(vertex_count, dtype=bool)
-        used[faces.reshape(-1)] = True
-        vertex_pseudonormal = _unit_rows(weighted, np.tile([0.0, 0.0, 1.0], (vertex_count, 1)))
-        eigenvalues, eigenvectors = np.linalg.eigh(outer)
-        top = np.maximum(eigenvalues[:, 2], 1e-300)
-        rank = 1 + (eigenvalues[:, 1] > FLAT_ANGLE**2 * top) + (eigenvalues[:, 0] > FLAT_ANGLE**2 * top)
-        vertex_reflex = np.zeros(vertex_count, dtype=bool)
-        vertex_reflex[edges[edge_reflex].reshape(-1)] = True
-        # Interior test of the outer normal cone for non-convex vertices: ñ·(w − v) < 0 for
-        # every neighbour w.
-        both = np.concatenate([edges, edges[:, ::-1]])
-        toward = vertices[both[:, 1]] - vertices[both[:, 0]]
-        along = dot(vertex_pseudonormal[both[:, 0]], toward) / norm(toward)
-        cone_blocked = np.zeros(vertex_count, dtype=bool)
-        cone_blocked[both[along >= -FLAT_ANGLE, 0]] = True
-        vertex_kind = np.where(rank == 3, _KIND_SPHERE, np.where(rank == 2, _KIND_LINE, _KIND_FLAT))
-        vertex_kind = np.where(vertex_reflex, np.where(cone_blocked, _KIND_FLAT, _KIND_SPHERE), vertex_kind)
-        vertex_kind[~used] = _KIND_FLAT
-        vertex_axis = eigenvectors[:, :, 0]  # null direction of the normals, for rank 2
-
-        # Feature table: faces, then edges, then vertices; row = (pseudonormal, kind, axis).
-        feature_table = np.zeros((face_count + edge_count + vertex_count, 7))
-        feature_table[:face_count, :3] = normals
-        feature_table[face_count : face_count + edge_count, :3] = edge_pseudonormal
-        feature_table[face_count : face_count + edge_count, 3] = edge_kind
-        feature_table[face_count : face_count + edge_count, 4:] = edge_dir
-        feature_table[face_count + edge_count :, :3] = vertex_pseudonormal
-        feature_table[face_count + edge_count :, 3] = vertex_kind
-        feature_table[face_count + edge_count :, 4:] = vertex_axis
-        self._feature_table = feature_table
-        self._edge_base = face_count
-        self._vertex_base = face_count + edge_count
-
-        # One row per face, read with a single .tolist() per visited triangle (integers are
-        # exact in float64): 0:12 geometry for the point-triangle kernel, 12:15 normal,
-        # 15:24 the walk's edge directions u (into the neighbour across each edge, in its
-        # plane), 24:30 feature ids of regions 1..6, 30:33 the faces across edges 0..2
-        # (-1 boundary, -2 non-manifold), 33:36 the vertex ids.
-        face_table = np.zeros((face_count, _ROW_WIDTH))
-        face_table[:, 0:3] = a
-        face_table[:, 3:6] = ab
-        face_table[:, 6:9] = ac
-        face_table[:, 9] = dot(ab, ab)
-        face_table[:, 10] = dot(ab, ac)
-        face_table[:, 11] = dot(ac, ac)
-        face_table[:, 12:15] = normals
-        neighbour = across.clip(min=0)
-        slot_dir = vertices[directed[:, 1]] - vertices[directed[:, 0]]
-        into = cross(normals[neighbour], slot_dir)
-        opposite = vertices[faces[neighbour]]  # (S, 3, 3): the neighbour's three vertices
-        # The neighbour's vertex not on this edge decides the sign of u.
-        lone = np.where(
-            (faces[neighbour] != directed[:, :1]) & (faces[neighbour] != directed[:, 1:]), True, False
-        )
-        lone_vertex = opposite[np.arange(3 * face_count), np.argmax(lone, axis=1)]
-        sign = np.sign(dot(into, lone_vertex - vertices[directed[:, 0]]))
-        into = into * np.where(sign == 0, 1.0, sign)[:, None]
-        into = _unit_rows(into, np.zeros((3 * face_count, 3)))
-        face_table[:, 15:24] = into.reshape(face_count, 9)
-        face_table[:, 24:27] = face_count + edge_of_slot.reshape(face_count, 3)
-        face_table[:, 27:30] = face_count + edge_count + faces
-        face_table[:, 30:33] = across.reshape(face_count, 3)
-        face_table[:, 33:36] = faces
-        self._face_table = face_table
-
-        # Vertex neighbours for the walk (convex meshes only): unit directions to each
-        # neighbour, padded with zeros, and a face holding each of those edges.
-        self._vertex_dirs: NDArray[np.float64] | None = None
-        self._vertex_faces: NDArray[np.int64] | None = None
-        if self.is_convex:
-            source = both[:, 0]
-            order_v = np.argsort(source, kind="stable")
-            degree = np.bincount(source, minlength=vertex_count)
-            width = int(degree.max())
-            if vertex_count * width <= 20_000_000:
-                start = np.zeros(vertex_count, dtype=np.int64)
-                np.cumsum(degree[:-1], out=start[1:])
-                sorted_source = source[order_v]
-                column = np.arange(order_v.size) - start[sorted_source]
-                dirs = np.zeros((vertex_count, width, 3))
-                dirs[sorted_source, column] = (toward / norm(toward)[:, None])[order_v]
-                edge_face = np.concatenate([first_face, first_face])[order_v]
-                holders = np.zeros((vertex_count, width), dtype=np.int64)
-                holders[sorted_source, column] = edge_face
-                self._vertex_dirs = dirs.reshape(vertex_count, 3 * width)
-                self._vertex_faces = holders
 
     def _build_bvh(self, vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> None:
         import fcl
@@ -441,9 +227,9 @@ class OffsetSurface(Surface):
         vertex_dirs, vertex_faces = self._vertex_dirs, self._vertex_faces
         for moves in range(self.max_walk + 1):
             row = face_table[face].tolist()
-            px, py, pz, region = _closest_on_triangle(x, y, z, row)
+            px, py, pz, region = closest_on_triangle(x, y, z, row)
             dx, dy, dz = x - px, y - py, z - pz
-            if region == _FACE_REGION:
+            if region == FACE_REGION:
                 if dx * row[12] + dy * row[13] + dz * row[14] >= 0.0:
                     return face, row, px, py, pz, region, moves
                 return None  # inside: the BVH decides
@@ -481,7 +267,7 @@ class OffsetSurface(Surface):
         face_count = self._face_table.shape[0]
         if 0 <= face < face_count:
             row = self._face_table[face].tolist()
-            px, py, pz, region = _closest_on_triangle(x, y, z, row)
+            px, py, pz, region = closest_on_triangle(x, y, z, row)
             found = math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2)
             if abs(found - max(reported, 0.0)) <= 1e-9 * self._scale:
                 return face, row, px, py, pz, region, 0
@@ -505,7 +291,7 @@ class OffsetSurface(Surface):
         best_distance = math.inf
         for face in candidates.tolist():
             row = self._face_table[face].tolist()
-            px, py, pz, region = _closest_on_triangle(x, y, z, row)
+            px, py, pz, region = closest_on_triangle(x, y, z, row)
             gap = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
             if gap < best_distance:
                 best_distance, best = gap, (face, row, px, py, pz, region, 0)
@@ -538,8 +324,8 @@ class OffsetSurface(Surface):
             if gap <= on_surface:
                 # On the mesh itself the normal is the feature's pseudonormal, so the feature
                 # must not depend on which neighbouring triangle answered: snap to it.
-                region = _snap_region(px, py, pz, row, on_surface)
-            feature = face if region == _FACE_REGION else int(row[23 + region])
+                region = snap_region(px, py, pz, row, on_surface)
+            feature = face if region == FACE_REGION else int(row[23 + region])
             qx, qy, qz, kind, ex, ey, ez = feature_table[feature].tolist()
             if gap > on_surface:
                 side = 1.0 if dx * qx + dy * qy + dz * qz >= 0.0 else -1.0
@@ -549,29 +335,8 @@ class OffsetSurface(Surface):
             else:
                 nx, ny, nz = qx, qy, qz
                 distance = -rho
-            # Tangent t1 = e × n̂ for the axis e least aligned with n̂ (as tangent_frame does).
-            ax_, ay_, az_ = abs(nx), abs(ny), abs(nz)
-            if ax_ <= ay_ and ax_ <= az_:
-                t1x, t1y, t1z = 0.0, -nz, ny
-            elif ay_ <= az_:
-                t1x, t1y, t1z = nz, 0.0, -nx
-            else:
-                t1x, t1y, t1z = -ny, nx, 0.0
-            length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
-            t1x, t1y, t1z = t1x / length, t1y / length, t1z / length
-            t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
-            if kind == _KIND_FLAT:
-                k11 = k12 = k22 = 0.0
-            elif kind == _KIND_SPHERE:
-                k11, k12, k22 = inverse_rho, 0.0, inverse_rho
-            else:
-                e1 = ex * t1x + ey * t1y + ez * t1z
-                e2 = ex * t2x + ey * t2y + ez * t2z
-                k11, k12, k22 = (1.0 - e1 * e1) * inverse_rho, -e1 * e2 * inverse_rho, (1.0 - e2 * e2) * inverse_rho
-            rows.append([
-                px + rho * nx, py + rho * ny, pz + rho * nz, px, py, pz, nx, ny, nz,
-                t1x, t1y, t1z, t2x, t2y, t2z, k11, k12, k12, k22, distance, face,
-            ])  # fmt: skip
+            frame = _frame_and_curvature(nx, ny, nz, kind, ex, ey, ez, inverse_rho)
+            rows.append([px + rho * nx, py + rho * ny, pz + rho * nz, px, py, pz, nx, ny, nz, *frame, distance, face])
         stats["queries"] += len(rows)
         table = np.array(rows)
         return SurfacePoint(

@@ -1,7 +1,4 @@
-"""SO(3) helpers of the hands: exp/log round trips and the cross-product matrix.
-
-(The hands' kinematics tests are in tests/hands/.)
-"""
+"""SO(3) helpers: exponential and logarithm round trips, the π and 0 edge cases, the hat map."""
 
 from __future__ import annotations
 
@@ -10,10 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from graspqp.hands._rotation import exp_so3, log_so3, skew
-
-
-# --------------------------------------------------------------------------- SO(3)
+from graspqp.geometry.rotation import exp_so3, log_so3, skew
 
 
 @settings(max_examples=60, deadline=None)
