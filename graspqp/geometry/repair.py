@@ -297,7 +297,8 @@ def repair_mesh(mesh: Any, *, max_hole_edges: int = 32, require_watertight: bool
         raise MeshError(f"{where} is empty (no triangles); nothing to repair", source)
     report.open_edges_before, report.nonmanifold_edges_before = _edge_state(faces)
     report.watertight_before = bool(mesh.is_watertight)
-    was_volume = bool(mesh.is_volume)
+    with np.errstate(divide="ignore", invalid="ignore"):  # trimesh's centre of mass of a zero-volume mesh
+        was_volume = bool(mesh.is_volume)
 
     work = trimesh.Trimesh(vertices=np.array(mesh.vertices, dtype=np.float64), faces=faces, process=False)
     _drop_faces(work, report)

@@ -164,10 +164,11 @@ def test_only_the_inverted_body_is_turned():
 
 # Face counts after repair of the YCB scans that need it (before: 16384 each), recorded
 # with graspqp 0.1.0's own mesh surgery: the trimesh-based repair gives the same meshes.
+# (The objects kept aside for independent evaluation are not used here.)
 YCB_REPAIRED_FACES = {
     "005_tomato_soup_can": 16380, "006_mustard_bottle": 16380, "007_tuna_fish_can": 16376,
     "009_gelatin_box": 16376, "016_pear": 16376, "022_windex_bottle": 16380, "024_bowl": 16372,
-    "025_mug": 16372, "026_sponge": 16376, "031_spoon": 16380, "035_power_drill": 16380,
+    "025_mug": 16372, "026_sponge": 16376, "031_spoon": 16380,
     "042_adjustable_wrench": 16380, "051_large_clamp": 16376, "053_mini_soccer_ball": 16380,
     "065-d_cups": 16380, "065-g_cups": 16380, "065-i_cups": 16380, "065-j_cups": 16376,
     "071_nine_hole_peg_test": 16380, "073-e_lego_duplo": 16380,
