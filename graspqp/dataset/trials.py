@@ -42,9 +42,9 @@ from .settings import DatasetSettings
 
 def bundled_mesh_paths() -> dict[str, Path]:
     """Name -> path of the bundled meshes (``graspqp.bundled_meshes``)."""
-    import graspqp as gq
+    from ..geometry.meshes import bundled_meshes
 
-    return gq.bundled_meshes()
+    return bundled_meshes()
 
 
 def atomic_outputs() -> Any:
@@ -77,18 +77,19 @@ def load_object(spec: ObjectSpec, settings: DatasetSettings) -> LoadedObject:
         GraspQPError: MeshError (missing, unreadable, empty, unrepairable mesh) or
             InvalidInputError (bad spec, mesh with a zero fingertip radius).
     """
-    import graspqp as gq
+    from ..geometry.meshes import load_mesh
+    from ..surfaces.load import load_surface
 
     began = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", GraspQPWarning)
         if spec.kind == "spec":
-            surface = gq.load_surface(spec.source, settings.finger_radius)
+            surface = load_surface(spec.source, settings.finger_radius)
         else:
-            mesh = gq.load_mesh(spec.source)
+            mesh = load_mesh(spec.source)
             if spec.scale != 1.0:
                 mesh.apply_scale(spec.scale)
-            surface = gq.load_surface(mesh, settings.finger_radius)
+            surface = load_surface(mesh, settings.finger_radius)
     texts = list(dict.fromkeys(" ".join(str(w.message).split()) for w in caught if issubclass(w.category, GraspQPWarning)))
     return LoadedObject(surface, texts, time.perf_counter() - began)
 
@@ -167,15 +168,17 @@ def _starts(surface: Any, hand: Any, seeds: Sequence[int], contacts: int) -> lis
 
 def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: DatasetSettings) -> list[Any]:
     """graspqp.refine_batch over ``starts``; a GraspQPError is returned in place of the results."""
-    import graspqp as gq
+    from ..closure.settings import ClosureSettings
+    from ..limits import default_limits
+    from ..refinement import refine_batch
 
     options: dict[str, Any] = {}
     if hand is not None:
-        options = {"hand": hand, "limits": gq.default_limits(hand, surface), "solver": settings.solver}
-    closure = gq.ClosureSettings(mu=settings.mu, contact=settings.contact, edges=settings.edges)
+        options = {"hand": hand, "limits": default_limits(hand, surface), "solver": settings.solver}
+    closure = ClosureSettings(mu=settings.mu, contact=settings.contact, edges=settings.edges)
     try:
-        return gq.refine_batch(surface, np.stack(starts), settings.law, max_steps=settings.max_steps,
-                               tol=settings.tol, closure=closure, **options)
+        return refine_batch(surface, np.stack(starts), settings.law, max_steps=settings.max_steps,
+                            tol=settings.tol, closure=closure, **options)
     except GraspQPError as error:
         if len(starts) == 1:
             return [error]
@@ -186,11 +189,11 @@ def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: Dataset
 def run_trials(loaded: LoadedObject, spec: ObjectSpec, content_hash: str | None, settings: DatasetSettings,
                trials: Sequence[int]) -> list[dict[str, Any]]:
     """One row dict per trial in ``trials`` (refined together, as one chunk)."""
-    import graspqp as gq
+    from ..hands import TwoFingerGripper
 
     began = time.perf_counter()
     surface = loaded.surface
-    hand = gq.TwoFingerGripper(fingertip_radius=settings.finger_radius) if settings.hand == "gripper" else None
+    hand = TwoFingerGripper(fingertip_radius=settings.finger_radius) if settings.hand == "gripper" else None
     seeds = [trial_seed(settings.seed, spec.id, trial) for trial in trials]
     starts = _starts(surface, hand, seeds, settings.contacts)
     ready = [index for index, start in enumerate(starts) if not isinstance(start, str)]
