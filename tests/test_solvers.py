@@ -319,7 +319,7 @@ def test_measure_backend_counts_only_answers_that_pass_the_recheck():
     assert 0 < good.solve_median <= good.build_solve_median <= good.checked_median
     bad = measure_backend(WrongPointBackend(), problems, repeats=1, references=references)
     assert bad.passed == 0 and len(bad.failures) == 2
-    assert all("not optimal" in reason or "infeasible" in reason for _, reason in bad.failures)
+    assert all("not optimal" in f.reason or "infeasible" in f.reason for f in bad.failures)
 
 
 def test_drifting_problems_keep_their_shape_and_move_a_little():

@@ -44,33 +44,33 @@ def summary_line(result: Any, wall: float) -> str:
                     f"{default.build_solve_sgm * 1e6:.1f} us build+solve")
     if result.lp:
         lp_default = next((r for r in result.lp if r.backend == info["default_closure_backend"]), result.lp[0])
-        summary += f"; LP {lp_default.backend} {lp_default.passed}/{lp_default.lps}, {lp_default.solve_sgm * 1e6:.1f} us"
+        summary += f"; LP {lp_default.backend} {lp_default.passed}/{lp_default.problems}, {lp_default.solve_sgm * 1e6:.1f} us"
     return summary + f" ({wall:.1f} s)"
 
 
 def _print_tables(result: Any, out: TextIO) -> None:
-    from ... import bench
+    from ...bench import format_table
 
     info = result.info
     sets = ", ".join(f"{name} {v['problems']}" for name, v in info["problem_sets"].items())
     print(f"mesh-grasp bench: {info['source_note']}; problems per set: {sets}; {info['repeats']} repeats", file=out)
     print("times: shifted geometric mean (shift 10 us) of per-problem medians; success: answers passing "
           "graspqp's re-check; slowdown: failures at 10 ms, 1.0 = best", file=out)
-    print(bench.format_table(result.qp), file=out)
+    print(format_table(result.qp), file=out)
     if result.lp:
         print(file=out)
-        print(bench.format_table(result.lp), file=out)
+        print(format_table(result.lp), file=out)
 
 
 def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
     """``mesh-grasp bench``: see the module docstring."""
-    from ... import bench
+    from ...bench import ACCURACIES, quick_bench
 
     check_backends(args.backend)
     check_output_paths(args.json)
-    accuracies = bench.ACCURACIES if args.accuracy == "both" else (args.accuracy,)
+    accuracies = ACCURACIES if args.accuracy == "both" else (args.accuracy,)
     started = time.perf_counter()
-    result = bench.quick_bench(
+    result = quick_bench(
         problems=args.problems, repeats=args.repeats, accuracies=accuracies,
         backends=list(dict.fromkeys(args.backend)) if args.backend else None,
         lp_grasps=args.lp_grasps, generate=args.generate, seed=args.seed,

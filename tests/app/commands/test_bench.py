@@ -1,6 +1,6 @@
 """``mesh-grasp bench --json``: the report matches its documented schema (docs/json_schema.md).
 
-The command's table, options and exit codes are tested with graspqp.bench (tests/test_bench.py).
+The command's table, options and exit codes are tested with graspqp.bench (tests/bench/test_quick.py).
 """
 
 from __future__ import annotations

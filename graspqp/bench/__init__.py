@@ -1,0 +1,209 @@
+"""Benchmarking graspqp: the solver comparison, the paper's experiments, and their reports.
+
+**The solver comparison** — in the manner of qpbenchmark: a fixed test set of problems that
+graspqp really poses, every installed backend at two accuracy settings, and a success rate
+that counts only answers that pass graspqp's *own* re-check (:meth:`graspqp.qp.QPProblem.check`;
+a solver's "solved" flag counts for nothing). ``benchmarks/solvers.py`` records the test set
+and writes the full report; ``mesh-grasp bench`` runs a quick version (:func:`quick_bench`).
+The pieces, one concept per module:
+
+* :mod:`~graspqp.bench.problem_sets`, :mod:`~graspqp.bench.problem_files` — the recorded step
+  QPs (``benchmarks/data/*.npz``) with their runs' final grasps; :mod:`~graspqp.bench.generate`
+  makes small sets on the fly without the repository; :mod:`~graspqp.bench.synthetic` random
+  step-shaped QPs and grasps;
+* :mod:`~graspqp.bench.settings` — the accuracy levels: each solver's own defaults, and the
+  settings graspqp ships;
+* :mod:`~graspqp.bench.references` — x_ref: a solver's answer polished on its active set and
+  verified at a 100x tighter tolerance, cross-checked by exhaustive active-set enumeration on
+  small problems; reference margins for the LPs;
+* :mod:`~graspqp.bench.measure` — the one row type (:class:`BackendRow`) and its statistics
+  (shifted geometric means with shift 10 µs, failures counted at 10 ms for ``slowdown``);
+  :mod:`~graspqp.bench.qp_measure` and :mod:`~graspqp.bench.lp_measure` the measurement loops;
+* :mod:`~graspqp.bench.report` — tables, the machine description and the result files.
+
+**The paper's gripper experiments** (towel roll, bottles): :mod:`~graspqp.bench.scenes`
+(set-ups and limit sets), :mod:`~graspqp.bench.gripper_runs` (both runs and their summaries),
+:mod:`~graspqp.bench.clearance` (penetration watching), :mod:`~graspqp.bench.closure_fractions`.
+**Speed**: :mod:`~graspqp.bench.offset_speed` (offset-surface queries), :func:`median_time`.
+"""
+
+from __future__ import annotations
+
+from .clearance import EXACT_BELOW, clearance_trace, fingertip_angle
+from .closure_fractions import CLOSURE_MUS, closure_fractions, closure_markdown
+from .generate import generate_problem_sets
+from .gripper_runs import (
+    NEAR_HALF_PI,
+    padded_histories,
+    run_gripper_experiment,
+    summarize_gripper_run,
+    towel_roll_step_problems,
+)
+from .lp_measure import ClosureLPs, LPAnswers, closure_comparison, closure_lps, solve_closure_lps
+from .measure import (
+    FAILURE_TIME,
+    LAYOUTS,
+    SHIFT,
+    BackendRow,
+    Failure,
+    Outcome,
+    row_from_outcomes,
+    set_slowdowns,
+    shifted_geometric_mean,
+)
+from .offset_speed import measure_offset_scaling
+from .problem_files import load_problems, save_problems
+from .problem_sets import (
+    DATA_DIRECTORY,
+    PROBLEM_SET_FILES,
+    GraspSet,
+    ProblemSet,
+    data_directory,
+    final_grasps,
+    load_problem_sets,
+    problem_set_from_runs,
+    save_problem_set,
+    select_step_problems,
+)
+from .qp_measure import compare_backends, measure_backend, measure_trajectory, qp_comparison
+from .quick import BenchReport, lp_grasp_sets, quick_bench
+from .quiet import quiet_stdout
+from .references import (
+    ENUMERATION_SIDES,
+    LP_REFERENCE_ORDER,
+    LP_REFERENCE_TOL,
+    TIGHT_TOLERANCE,
+    enumerate_solution,
+    lp_reference_order,
+    polish,
+    reference_margins,
+    reference_solution,
+    reference_solutions,
+)
+from .report import (
+    RESULTS_DIRECTORY,
+    command,
+    format_rate,
+    format_sci,
+    format_table,
+    format_us,
+    load_average,
+    machine,
+    machine_markdown,
+    write_results,
+)
+from .scenes import (
+    BOTTLES,
+    EXPERIMENT_SEED,
+    GRIPPER_LAW,
+    GRIPPER_MAX_STEPS,
+    TOWEL_ROLL_HEIGHT,
+    TOWEL_ROLL_RADIUS,
+    TOWEL_ROLL_TRIALS,
+    bottle_surface,
+    limit_sets,
+    penetration_watcher,
+    towel_roll_surface,
+)
+from .settings import (
+    ACCURACIES,
+    DEFAULT_LEVEL_OPTIONS,
+    SOLVER_DEFAULTS,
+    backend_settings,
+    default_tolerances,
+    make_bench_backend,
+)
+from .synthetic import drifting_problems, random_grasp_arrays, random_grasps, random_problem
+from .timing import median_time
+
+__all__ = [
+    "ACCURACIES",
+    "BOTTLES",
+    "CLOSURE_MUS",
+    "DATA_DIRECTORY",
+    "DEFAULT_LEVEL_OPTIONS",
+    "ENUMERATION_SIDES",
+    "EXACT_BELOW",
+    "EXPERIMENT_SEED",
+    "FAILURE_TIME",
+    "GRIPPER_LAW",
+    "GRIPPER_MAX_STEPS",
+    "LAYOUTS",
+    "LP_REFERENCE_ORDER",
+    "LP_REFERENCE_TOL",
+    "NEAR_HALF_PI",
+    "PROBLEM_SET_FILES",
+    "RESULTS_DIRECTORY",
+    "SHIFT",
+    "SOLVER_DEFAULTS",
+    "TIGHT_TOLERANCE",
+    "TOWEL_ROLL_HEIGHT",
+    "TOWEL_ROLL_RADIUS",
+    "TOWEL_ROLL_TRIALS",
+    "BackendRow",
+    "BenchReport",
+    "ClosureLPs",
+    "Failure",
+    "GraspSet",
+    "LPAnswers",
+    "Outcome",
+    "ProblemSet",
+    "backend_settings",
+    "bottle_surface",
+    "clearance_trace",
+    "closure_comparison",
+    "closure_fractions",
+    "closure_lps",
+    "closure_markdown",
+    "command",
+    "compare_backends",
+    "data_directory",
+    "default_tolerances",
+    "drifting_problems",
+    "enumerate_solution",
+    "final_grasps",
+    "fingertip_angle",
+    "format_rate",
+    "format_sci",
+    "format_table",
+    "format_us",
+    "generate_problem_sets",
+    "limit_sets",
+    "load_average",
+    "load_problem_sets",
+    "load_problems",
+    "lp_grasp_sets",
+    "lp_reference_order",
+    "machine",
+    "machine_markdown",
+    "make_bench_backend",
+    "measure_backend",
+    "measure_offset_scaling",
+    "measure_trajectory",
+    "median_time",
+    "padded_histories",
+    "penetration_watcher",
+    "polish",
+    "problem_set_from_runs",
+    "qp_comparison",
+    "quick_bench",
+    "quiet_stdout",
+    "random_grasp_arrays",
+    "random_grasps",
+    "random_problem",
+    "reference_margins",
+    "reference_solution",
+    "reference_solutions",
+    "row_from_outcomes",
+    "run_gripper_experiment",
+    "save_problem_set",
+    "save_problems",
+    "select_step_problems",
+    "set_slowdowns",
+    "shifted_geometric_mean",
+    "solve_closure_lps",
+    "summarize_gripper_run",
+    "towel_roll_step_problems",
+    "towel_roll_surface",
+    "write_results",
+]
