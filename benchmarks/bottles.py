@@ -23,28 +23,26 @@ Run: ``python benchmarks/bottles.py`` (a few minutes on 2 cores).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import RESULTS, closure_markdown, write_results  # noqa: E402
-from towel_roll import run_experiment, watcher_for  # noqa: E402
-
-import graspqp.objects as objects  # noqa: E402
-from graspqp.hands import TwoFingerGripper  # noqa: E402
-from graspqp.limits import ObjectObstacle  # noqa: E402
-from graspqp.refinement import bottle_starts  # noqa: E402
-
-OBJECTS = {
-    "squirt_bottle": {"mesh": "mustard_bottle", "trials": 28, "figure": 9},
-    "detergent_bottle": {"mesh": "bleach_cleanser", "trials": 31, "figure": 10},
-}
-SEED = 2010
-MAX_STEPS = 1500
+from graspqp.bench import (
+    BOTTLES,
+    EXPERIMENT_SEED,
+    GRIPPER_MAX_STEPS,
+    RESULTS_DIRECTORY,
+    bottle_surface,
+    closure_markdown,
+    penetration_watcher,
+    run_gripper_experiment,
+    write_results,
+)
+from graspqp.hands import TwoFingerGripper
+from graspqp.limits import ObjectObstacle
+from graspqp.refinement import bottle_starts
 
 
 def plot_figure(summaries: dict[str, dict[str, Any]], path: Path, title: str) -> None:
@@ -141,10 +139,30 @@ def markdown(report: dict[str, Any], max_steps: int) -> str:
     return "\n".join(lines)
 
 
+def run_bottle(name: str, index: int, gripper: TwoFingerGripper, args: argparse.Namespace) -> dict[str, Any]:
+    """Both runs on one bottle, their figure, and the bottle's entry of the report."""
+    spec = BOTTLES[name]
+    surface = bottle_surface(name, gripper)
+    obstacle = ObjectObstacle(surface)
+    trials = max(2, int(round(spec["trials"] * args.trials_scale)))
+    starts, kinds = bottle_starts(gripper, surface, penetration_watcher(obstacle), trials, args.seed + index)
+    print(f"{name}: {surface.describe()}, {trials} starts", flush=True)
+    summaries, _ = run_gripper_experiment(surface, gripper, obstacle, starts, kinds, args.max_steps, near_half_pi=False,
+                                          progress=lambda line: print(line, flush=True))
+    for run in summaries.values():
+        finals = np.array([[t["final_force"], t["final_moment"]] for t in run["per_trial"]])
+        run["final_force_median"] = float(np.median(finals[:, 0]))
+        run["final_moment_median"] = float(np.median(finals[:, 1]))
+    plot_figure(summaries, RESULTS_DIRECTORY / f"bottles_fig{spec['figure']}_{name.split('_')[0]}.png",
+                f"{name.replace('_', ' ')}: {trials} trials, approximate null-space law")
+    return {"mesh": f"meshes/{spec['mesh']}.stl", "surface": surface.describe(), "obstacle": repr(obstacle),
+            "paper_trials": spec["trials"], **summaries}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--seed", type=int, default=SEED)
-    parser.add_argument("--max-steps", type=int, default=MAX_STEPS)
+    parser.add_argument("--seed", type=int, default=EXPERIMENT_SEED)
+    parser.add_argument("--max-steps", type=int, default=GRIPPER_MAX_STEPS)
     parser.add_argument("--trials-scale", type=float, default=1.0, help="fraction of the paper's trial counts")
     args = parser.parse_args(argv)
 
@@ -152,29 +170,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     report: dict[str, Any] = {"experiment": "bottles (paper Section VII-C)", "hand": gripper.describe(),
                               "law": "approximate", "seed": args.seed, "max_steps": args.max_steps, "objects": {}}
     started = time.perf_counter()
-    for index, (name, spec) in enumerate(OBJECTS.items()):
-        surface = objects.load_surface(spec["mesh"], fingertip_radius=gripper.fingertip_radius)
-        obstacle = ObjectObstacle(surface)
-        trials = max(2, int(round(spec["trials"] * args.trials_scale)))
-        starts, kinds = bottle_starts(gripper, surface, watcher_for(obstacle), trials, args.seed + index)
-        print(f"{name}: {surface.describe()}, {trials} starts", flush=True)
-        summaries, _ = run_experiment(surface, gripper, obstacle, starts, kinds, args.max_steps, near_half_pi=False)
-        for run in summaries.values():
-            finals = np.array([[t["final_force"], t["final_moment"]] for t in run["per_trial"]])
-            run["final_force_median"] = float(np.median(finals[:, 0]))
-            run["final_moment_median"] = float(np.median(finals[:, 1]))
-        report["objects"][name] = {
-            "mesh": f"meshes/{spec['mesh']}.stl",
-            "surface": surface.describe(),
-            "obstacle": repr(obstacle),
-            "paper_trials": spec["trials"],
-            **summaries,
-        }
-        plot_figure(summaries, RESULTS / f"bottles_fig{spec['figure']}_{name.split('_')[0]}.png",
-                    f"{name.replace('_', ' ')}: {trials} trials, approximate null-space law")
+    for index, name in enumerate(BOTTLES):
+        report["objects"][name] = run_bottle(name, index, gripper, args)
     report["wall_seconds"] = time.perf_counter() - started
-    write_results("bottles", report, markdown(report, args.max_steps))
-    print(f"wrote {RESULTS / 'bottles.json'} and .md in {report['wall_seconds']:.0f} s")
+    json_path, md_path = write_results("bottles", report, markdown(report, args.max_steps))
+    print(f"wrote {json_path} and {md_path.name} in {report['wall_seconds']:.0f} s")
     return 0
 
 

@@ -11,17 +11,13 @@ Run: ``python benchmarks/bundled_meshes.py`` (about 30 s).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
-
-import graspqp as gq  # noqa: E402
+import graspqp as gq
+from graspqp.bench import write_results
 
 LAWS = ("exact", "approximate", "switching")
 

@@ -19,19 +19,17 @@ Run: ``python benchmarks/paper_experiment1.py`` (about 5 s on 2 cores).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import RESULTS, closure_fractions, closure_markdown, write_results  # noqa: E402
-
-import graspqp as gq  # noqa: E402
-import graspqp.closure  # noqa: E402,F401  (imported here so its ~0.6 s load is not timed as the first law's)
-from graspqp.refinement import free_contact_starts  # noqa: E402
+import graspqp as gq
+import graspqp.closure  # noqa: F401  (imported here so its ~0.6 s load is not timed as the first law's)
+from graspqp.bench import RESULTS_DIRECTORY as RESULTS
+from graspqp.bench import closure_fractions, closure_markdown, write_results
+from graspqp.refinement import free_contact_starts
 
 AXIS_NAMES = ("a1 = 1 (shortest)", "a2 = 2", "a3 = 3 (longest)")
 MOMENT_THRESHOLDS = (1e-1, 1e-2, 1e-3)

@@ -22,17 +22,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
-
-from graspqp.closure import (  # noqa: E402
+from graspqp.bench import random_grasp_arrays, write_results
+from graspqp.closure import (
     closure_backends,
     default_closure_backend,
     ferrari_canny,
@@ -41,8 +37,8 @@ from graspqp.closure import (  # noqa: E402
     force_closure_batch,
     primitive_wrench_matrix_batch,
 )
-from graspqp.closure.backends import FALLBACK_ORDER, get_backend  # noqa: E402
-from graspqp.closure.lp import build_closure_lp  # noqa: E402
+from graspqp.closure.backends import FALLBACK_ORDER, get_backend
+from graspqp.closure.lp import build_closure_lp
 
 CONFIGS = (("2 contacts, soft", 2, "soft"), ("3 contacts, hard", 3, "hard"))
 TARGET_CHECKS_PER_SECOND = 10_000
@@ -53,13 +49,8 @@ DEFAULT_BATCH = 200
 
 
 def grasps(count: int, contacts: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    points = rng.normal(size=(count, contacts, 3))
-    if contacts == 2:
-        points[:, 1] = -points[:, 0] + 0.3 * rng.normal(size=(count, 3))
-    points /= np.linalg.norm(points, axis=-1, keepdims=True)
-    normals = points + 0.3 * rng.normal(size=points.shape)
-    return points, normals
+    """Random grasps on the unit sphere; the normals are left unnormalised (force closure normalises them)."""
+    return random_grasp_arrays(count, contacts, seed, noise=0.3, unit_normals=False)
 
 
 def median(samples: list[float]) -> float:

@@ -5,7 +5,7 @@ Measures, on this machine, medians of:
 1. one law evaluation for two contacts (residuals + Jacobians + law, from a surface
    query already made), per law, unbatched (B = 1) and per grasp in a batch of 100;
 2. one warm-started ``OffsetSurface`` query per contact on meshes of 1k to 250k faces
-   (delegated to ``benchmarks/perf_offset.py`` when the offset surface is installed);
+   (:func:`graspqp.bench.measure_offset_scaling`, as ``benchmarks/perf_offset.py`` measures it);
 3. the whole of Experiment 1 (100 starts x 3 laws, vectorized), against a plain
    per-point numpy loop of the same maths (run on a few starts and scaled up, said so).
 
@@ -16,18 +16,14 @@ Run: ``python benchmarks/perf_core.py`` (about a minute).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import median_time, write_results  # noqa: E402
-
-import graspqp as gq  # noqa: E402
-from graspqp.residuals import residuals_from_surface  # noqa: E402
+import graspqp as gq
+from graspqp.bench import measure_offset_scaling, median_time, write_results
+from graspqp.residuals import residuals_from_surface
 
 LAWS = {
     "force": gq.ForceResidual(),
@@ -131,10 +127,9 @@ def experiment1(naive_starts: int, repeats: int) -> dict[str, Any]:
 
 def offset_queries() -> dict[str, Any] | None:
     try:
-        from perf_offset import measure_scaling  # type: ignore[import-not-found]
-    except ImportError as error:
+        return measure_offset_scaling(quick=True)
+    except ImportError as error:  # trimesh or FCL missing
         return {"unavailable": str(error)}
-    return measure_scaling(quick=True)
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:

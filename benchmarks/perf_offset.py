@@ -19,236 +19,16 @@ of triangle moves, and those statistics over real ``graspqp.refine`` runs.
 
 Writes ``benchmarks/results/perf_offset.json`` and ``.md``.
 Run: ``python benchmarks/perf_offset.py`` (a few minutes; ``--quick`` for a short run).
-``measure_scaling(quick=True)`` is what ``benchmarks/perf_core.py`` imports.
+The measurement is :func:`graspqp.bench.measure_offset_scaling` (``quick=True`` is what
+``benchmarks/perf_core.py`` runs); this script writes the report.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import sys
-import time
-import warnings
-from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-import numpy as np
-import trimesh
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
-
-from graspqp.surfaces import OffsetSurface  # noqa: E402
-
-RHO = 0.01
-RADIUS = 0.05
-MESHES = Path(__file__).resolve().parent.parent / "meshes"
-STEP_FRACTIONS = (0.001, 0.01, 0.05)
-HEADLINE_STEP = 0.01
-
-
-def icosphere(subdivisions: int) -> trimesh.Trimesh:
-    return trimesh.creation.icosphere(subdivisions=subdivisions, radius=RADIUS)
-
-
-def mustard(subdivisions: int) -> trimesh.Trimesh:
-    mesh = trimesh.load(MESHES / "mustard_bottle.stl")
-    for _ in range(subdivisions):
-        mesh = mesh.subdivide()
-    return mesh
-
-
-def random_walk(surface: OffsetSurface, contacts: int, steps: int, step: float, seed: int) -> np.ndarray:
-    """(steps, contacts, 3) query points of a random walk on S_rho: each is the previous
-    point on S_rho moved by ``step`` in a random tangent direction (off S_rho, as the next
-    control step's query would be)."""
-    rng = np.random.default_rng(seed)
-    on_surface = surface.sample(contacts, rng=rng)
-    walk = np.empty((steps, contacts, 3))
-    for k in range(steps):
-        result = surface.query(on_surface)
-        angle = rng.uniform(0.0, 2.0 * np.pi, contacts)[:, None]
-        direction = np.cos(angle) * result.tangent1 + np.sin(angle) * result.tangent2
-        walk[k] = result.point + step * direction
-        on_surface = surface.query(walk[k]).point
-    return walk
-
-
-def per_call_times(calls: Callable[[int], Any], count: int) -> np.ndarray:
-    """Seconds of each of ``count`` sequential calls ``calls(k)``."""
-    times = np.empty(count)
-    for k in range(count):
-        start = time.perf_counter()
-        calls(k)
-        times[k] = time.perf_counter() - start
-    return times
-
-
-def time_pass(surface: OffsetSurface, walk: np.ndarray, warm: bool) -> tuple[np.ndarray, dict[str, int]]:
-    """Per-contact µs of each call when querying the walk in order (hinted if ``warm``), and
-    the surface's counters over those calls."""
-    contacts = walk.shape[1]
-    state = {"hint": surface.query(walk[0]).feature if warm else None}
-
-    def call(k: int) -> None:
-        result = surface.query(walk[k], hint=state["hint"])
-        if warm:
-            state["hint"] = result.feature
-
-    before = dict(surface.stats)
-    times = per_call_times(call, walk.shape[0]) / contacts * 1e6
-    return times, {key: surface.stats[key] - before[key] for key in before}
-
-
-def summarize(passes: list[np.ndarray], counters: list[dict[str, int]]) -> dict[str, Any]:
-    """The smallest of the passes' medians (the machine is shared, so a whole pass can be
-    slowed), the mean of that pass, and the walk statistics over all passes."""
-    medians = [float(np.median(times)) for times in passes]
-    fastest = int(np.argmin(medians))
-    queries = sum(counter["queries"] for counter in counters)
-    answered = sum(counter["warm"] for counter in counters)
-    moves = sum(counter["walk_moves"] for counter in counters)
-    return {
-        "median_us": medians[fastest],
-        "mean_us": float(np.mean(passes[fastest])),
-        "pass_medians_us": medians,
-        "walk_answered": answered / queries if queries else 0.0,
-        "walk_moves_mean": moves / answered if answered else 0.0,
-    }
-
-
-def time_trimesh(mesh: trimesh.Trimesh, points: np.ndarray) -> float:
-    """Median µs of trimesh.proximity.closest_point on one point."""
-    trimesh.proximity.closest_point(mesh, points[:1])  # builds the rtree once
-    times = per_call_times(lambda k: trimesh.proximity.closest_point(mesh, points[k : k + 1]), points.shape[0])
-    return float(np.median(times) * 1e6)
-
-
-def refine_statistics(surface: OffsetSurface, runs: int) -> dict[str, float] | None:
-    """Warm-start statistics over real refinement runs (two free contacts, exact law)."""
-    try:
-        import graspqp as gq
-    except ImportError:  # pragma: no cover
-        return None
-    if not hasattr(gq, "refine"):
-        return None
-    before = dict(surface.stats)
-    rng = np.random.default_rng(5)
-    steps = 0
-    for _ in range(runs):
-        result = gq.refine(surface, initial=surface.sample(2, rng=rng), law="exact", closure=None)
-        steps += result.steps
-    queries = surface.stats["queries"] - before["queries"]
-    answered = surface.stats["warm"] - before["warm"]
-    return {
-        "runs": runs,
-        "steps": steps,
-        "queries": queries,
-        "walk_answered": answered / queries if queries else 0.0,
-        "walk_moves_mean": (surface.stats["walk_moves"] - before["walk_moves"]) / answered if answered else 0.0,
-    }
-
-
-def prepare_mesh(name: str, mesh: trimesh.Trimesh, quick: bool) -> dict[str, Any]:
-    """Build the surface and the walks to time on it."""
-    start = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        surface = OffsetSurface(mesh, RHO)
-    build = time.perf_counter() - start
-    length = surface.characteristic_length
-    steps = 150 if quick else 200
-    configs = []
-    for fraction in (HEADLINE_STEP,) if quick else STEP_FRACTIONS:
-        for contacts in (1, 2) if quick else (1, 2, 100):
-            count = steps if contacts < 100 else max(steps // 20, 10)
-            walk = random_walk(surface, contacts, count, fraction * length, seed=contacts)
-            configs.append(("warm", f"step {fraction:g} L, {contacts} contacts", walk, True))
-            if fraction == HEADLINE_STEP:
-                configs.append(("cold", f"{contacts} contacts", walk, False))
-    return {"name": name, "mesh": mesh, "surface": surface, "build_seconds": build, "configs": configs}
-
-
-def measure_scaling(quick: bool = False) -> dict[str, Any]:
-    """Measure every mesh; returns the data and markdown table rows (``rows``).
-
-    Every mesh is built first; then each timing pass runs over all meshes in turn, so that
-    a burst of load on the shared machine slows all sizes of one pass alike.
-    """
-    builders: list[tuple[str, Callable[[], trimesh.Trimesh]]] = [
-        (f"icosphere {s}", lambda s=s: icosphere(s)) for s in (3, 4, 5, 6, 7)
-    ]
-    builders += [(f"mustard bottle x{4 ** s}", lambda s=s: mustard(s)) for s in (0, 1, 2)]
-    load_before = os.getloadavg()
-    prepared = [prepare_mesh(name, build(), quick) for name, build in builders]
-    repeats = 2 if quick else 10
-    timings: dict[tuple[int, int], tuple[list[np.ndarray], list[dict[str, int]]]] = {}
-    order = list(enumerate(prepared))
-    for _ in range(repeats):
-        order.reverse()  # alternate the order so no size always runs first or last
-        for m, item in order:
-            for c, (_, _, walk, warm) in enumerate(item["configs"]):
-                times, counters = time_pass(item["surface"], walk, warm)
-                entry = timings.setdefault((m, c), ([], []))
-                entry[0].append(times)
-                entry[1].append(counters)
-    results = []
-    for m, item in enumerate(prepared):
-        surface, mesh = item["surface"], item["mesh"]
-        row: dict[str, Any] = {
-            "mesh": item["name"],
-            "faces": len(mesh.faces),
-            "convex": surface.is_convex,
-            "build_seconds": item["build_seconds"],
-            "warm": {},
-            "cold": {},
-        }
-        for c, (kind, key, _, _) in enumerate(item["configs"]):
-            row[kind][key] = summarize(*timings[(m, c)])
-        length = surface.characteristic_length
-        points = random_walk(surface, 1, 20 if (quick or len(mesh.faces) > 100_000) else 60, 0.01 * length, seed=9)[:, 0]
-        row["trimesh_closest_point_us"] = time_trimesh(mesh, points)
-        if not quick and surface.is_convex:
-            row["refine"] = refine_statistics(surface, runs=5)
-        results.append(row)
-    return {
-        "quick": quick,
-        "rho": RHO,
-        "repeats": repeats,
-        "load_average_before_after": [load_before, os.getloadavg()],
-        "meshes": results,
-        "rows": table_rows(results),
-        "ratios": ratios(results),
-    }
-
-
-def ratios(results: list[dict[str, Any]]) -> dict[str, float]:
-    """Largest / smallest convex mesh, warm 2-contact headline per-contact medians."""
-    convex = [row for row in results if row["convex"]]
-    key = f"step {HEADLINE_STEP:g} L, 2 contacts"
-    small, large = convex[0], convex[-1]
-    return {
-        "convex_faces": [small["faces"], large["faces"]],
-        "warm_2_contacts_ratio": large["warm"][key]["median_us"] / small["warm"][key]["median_us"],
-        "cold_2_contacts_ratio": large["cold"]["2 contacts"]["median_us"] / small["cold"]["2 contacts"]["median_us"],
-    }
-
-
-def table_rows(results: list[dict[str, Any]]) -> list[str]:
-    key = f"step {HEADLINE_STEP:g} L"
-    rows = [
-        f"| mesh | faces | convex | warm, 1 contact | warm, 2 contacts | walk answered (moves) | cold, 1 contact | cold, 2 contacts | trimesh closest_point |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for row in results:
-        warm1, warm2 = row["warm"][f"{key}, 1 contacts"], row["warm"][f"{key}, 2 contacts"]
-        cold1, cold2 = row["cold"]["1 contacts"], row["cold"]["2 contacts"]
-        rows.append(
-            f"| {row['mesh']} | {row['faces']} | {'yes' if row['convex'] else 'no'} | {warm1['median_us']:.1f} | "
-            f"{warm2['median_us']:.1f} | {100 * warm2['walk_answered']:.0f} % ({warm2['walk_moves_mean']:.2f}) | "
-            f"{cold1['median_us']:.1f} | {cold2['median_us']:.1f} | {row['trimesh_closest_point_us']:.0f} |"
-        )
-    return rows
+from graspqp.bench import HEADLINE_STEP, SPHERE_RADIUS as RADIUS, measure_offset_scaling, write_results
 
 
 def targets(results: list[dict[str, Any]]) -> list[str]:
@@ -337,7 +117,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="fewer steps and sizes (about a minute)")
     args = parser.parse_args(argv)
-    data = measure_scaling(quick=args.quick)
+    data = measure_offset_scaling(quick=args.quick)
     write_results("perf_offset", data, markdown(data))
     print(markdown(data))
     return data

@@ -6,7 +6,7 @@ control steps: same limits moved slightly) and independent random problems; and,
 ``benchmarks/data/step_problems.npz`` is there, the gripper's step QPs recorded from the
 towel-roll runs (n = 7, 8-12 collision rows + box, shapes varying from step to step). Every backend
 solves each set in order, as one trajectory, several times; per problem the median time
-over the repeats is kept (see :mod:`graspqp.solvers.compare`). Reported per backend:
+over the repeats is kept (see :mod:`graspqp.bench.qp_measure`). Reported per backend:
 success (answers that pass graspqp's re-check), median and shifted geometric mean of the
 solve time, of build+solve (the backend's own data conversion/update plus its solve), and
 of the whole checked call (build + solve + re-check), the worst primal residual and the
@@ -30,31 +30,27 @@ import argparse
 import json
 import os
 import statistics
-import sys
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from _common import machine as common_machine  # noqa: E402
-from graspqp.qp import QPProblem  # noqa: E402
-from graspqp.solvers import available_solvers, default_solver, make_solver  # noqa: E402
-from graspqp.solvers.base import Backend, BackendAnswer  # noqa: E402
-from graspqp.solvers.compare import (  # noqa: E402
+from graspqp.bench import (
+    DATA_DIRECTORY,
+    RESULTS_DIRECTORY,
     compare_backends,
     drifting_problems,
     load_problems,
+    machine as common_machine,
     random_problem,
     reference_solution,
 )
-from graspqp.solvers.cvxpy_backend import CvxpyBackend  # noqa: E402
+from graspqp.qp import QPProblem
+from graspqp.solvers import Backend, BackendAnswer, available_solvers, default_solver, make_solver
+from graspqp.solvers.cvxpy_backend import CvxpyBackend
 
 SIZES = ((6, 6), (7, 10), (9, 12))  # (n, rows of G); plus 2n box rows
-RESULTS = ROOT / "benchmarks" / "results"
+RESULTS = RESULTS_DIRECTORY
 
 
 class NaiveQpsolvers(Backend):
@@ -79,12 +75,12 @@ class NaiveQpsolvers(Backend):
 
 
 def machine() -> dict:
-    """_common.machine() plus the load average at the start (this run's timings are load-sensitive)."""
+    """graspqp.bench.machine() plus the load average at the start (this run's timings are load-sensitive)."""
     info = common_machine()
     return {**info, "nproc": info["cores"], "load_average_at_start": os.getloadavg()}
 
 
-RECORDED = ROOT / "benchmarks" / "data" / "step_problems.npz"
+RECORDED = DATA_DIRECTORY / "step_problems.npz"
 
 
 def problem_sets(steps: int) -> dict[str, list[QPProblem]]:

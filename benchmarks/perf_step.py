@@ -27,29 +27,31 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import sys
 import time
-from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
-from towel_roll import HEIGHT, RADIUS, limit_sets, watcher_for  # noqa: E402
+import graspqp as gq
+from graspqp.bench import (
+    DATA_DIRECTORY,
+    limit_sets,
+    load_problems,
+    measure_backend,
+    penetration_watcher,
+    polish,
+    towel_roll_surface,
+    write_results,
+)
+from graspqp.hands import TwoFingerGripper
+from graspqp.limits import ObjectObstacle
+from graspqp.refinement import QPStepper, refine_batch, towel_roll_starts
+from graspqp.residuals import residuals_from_surface
+from graspqp.solvers import available_solvers, default_solver, make_solver
+from graspqp.solvers.cvxpy_backend import CvxpyBackend
+from graspqp.step import build_step_unchecked, solve_step, take_step
 
-import graspqp as gq  # noqa: E402
-from graspqp._linalg import norm  # noqa: E402
-from graspqp.hands import TwoFingerGripper  # noqa: E402
-from graspqp.limits import ObjectObstacle  # noqa: E402
-from graspqp.residuals import residuals_from_surface  # noqa: E402
-from graspqp.solvers import available_solvers, default_solver, make_solver  # noqa: E402
-from graspqp.solvers.compare import load_problems, measure_backend, polish  # noqa: E402
-from graspqp.solvers.cvxpy_backend import CvxpyBackend  # noqa: E402
-from graspqp.refinement import QPStepper, refine_batch, towel_roll_starts  # noqa: E402
-from graspqp.step import build_step_unchecked, solve_step, take_step  # noqa: E402
-
-DATA = Path(__file__).resolve().parent / "data" / "step_problems.npz"
+DATA = DATA_DIRECTORY / "step_problems.npz"
 TARGET_BUILD_SOLVE = 60e-6
 TARGET_WHOLE_STEP = 150e-6
 TARGET_RATIO = 20.0
@@ -104,7 +106,8 @@ class OneGraspStep:
         query = self.surface.query(tips.reshape(-1, 3))
         residuals = residuals_from_surface(query, 1, self.scale)
         desired = 0.05 * self.scale * self.law.displacement(residuals)
-        lengths = norm(desired)
+        # Row-wise ‖Δx‖ as the loop computes it (three products, no np.linalg call).
+        lengths = np.sqrt(desired[..., 0] ** 2 + desired[..., 1] ** 2 + desired[..., 2] ** 2)
         desired *= np.minimum(1.0, 0.05 * self.scale / np.maximum(lengths, 1e-300))[..., None]
         return residuals.normals[0], query.distance, desired[0]
 
@@ -162,9 +165,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     naive = by_name["cvxpy rebuilt per step (CLARABEL)"]
 
     gripper = TwoFingerGripper()
-    surface = gq.Cylinder(RADIUS, HEIGHT, gripper.fingertip_radius, center=(0.0, 0.0, HEIGHT / 2))
+    surface = towel_roll_surface(gripper)
     obstacle = ObjectObstacle(surface)
-    starts, _ = towel_roll_starts(gripper, surface, watcher_for(obstacle), 12, 2010)
+    starts, _ = towel_roll_starts(gripper, surface, penetration_watcher(obstacle), 12, 2010)
     sets = limit_sets(gripper, surface, obstacle)
     results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets["with_limits"], max_steps=1500,
                            closure=None)

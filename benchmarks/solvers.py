@@ -13,7 +13,8 @@ during
   ``meshes/bleach_cleanser.stl`` (``benchmarks/bottles.py``'s starts), 3 starts each;
 
 each subsampled to 100 problems across trials and kinds of step
-(:func:`graspqp.bench.select_step_problems`) and saved with the runs' final grasps to
+(:func:`graspqp.bench.select_step_problems`, recorded by
+:func:`graspqp.bench.record_problem_sets`) and saved with the runs' final grasps to
 ``benchmarks/data/step_problems_<set>.npz``. Then every installed QP backend solves every
 problem at the ``default`` and ``high_accuracy`` settings, and every force-closure LP
 backend solves the LPs of the final grasps and of random 2-contact (soft) and 3-contact
@@ -29,25 +30,17 @@ Run:  python benchmarks/solvers.py             (records the test set, then compa
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
-from collections import Counter
 from pathlib import Path
 from typing import Any, Sequence
 
+from graspqp import bench
+from graspqp.bench import BackendRow
+from graspqp.closure.backends import closure_backends, default_closure_backend
+from graspqp.solvers import available_solvers, default_solver
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import RESULTS, write_results  # noqa: E402
-
-import graspqp as gq  # noqa: E402
-from graspqp import bench  # noqa: E402
-from graspqp.closure.backends import closure_backends, default_closure_backend  # noqa: E402
-from graspqp.solvers import available_solvers, default_solver  # noqa: E402
-
-DATA = Path(__file__).resolve().parent / "data"
 SEED = 2010
-PROBLEMS_PER_SET = 100
 RANDOM_GRASPS = 200  # per contact count, for the LP comparison
 REPEATS = 5
 
@@ -57,113 +50,10 @@ def log(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-# --------------------------------------------------------------------------- recording
-
-
-def record_experiment1(seed: int) -> bench.ProblemSet:
-    from graspqp.hands import FreeContacts
-
-    ellipsoid = gq.Ellipsoid((1.0, 2.0, 3.0))
-    runs, labels = [], []
-    for offset, (law, contacts, starts) in enumerate(
-        (("exact", 2, 4), ("approximate", 2, 4), ("switching", 2, 4), ("exact", 3, 3))
-    ):
-        initial = ellipsoid.sample(contacts * starts, rng=seed + offset).reshape(starts, 3 * contacts)
-        results = gq.refine_batch(ellipsoid, initial, law, hand=FreeContacts(contacts), record_problems=True,
-                                  closure=None)
-        runs.append((results, ellipsoid, "soft" if contacts == 2 else "hard"))
-        labels.append(f"{law}, {contacts} contacts")
-        log(f"experiment1 {labels[-1]}: {[r.status for r in results]}")
-    return bench.problem_set_from_runs("experiment1", runs, PROBLEMS_PER_SET, seed, {
-        "source": "benchmarks/solvers.py: free contacts on Ellipsoid(1, 2, 3) through the step QP, default limits",
-        "labels": labels,
-    })
-
-
-def record_towel_roll(seed: int) -> bench.ProblemSet:
-    from towel_roll import HEIGHT, LAW, MAX_STEPS, RADIUS, limit_sets, watcher_for
-
-    from graspqp.hands import TwoFingerGripper
-    from graspqp.limits import ObjectObstacle
-    from graspqp.refinement import towel_roll_starts
-
-    gripper = TwoFingerGripper()
-    surface = gq.Cylinder(RADIUS, HEIGHT, gripper.fingertip_radius, center=(0.0, 0.0, HEIGHT / 2))
-    obstacle = ObjectObstacle(surface)
-    starts, kinds = towel_roll_starts(gripper, surface, watcher_for(obstacle), 6, seed)
-    limits = limit_sets(gripper, surface, obstacle)["with_limits"]
-    results = gq.refine_batch(surface, starts, LAW, hand=gripper, limits=limits, max_steps=MAX_STEPS,
-                              record_problems=True, closure=None)
-    log(f"towel_roll: {[r.status for r in results]}")
-    return bench.problem_set_from_runs("towel_roll", [(results, surface, "soft")], PROBLEMS_PER_SET, seed, {
-        "source": "benchmarks/solvers.py: gripper on the towel roll with collision limits (benchmarks/towel_roll.py "
-                  f"starts and limits, {LAW} law)",
-        "labels": ["towel roll"],
-        "start_kinds": kinds,
-    })
-
-
-def record_bottles(seed: int) -> bench.ProblemSet:
-    from bottles import MAX_STEPS, OBJECTS
-    from towel_roll import LAW, limit_sets, watcher_for
-
-    import graspqp.objects as objects
-    from graspqp.hands import TwoFingerGripper
-    from graspqp.limits import ObjectObstacle
-    from graspqp.refinement import bottle_starts
-
-    gripper = TwoFingerGripper()
-    runs, labels = [], []
-    for index, (name, spec) in enumerate(OBJECTS.items()):
-        surface = objects.load_surface(spec["mesh"], fingertip_radius=gripper.fingertip_radius)
-        obstacle = ObjectObstacle(surface)
-        starts, _ = bottle_starts(gripper, surface, watcher_for(obstacle), 3, seed + index)
-        limits = limit_sets(gripper, surface, obstacle)["with_limits"]
-        results = gq.refine_batch(surface, starts, LAW, hand=gripper, limits=limits, max_steps=MAX_STEPS,
-                                  record_problems=True, closure=None)
-        runs.append((results, surface, "soft"))
-        labels.append(f"{name} (meshes/{spec['mesh']}.stl)")
-        log(f"bottles {name}: {[r.status for r in results]}")
-    return bench.problem_set_from_runs("bottles", runs, PROBLEMS_PER_SET, seed, {
-        "source": f"benchmarks/solvers.py: gripper on the YCB bottles with collision limits ({LAW} law)",
-        "labels": labels,
-    })
-
-
-def record(seed: int) -> dict[str, bench.ProblemSet]:
-    sets = {}
-    for name, recorder in (("experiment1", record_experiment1), ("towel_roll", record_towel_roll),
-                           ("bottles", record_bottles)):
-        started = time.perf_counter()
-        problem_set = recorder(seed)
-        path = bench.save_problem_set(DATA / bench.PROBLEM_SET_FILES[name], problem_set)
-        problem_set.source = str(path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path)
-        log(f"recorded {len(problem_set.problems)} problems to {path} ({path.stat().st_size / 1024:.0f} KiB, "
-            f"{time.perf_counter() - started:.1f} s)")
-        sets[name] = problem_set
-    return sets
-
-
 # --------------------------------------------------------------------------- report
 
 
-def describe_set(problem_set: bench.ProblemSet) -> dict[str, Any]:
-    problems = problem_set.problems
-    rows = [p.n_ineq for p in problems]
-    return {
-        "problems": len(problems),
-        "source": problem_set.meta.get("source", problem_set.source),
-        "file": problem_set.source,
-        "variables": sorted({p.n for p in problems}),
-        "inequality_rows": [min(rows), max(rows)] if rows else None,
-        "with_box": sum(p.stacked.n_box > 0 for p in problems),
-        "kinds": dict(Counter(problem_set.meta.get("kinds", []))),
-        "trials": len(set(problem_set.meta.get("trials", []))),
-        "final_grasps": len(problem_set.meta.get("final_grasps", [])),
-    }
-
-
-def plot(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow], path: Path, default_qp: str, default_lp: str) -> None:
+def plot(qp_rows: list[BackendRow], lp_rows: list[BackendRow], path: Path, default_qp: str, default_lp: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -205,8 +95,8 @@ def plot(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow], path: Path, def
     lp_order = sorted(lp_rows, key=lambda r: r.solve_sgm)
     for i, row in enumerate(lp_order):
         bottom.barh(i, row.build_solve_sgm * 1e6, height=0.6, color="#41ab5d")
-        failed = row.passed < row.lps
-        bottom.text(row.build_solve_sgm * 1e6 * 1.08, i, f"{row.passed}/{row.lps} pass", va="center", fontsize=8,
+        failed = row.passed < row.problems
+        bottom.text(row.build_solve_sgm * 1e6 * 1.08, i, f"{row.passed}/{row.problems} pass", va="center", fontsize=8,
                     color="#b2182b" if failed else "#333333")
     bottom.set_yticks(range(len(lp_order)))
     bottom.set_yticklabels([f"{r.backend}  [default]" if r.backend == default_lp else r.backend for r in lp_order])
@@ -215,7 +105,7 @@ def plot(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow], path: Path, def
     if lp_order:
         bottom.set_xlim(left=10.0, right=max(r.build_solve_sgm for r in lp_order) * 1e6 * 8)
     bottom.set_xlabel("build + solve time, shifted geometric mean (µs, log scale)")
-    bottom.set_title(f"Force-closure LPs: {lp_rows[0].lps if lp_rows else 0} LPs (final and random grasps, 8 edges)",
+    bottom.set_title(f"Force-closure LPs: {lp_rows[0].problems if lp_rows else 0} LPs (final and random grasps, 8 edges)",
                      fontsize=10)
     bottom.grid(axis="x", which="both", alpha=0.3)
     fig.tight_layout()
@@ -236,7 +126,7 @@ def settings_table(backends: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
-def per_set_table(rows: list[bench.QPRow], sets: Sequence[str]) -> str:
+def per_set_table(rows: list[BackendRow], sets: Sequence[str]) -> str:
     lines = ["| backend | accuracy | " + " | ".join(sets) + " | tight re-check (100x) |",
              "|---|---|" + "---:|" * (len(sets) + 1)]
     for row in rows:
@@ -245,7 +135,7 @@ def per_set_table(rows: list[bench.QPRow], sets: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
-def verdict(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> list[str]:
+def verdict(qp_rows: list[BackendRow], lp_rows: list[BackendRow]) -> list[str]:
     lines = []
     high = [r for r in qp_rows if r.accuracy == "high_accuracy"]
     clean = [r for r in high if r.passed == r.problems]
@@ -257,7 +147,7 @@ def verdict(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> list[str]
             f"- Default QP backend (`default_solver()`): **{chosen}**: {default_row.passed}/{default_row.problems} "
             f"answers pass the re-check, build+solve {bench.format_us(default_row.build_solve_sgm)} µs shifted geometric "
             f"mean (solve alone {bench.format_us(default_row.solve_sgm)} µs), worst primal residual "
-            f"{bench.format_sci(default_row.worst_primal_residual)}, max distance to the reference "
+            f"{bench.format_sci(default_row.worst_residual)}, max distance to the reference "
             f"{bench.format_sci(default_row.max_distance)}."
         )
     if fastest is not None:
@@ -278,23 +168,23 @@ def verdict(qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> list[str]
                      f"{highs.per_set['experiment1']['problems']} of the bound-only Experiment 1 steps at either setting: "
                      "its QP solver returns \"solved\" with components of ~1e-5 set to exactly 0 (the gradient there is "
                      "not 0); tightening its feasibility tolerances to 1e-10 did not change that in a check run.")
-    lp_clean = [r for r in lp_rows if r.passed == r.lps]
+    lp_clean = [r for r in lp_rows if r.passed == r.problems]
     if lp_rows:
         lp_fastest = min(lp_clean, key=lambda r: r.build_solve_sgm) if lp_clean else None
         lp_default = default_closure_backend()
         row = next((r for r in lp_rows if r.backend == lp_default), None)
         if row is not None:
-            lines.append(f"- Default LP backend (`default_closure_backend()`): **{lp_default}**: {row.passed}/{row.lps} "
+            lines.append(f"- Default LP backend (`default_closure_backend()`): **{lp_default}**: {row.passed}/{row.problems} "
                          f"pass, solve {bench.format_us(row.solve_sgm)} µs; fastest with every answer passing: "
                          f"**{lp_fastest.backend if lp_fastest else 'none'}**.")
-        failing = [r for r in lp_rows if r.passed < r.lps]
+        failing = [r for r in lp_rows if r.passed < r.problems]
         if failing:
-            lines.append("- LP backends with rejected answers: " + ", ".join(f"{r.backend} {r.passed}/{r.lps}" for r in failing)
+            lines.append("- LP backends with rejected answers: " + ", ".join(f"{r.backend} {r.passed}/{r.problems}" for r in failing)
                          + ".")
     return lines
 
 
-def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[bench.LPRow]) -> str:
+def markdown(report: dict[str, Any], qp_rows: list[BackendRow], lp_rows: list[BackendRow]) -> str:
     sets = report["problem_sets"]
     lines = [
         "# Solver comparison: the step QPs and force-closure LPs graspqp poses",
@@ -303,7 +193,7 @@ def markdown(report: dict[str, Any], qp_rows: list[bench.QPRow], lp_rows: list[b
         "problems graspqp really solves, every installed backend at two settings, and a success rate that "
         "counts an answer only when it passes graspqp's own re-check (`QPProblem.check` at the default "
         "`Tolerance`: primal 1e-7, optimality 1e-6; for LPs `closure.recheck` at 1e-7) — a solver's "
-        "\"solved\" flag counts for nothing. Definitions: `graspqp/bench.py` (module docstring).",
+        "\"solved\" flag counts for nothing. Definitions: `graspqp/bench/` (the package docstring and `measure.py`).",
         "",
         "## Test set",
         "",
@@ -408,15 +298,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=REPEATS)
     args = parser.parse_args(argv)
     started = time.perf_counter()
-    load_before = os.getloadavg()
+    load_before = bench.load_average()
 
     if args.reuse:
-        sets = bench.load_problem_sets(DATA)
+        sets = bench.load_problem_sets()
         missing = set(bench.PROBLEM_SET_FILES) - set(sets)
         if missing:
-            parser.error(f"no recorded {', '.join(sorted(missing))} in {DATA}: run without --reuse first")
+            parser.error(f"no recorded {', '.join(sorted(missing))} in {bench.data_directory()}: run without --reuse first")
     else:
-        sets = record(args.seed)
+        sets = bench.record_problem_sets(args.seed, progress=log)
 
     backends = list(available_solvers())
     with bench.quiet_stdout():
@@ -432,7 +322,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                       progress=log)
 
     report: dict[str, Any] = {
-        "problem_sets": {name: describe_set(s) for name, s in sets.items()},
+        "problem_sets": {name: s.describe() for name, s in sets.items()},
         "references": reference_info,
         "repeats": args.repeats,
         "shift_seconds": bench.SHIFT,
@@ -444,14 +334,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         "lp": [row.to_dict() for row in lp_rows],
         "lp_sets": lp_sets,
         "load_average_before": load_before,
-        "load_average_after": os.getloadavg(),
+        "load_average_after": bench.load_average(),
         "wall_seconds": time.perf_counter() - started,
     }
-    plot(qp_rows, lp_rows, RESULTS / "solvers.png", default_solver(), default_closure_backend())
-    json_path, md_path = write_results("solvers", report, markdown(report, qp_rows, lp_rows))
+    plot(qp_rows, lp_rows, bench.RESULTS_DIRECTORY / "solvers.png", default_solver(), default_closure_backend())
+    json_path, md_path = bench.write_results("solvers", report, markdown(report, qp_rows, lp_rows))
     print(bench.format_table([r for r in qp_rows if r.accuracy == "high_accuracy"]))
     print(bench.format_table(lp_rows))
-    print(f"wrote {json_path}, {md_path} and {RESULTS / 'solvers.png'} in {report['wall_seconds']:.0f} s")
+    print(f"wrote {json_path}, {md_path} and {bench.RESULTS_DIRECTORY / 'solvers.png'} in {report['wall_seconds']:.0f} s")
     return 0
 
 

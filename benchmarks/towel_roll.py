@@ -29,223 +29,37 @@ Also records a set of step problems from the ``with_limits`` run to
 ``benchmarks/data/step_problems.npz`` (for ``tests/step/test_solve.py`` and
 ``benchmarks/perf_step.py``).
 
+The runs and their numbers are :func:`graspqp.bench.run_gripper_experiment`; this script
+writes the results, the figures and the report.
+
 Run: ``python benchmarks/towel_roll.py`` (about a minute on 2 cores).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
-import time
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import RESULTS, closure_fractions, closure_markdown, write_results  # noqa: E402
-
-import graspqp as gq  # noqa: E402
-from graspqp.hands import TwoFingerGripper  # noqa: E402
-from graspqp.limits import CollisionLimit, JointLimit, ObjectObstacle, StepLimit, TablePlane  # noqa: E402
-from graspqp.refinement import refine_batch, towel_roll_starts  # noqa: E402
-
-DATA = Path(__file__).resolve().parent / "data"
-RADIUS, HEIGHT = 0.05, 0.20
-TRIALS = 58
-NEAR_HALF_PI = 0.25  # trials ending within this of π/2 form the Fig. 8 average (rad)
-SEED = 2010
-MAX_STEPS = 1500
-LAW = "approximate"
-
-
-# --------------------------------------------------------------------------- set-up
-
-
-def limit_sets(gripper: TwoFingerGripper, surface: gq.Surface, obstacle: ObjectObstacle) -> dict[str, list]:
-    """The two runs' limits: the paper's controller (aperture + steps) and ours (+ collisions)."""
-    step = StepLimit(length=0.2 * surface.characteristic_length, angle=0.2)
-    collision = CollisionLimit([obstacle, TablePlane(0.0)])
-    return {"without_limits": [JointLimit(), step], "with_limits": [JointLimit(), step, collision]}
-
-
-def watcher_for(obstacle: ObjectObstacle) -> CollisionLimit:
-    """The clearances that count as penetrations: palm/links vs the object, all bodies vs the table."""
-    return CollisionLimit([obstacle, TablePlane(0.0)], safety_distance=0.0, detection_distance=1e-3)
-
-
-# --------------------------------------------------------------------------- measurement
-
-
-def fingertip_angle(points: np.ndarray, axis: np.ndarray = np.array([0.0, 0.0, 1.0])) -> float:
-    """Angle in [0, π/2] between the line through two fingertips and ``axis``."""
-    line = points[1] - points[0]
-    return float(np.arccos(min(1.0, abs(float(line @ axis)) / float(np.linalg.norm(line)))))
-
-
-#: Below this (m) a mesh clearance is recomputed on the mesh itself (see clearance_trace).
-EXACT_BELOW = 0.003
-
-
-def clearance_trace(gripper, watcher: CollisionLimit, configurations: np.ndarray) -> dict[str, Any]:
-    """Per step: the smallest palm/link-to-object and any-body-to-table distance, and which
-    bodies ever went below zero.
-
-    Distances are exact for primitives and the table. For a mesh the convex pieces give a
-    lower bound first (cheap); wherever it is below 3 mm the distance is recomputed on the
-    mesh itself, so every negative value and every value under 3 mm is exact, and larger
-    ones are lower bounds (which only matters for min_clearance above 3 mm).
-    """
-    object_min = np.empty(len(configurations))
-    table_min = np.empty(len(configurations))
-    offenders: set[str] = set()
-    for i, q in enumerate(configurations):
-        values = watcher.clearances(gripper, q, exact=False)
-        low = [name for name, value in values.items() if value < EXACT_BELOW and not name.endswith("/table")]
-        if low:
-            exact = watcher.clearances(gripper, q, exact=True)
-            values.update({name: exact[name] for name in low})
-        object_min[i] = min(v for k, v in values.items() if not k.endswith("/table"))
-        table_min[i] = min(v for k, v in values.items() if k.endswith("/table"))
-        offenders.update(k for k, v in values.items() if v < 0)
-    return {"object": object_min, "table": table_min, "offenders": offenders}
-
-
-def padded(histories: Sequence[np.ndarray], length: int) -> np.ndarray:
-    """(trials, length, 2) histories, each held at its final value after it stopped."""
-    out = np.empty((len(histories), length, 2))
-    for i, history in enumerate(histories):
-        n = min(len(history), length)
-        out[i, :n] = history[:n]
-        out[i, n:] = history[n - 1]
-    return out
-
-
-def summarize(
-    gripper, watcher, results: list[gq.RefineResult], initial_angles: Sequence[float], kinds: Sequence[str], wall: float,
-    near_half_pi: bool = True,
-) -> dict[str, Any]:
-    """The numbers of one run (see the module docstring)."""
-    traces = [clearance_trace(gripper, watcher, r.configuration) for r in results]
-    object_min = np.array([t["object"].min() for t in traces])
-    table_min = np.array([t["table"].min() for t in traces])
-    penetrating = (object_min < 0) | (table_min < 0)
-    final_angles = np.array([fingertip_angle(r.points) for r in results])
-    # Where the paper's operator would have stopped a trial: its first penetrating step.
-    stopped_angles = []
-    for r, t in zip(results, traces):
-        below = np.flatnonzero((t["object"] < 0) | (t["table"] < 0))
-        stopped_angles.append(fingertip_angle(r.trajectory[below[0]]) if below.size else fingertip_angle(r.points))
-    bodies: dict[str, int] = {}
-    for t in traces:
-        for name in t["offenders"]:
-            bodies[name] = bodies.get(name, 0) + 1
-    converged = np.array([r.converged for r in results])
-    steps = np.array([r.steps for r in results])
-    slack_steps = np.array([r.step_records.slack_steps for r in results])
-    binding_collision = np.array(
-        [sum(any(label.startswith("collision") for label in labels) for labels in r.step_records.binding)
-         for r in results]
-    )
-    statuses: dict[str, int] = {}
-    for r in results:
-        statuses[r.status] = statuses.get(r.status, 0) + 1
-    by_kind = {}
-    for kind in sorted(set(kinds)):
-        mask = np.array([k == kind for k in kinds])
-        by_kind[kind] = {
-            "trials": int(mask.sum()),
-            "converged": int(converged[mask].sum()),
-            "penetrations": int(penetrating[mask].sum()),
-            "final_angle_median": float(np.median(final_angles[mask])),
-        }
-    selected = np.abs(final_angles - np.pi / 2) <= NEAR_HALF_PI if near_half_pi else np.ones(len(results), bool)
-    length = int(max(steps)) + 1
-    curves = padded([r.history for r in results], length)
-    low_error = np.array([r.history[-1, 0] <= 1e-2 and r.history[-1, 1] <= 1e-2 for r in results])
-    mean_sq = np.mean(curves[selected] ** 2, axis=0) if selected.any() else np.full((length, 2), np.nan)
-    return {
-        "trials": len(results),
-        "converged": int(converged.sum()),
-        "penetrations": int(penetrating.sum()),
-        "min_clearance": float(min(object_min.min(), table_min.min())),
-        "penetrations_object": int((object_min < 0).sum()),
-        "penetrations_table": int((table_min < 0).sum()),
-        "min_clearance_object": float(object_min.min()),
-        "min_clearance_table": float(table_min.min()),
-        "deepest_penetration": float(min(0.0, object_min.min(), table_min.min())),
-        "statuses": statuses,
-        "steps_median_converged": float(np.median(steps[converged])) if converged.any() else None,
-        "steps_max": int(steps.max()),
-        "trials_with_slack": int((slack_steps > 0).sum()),
-        "max_slack": float(max(r.step_records.max_slack for r in results)),
-        "trials_with_slack_over_0.1mm": int(sum(r.step_records.max_slack > 1e-4 for r in results)),
-        "low_error": int(low_error.sum()),
-        # Trials that did not converge with a limit (collision or joint) binding in their last 50 steps.
-        "unconverged_held_by_a_limit": int(sum(
-            (not r.converged) and any(labels for labels in r.step_records.binding[-50:]) for r in results)),
-        "trials_with_collision_binding": int((binding_collision > 0).sum()),
-        "collision_binding_steps_median": float(np.median(binding_collision)),
-        "penetrating_pairs": bodies,
-        "final_angle": final_angles.tolist(),
-        "angle_if_stopped_at_first_penetration": stopped_angles,
-        "angle_if_stopped_histogram": np.histogram(stopped_angles, bins=10, range=(0, np.pi / 2))[0].tolist(),
-        "initial_angle": list(map(float, initial_angles)),
-        "final_angle_within_0.25_of_half_pi": int(selected.sum()),
-        "final_angle_histogram": np.histogram(final_angles, bins=10, range=(0, np.pi / 2))[0].tolist(),
-        "initial_angle_histogram": np.histogram(initial_angles, bins=10, range=(0, np.pi / 2))[0].tolist(),
-        "by_start_kind": by_kind,
-        "mean_squared_residuals": {
-            "trials_averaged": int(selected.sum()),
-            "force_sq": mean_sq[:, 0].tolist(),
-            "moment_sq": mean_sq[:, 1].tolist(),
-        },
-        "mean_residuals": {
-            "trials_averaged": len(results),
-            "force": curves[:, :, 0].mean(axis=0).tolist(),
-            "moment": curves[:, :, 1].mean(axis=0).tolist(),
-        },
-        "mean_residuals_low_error": {
-            "trials_averaged": int(low_error.sum()),
-            "force": (curves[low_error, :, 0].mean(axis=0) if low_error.any() else np.full(length, np.nan)).tolist(),
-            "moment": (curves[low_error, :, 1].mean(axis=0) if low_error.any() else np.full(length, np.nan)).tolist(),
-        },
-        "per_trial": [
-            {"kind": k, "status": r.status, "steps": int(r.steps), "final_angle": float(a),
-             "final_force": float(r.history[-1, 0]), "final_moment": float(r.history[-1, 1]),
-             "min_clearance_object": float(o), "min_clearance_table": float(t),
-             "max_slack": float(r.step_records.max_slack)}
-            for k, r, a, o, t in zip(kinds, results, final_angles, object_min, table_min)
-        ],
-        "wall_seconds": wall,
-        "seconds_per_grasp_step": wall / max(1, int(steps.sum())),
-    }
-
-
-def record_problems(results: list[gq.RefineResult], count: int = 48) -> list:
-    """A spread of recorded step problems: binding-collision, relaxed, and free steps.
-
-    Only steps that still move (‖Jᵀ Δx*‖∞ ≥ 1e-5, i.e. Δx* of 10 µm or more): at
-    convergence the problems shrink to zero and any point near 0 solves them.
-    """
-    chosen, free, softened, binding = [], [], [], []
-    for r in results:
-        records = r.step_records
-        for problem, labels, slack in zip(records.problems, records.binding, records.slack):
-            if float(np.max(np.abs(problem.q))) < 1e-5:
-                continue
-            if slack:
-                softened.append(problem)
-            elif any(label.startswith("collision") for label in labels):
-                binding.append(problem)
-            elif problem.n_ineq:
-                free.append(problem)
-    rng = np.random.default_rng(0)
-    for group, share in ((binding, count // 2), (softened, count // 6), (free, count)):
-        take = min(len(group), share, count - len(chosen))
-        if take > 0:
-            chosen += [group[i] for i in sorted(rng.choice(len(group), size=take, replace=False))]
-    return chosen
+from graspqp.bench import (
+    DATA_DIRECTORY,
+    EXPERIMENT_SEED,
+    GRIPPER_LAW,
+    GRIPPER_MAX_STEPS,
+    RESULTS_DIRECTORY,
+    TOWEL_ROLL_TRIALS,
+    closure_markdown,
+    penetration_watcher,
+    run_gripper_experiment,
+    save_problems,
+    towel_roll_surface,
+    write_results,
+)
+from graspqp.hands import TwoFingerGripper
+from graspqp.limits import ObjectObstacle
+from graspqp.refinement import towel_roll_starts
 
 
 # --------------------------------------------------------------------------- plots
@@ -299,33 +113,6 @@ def plot_residuals(runs: dict[str, dict[str, Any]], path: Path, title: str) -> N
     figure.tight_layout()
     figure.savefig(path, dpi=120)
     plt.close(figure)
-
-
-# --------------------------------------------------------------------------- main
-
-
-def run_experiment(
-    surface, gripper, obstacle, starts: np.ndarray, kinds: Sequence[str], max_steps: int, record: bool = False,
-    near_half_pi: bool = True,
-) -> tuple[dict[str, dict[str, Any]], list]:
-    """Both runs from the same starts; returns the summaries and (optionally) recorded problems."""
-    watcher = watcher_for(obstacle)
-    initial = [fingertip_angle(gripper.fingertips(q)) for q in starts]
-    summaries: dict[str, dict[str, Any]] = {}
-    problems: list = []
-    for name, limits in limit_sets(gripper, surface, obstacle).items():
-        started = time.perf_counter()
-        results = refine_batch(surface, starts, LAW, hand=gripper, limits=limits, max_steps=max_steps,
-                               record_problems=record and name == "with_limits", closure=None)
-        wall = time.perf_counter() - started
-        summaries[name] = summarize(gripper, watcher, results, initial, kinds, wall, near_half_pi)
-        summaries[name]["force_closure_soft"] = closure_fractions(surface, results)
-        if record and name == "with_limits":
-            problems = record_problems(results)
-        print(f"{name}: {summaries[name]['converged']}/{len(results)} converged, "
-              f"{summaries[name]['penetrations']} penetrating trials, min clearance "
-              f"{summaries[name]['min_clearance'] * 1e3:.2f} mm, {wall:.1f} s", flush=True)
-    return summaries, problems
 
 
 def markdown(summaries: dict[str, dict[str, Any]], surface, gripper, trials: int, seed: int, max_steps: int) -> str:
@@ -419,45 +206,45 @@ def _angle_range(run: dict[str, Any]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--trials", type=int, default=TRIALS)
-    parser.add_argument("--seed", type=int, default=SEED)
-    parser.add_argument("--max-steps", type=int, default=MAX_STEPS)
+    parser.add_argument("--trials", type=int, default=TOWEL_ROLL_TRIALS)
+    parser.add_argument("--seed", type=int, default=EXPERIMENT_SEED)
+    parser.add_argument("--max-steps", type=int, default=GRIPPER_MAX_STEPS)
     args = parser.parse_args(argv)
 
     gripper = TwoFingerGripper()
-    surface = gq.Cylinder(RADIUS, HEIGHT, gripper.fingertip_radius, center=(0.0, 0.0, HEIGHT / 2))
+    surface = towel_roll_surface(gripper)
     obstacle = ObjectObstacle(surface)
-    starts, kinds = towel_roll_starts(gripper, surface, watcher_for(obstacle), args.trials, args.seed)
-    summaries, problems = run_experiment(surface, gripper, obstacle, starts, kinds, args.max_steps, record=True)
-
-    from graspqp.solvers.compare import save_problems
-
-    save_problems(DATA / "step_problems.npz", problems, meta={
+    starts, kinds = towel_roll_starts(gripper, surface, penetration_watcher(obstacle), args.trials, args.seed)
+    summaries, problems = run_gripper_experiment(surface, gripper, obstacle, starts, kinds, args.max_steps, record=True,
+                                                 progress=lambda line: print(line, flush=True))
+    recorded = DATA_DIRECTORY / "step_problems.npz"
+    save_problems(recorded, problems, meta={
         "source": "benchmarks/towel_roll.py (with collision limits)",
         "count": len(problems),
         "seed": args.seed,
         "note": "QPProblems of the gripper's step (n = 7) as solved, chosen across trials: collision rows "
                 "binding, relaxed violated rows (phase 2), and steps with no row binding",
     })
-    print(f"recorded {len(problems)} step problems to {DATA / 'step_problems.npz'}")
+    print(f"recorded {len(problems)} step problems to {recorded}")
 
     title = f"Towel roll, {args.trials} trials, approximate null-space law"
-    plot_angles(summaries, RESULTS / "towel_roll_fig7.png", title)
-    plot_residuals(summaries, RESULTS / "towel_roll_fig8.png", title)
+    plot_angles(summaries, RESULTS_DIRECTORY / "towel_roll_fig7.png", title)
+    plot_residuals(summaries, RESULTS_DIRECTORY / "towel_roll_fig8.png", title)
     data = {
         "experiment": "towel roll (paper Section VII-B)",
         "object": surface.describe(),
         "object_model": "analytic Cylinder(0.05, 0.20, rho, center=(0, 0, 0.10)) and its FCL primitive",
         "hand": gripper.describe(),
-        "law": LAW,
+        "law": GRIPPER_LAW,
         "trials": args.trials,
         "seed": args.seed,
         "max_steps": args.max_steps,
         "start_kinds": {kind: kinds.count(kind) for kind in sorted(set(kinds))},
         **summaries,
     }
-    write_results("towel_roll", data, markdown(summaries, surface, gripper, args.trials, args.seed, args.max_steps))
-    print(f"wrote {RESULTS / 'towel_roll.json'} and .md")
+    json_path, md_path = write_results("towel_roll", data,
+                                       markdown(summaries, surface, gripper, args.trials, args.seed, args.max_steps))
+    print(f"wrote {json_path} and {md_path.name}")
     return 0
 
 

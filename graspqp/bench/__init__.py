@@ -8,8 +8,8 @@ and writes the full report; ``mesh-grasp bench`` runs a quick version (:func:`qu
 The pieces, one concept per module:
 
 * :mod:`~graspqp.bench.problem_sets`, :mod:`~graspqp.bench.problem_files` — the recorded step
-  QPs (``benchmarks/data/*.npz``) with their runs' final grasps; :mod:`~graspqp.bench.generate`
-  makes small sets on the fly without the repository; :mod:`~graspqp.bench.synthetic` random
+  QPs (``benchmarks/data/*.npz``) with their runs' final grasps; :mod:`~graspqp.bench.recording`
+  records them, :mod:`~graspqp.bench.generate` makes small sets on the fly without the repository; :mod:`~graspqp.bench.synthetic` random
   step-shaped QPs and grasps;
 * :mod:`~graspqp.bench.settings` — the accuracy levels: each solver's own defaults, and the
   settings graspqp ships;
@@ -51,7 +51,7 @@ from .measure import (
     set_slowdowns,
     shifted_geometric_mean,
 )
-from .offset_speed import measure_offset_scaling
+from .offset_speed import HEADLINE_STEP, OFFSET_RHO, SPHERE_RADIUS, STEP_FRACTIONS, measure_offset_scaling, random_walk
 from .problem_files import load_problems, save_problems
 from .problem_sets import (
     DATA_DIRECTORY,
@@ -67,6 +67,7 @@ from .problem_sets import (
 )
 from .qp_measure import compare_backends, measure_backend, measure_trajectory, qp_comparison
 from .quick import BenchReport, lp_grasp_sets, quick_bench
+from .recording import PROBLEMS_PER_SET, record_bottles, record_experiment1, record_problem_sets, record_towel_roll
 from .quiet import quiet_stdout
 from .references import (
     ENUMERATION_SIDES,
@@ -128,14 +129,19 @@ __all__ = [
     "FAILURE_TIME",
     "GRIPPER_LAW",
     "GRIPPER_MAX_STEPS",
+    "HEADLINE_STEP",
     "LAYOUTS",
     "LP_REFERENCE_ORDER",
     "LP_REFERENCE_TOL",
     "NEAR_HALF_PI",
+    "OFFSET_RHO",
+    "PROBLEMS_PER_SET",
     "PROBLEM_SET_FILES",
     "RESULTS_DIRECTORY",
     "SHIFT",
     "SOLVER_DEFAULTS",
+    "SPHERE_RADIUS",
+    "STEP_FRACTIONS",
     "TIGHT_TOLERANCE",
     "TOWEL_ROLL_HEIGHT",
     "TOWEL_ROLL_RADIUS",
@@ -191,6 +197,11 @@ __all__ = [
     "random_grasp_arrays",
     "random_grasps",
     "random_problem",
+    "random_walk",
+    "record_bottles",
+    "record_experiment1",
+    "record_problem_sets",
+    "record_towel_roll",
     "reference_margins",
     "reference_solution",
     "reference_solutions",

@@ -13,7 +13,6 @@ those of every comparison (:func:`graspqp.bench.row_from_outcomes`).
 from __future__ import annotations
 
 import math
-import statistics
 from dataclasses import dataclass
 from time import perf_counter
 from typing import Any, Callable, Sequence

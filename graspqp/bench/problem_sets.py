@@ -11,6 +11,7 @@ comparison (:meth:`ProblemSet.grasp_sets`).
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -96,6 +97,22 @@ class ProblemSet:
             if key in meta and len(meta[key]) == len(self.problems):
                 meta[key] = [meta[key][i] for i in picks]
         return ProblemSet(self.name, [self.problems[i] for i in picks], meta, self.source)
+
+    def describe(self) -> dict[str, Any]:
+        """What the report says about the set: problems, source and file, variables, rows of G
+        (min, max), problems with a box, kinds of step, trials, final grasps."""
+        rows = [p.n_ineq for p in self.problems]
+        return {
+            "problems": len(self.problems),
+            "source": self.meta.get("source", self.source),
+            "file": self.source,
+            "variables": sorted({p.n for p in self.problems}),
+            "inequality_rows": [min(rows), max(rows)] if rows else None,
+            "with_box": sum(p.stacked.n_box > 0 for p in self.problems),
+            "kinds": dict(Counter(self.meta.get("kinds", []))),
+            "trials": len(set(self.meta.get("trials", []))),
+            "final_grasps": len(self.meta.get("final_grasps", [])),
+        }
 
     def grasp_sets(self) -> list[GraspSet]:
         """The final grasps in ``meta``, grouped by contact count and model."""
