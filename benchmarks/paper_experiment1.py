@@ -19,77 +19,12 @@ Run: ``python benchmarks/paper_experiment1.py`` (about 5 s on 2 cores).
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-import graspqp as gq
-import graspqp.closure  # noqa: F401  (imported here so its ~0.6 s load is not timed as the first law's)
-from graspqp.bench import RESULTS_DIRECTORY as RESULTS
-from graspqp.bench import closure_fractions, closure_markdown, write_results
-from graspqp.refinement import free_contact_starts
-
-AXIS_NAMES = ("a1 = 1 (shortest)", "a2 = 2", "a3 = 3 (longest)")
-MOMENT_THRESHOLDS = (1e-1, 1e-2, 1e-3)
-
-
-def _first_below(history: np.ndarray, column: int, threshold: float) -> float:
-    below = np.nonzero(history[:, column] <= threshold)[0]
-    return float(below[0]) if below.size else float("nan")
-
-
-def _end_axis(result: gq.RefineResult, semi_axes: np.ndarray) -> int | None:
-    """Index of the principal axis whose tips the two contacts ended on (None: neither)."""
-    for axis in range(3):
-        tip = np.zeros(3)
-        tip[axis] = semi_axes[axis]
-        pair = np.stack([tip, -tip])
-        if min(np.abs(result.points - pair).max(), np.abs(result.points - pair[::-1]).max()) < 1e-2 * semi_axes.max():
-            return axis
-    return None
-
-
-def summarize(results: list[gq.RefineResult], semi_axes: np.ndarray, wall: float) -> dict[str, Any]:
-    steps = np.array([result.steps for result in results if result.converged])
-    axes = [_end_axis(result, semi_axes) for result in results]
-    summary: dict[str, Any] = {
-        "trials": len(results),
-        "converged": int(sum(result.converged for result in results)),
-        "converged_fraction": float(np.mean([result.converged for result in results])),
-        "steps_median": float(np.median(steps)) if steps.size else None,
-        "steps_p90": float(np.percentile(steps, 90)) if steps.size else None,
-        "end_axis_counts": {name: axes.count(index) for index, name in enumerate(AXIS_NAMES)},
-        "end_axis_other": axes.count(None),
-        "wall_seconds": wall,
-    }
-    for threshold in MOMENT_THRESHOLDS:
-        moment = [_first_below(result.history, 1, threshold) for result in results]
-        force = [_first_below(result.history, 0, threshold) for result in results]
-        summary[f"steps_to_moment_{threshold:g}_median"] = float(np.nanmedian(moment))
-        summary[f"steps_to_force_{threshold:g}_median"] = float(np.nanmedian(force))
-    return summary
-
-
-def three_contact_report(results: list[gq.RefineResult]) -> dict[str, Any]:
-    """Three contacts: at unit frictionless equilibrium the normals are coplanar and concurrent."""
-    coplanarity, concurrency = [], []
-    for result in results:
-        points, normals = result.points, result.normals
-        coplanarity.append(abs(np.linalg.det(normals)))
-        projectors = [np.eye(3) - np.outer(normal, normal) for normal in normals]
-        meet = np.linalg.lstsq(sum(projectors), sum(p @ x for p, x in zip(projectors, points)), rcond=None)[0]
-        concurrency.append(max(np.linalg.norm(p @ (meet - x)) for p, x in zip(projectors, points)))
-    converged = [result.converged for result in results]
-    steps = np.array([result.steps for result in results if result.converged])
-    return {
-        "trials": len(results),
-        "converged": int(sum(converged)),
-        "steps_median": float(np.median(steps)) if steps.size else None,
-        "max_abs_det_normals": float(np.max(coplanarity)),
-        "max_line_distance_to_common_point": float(np.max(concurrency)),
-    }
+from graspqp.bench import AXIS_NAMES, MOMENT_THRESHOLDS, RESULTS_DIRECTORY, closure_markdown, run_experiment1, write_results
 
 
 def _figure(histories: dict[str, np.ndarray], column: int, ylabel: str, title: str, path: Path) -> None:
@@ -112,6 +47,16 @@ def _figure(histories: dict[str, np.ndarray], column: int, ylabel: str, title: s
     plt.close(figure)
 
 
+def write_figures(histories: dict[str, dict[str, np.ndarray]]) -> dict[str, str]:
+    """Fig. 5 (a, b, c) as PNG files; their paths relative to the repository."""
+    paths = {key: RESULTS_DIRECTORY / f"experiment1_fig5{key}.png" for key in "abc"}
+    RESULTS_DIRECTORY.mkdir(parents=True, exist_ok=True)
+    _figure(histories["5ab"], 0, "force residual ‖f‖", "Fig. 5(a): force residual, one run", paths["a"])
+    _figure(histories["5ab"], 1, "moment residual ‖m‖ / L", "Fig. 5(b): moment residual, one run", paths["b"])
+    _figure(histories["5c"], 1, "moment residual ‖m‖ / L", "Fig. 5(c): switching law, three β", paths["c"])
+    return {key: str(path.relative_to(RESULTS_DIRECTORY.parent.parent)) for key, path in paths.items()}
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--trials", type=int, default=100)
@@ -120,92 +65,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--no-figures", action="store_true")
     args = parser.parse_args(argv)
 
-    semi_axes = np.array([1.0, 2.0, 3.0])
-    surface = gq.Ellipsoid(semi_axes)
-    starts = free_contact_starts(surface, args.trials, 2, args.seed)
-    laws = {
-        "exact": gq.ExactNullSpace(),
-        "approximate": gq.ApproximateNullSpace(damping=0.01),
-        "switching": gq.Switching(beta=0.1),
-    }
-    length_scale = 1.0 if args.paper_units else None
-    runs: dict[str, list[gq.RefineResult]] = {}
-    summaries: dict[str, Any] = {}
-    total_start = time.perf_counter()
-    for name, law in laws.items():
-        start = time.perf_counter()
-        runs[name] = gq.refine_batch(surface, starts, law, length_scale=length_scale)
-        summaries[name] = summarize(runs[name], semi_axes, time.perf_counter() - start)
-    total_wall = time.perf_counter() - total_start
-
-    # The other reading of the units, for the record.
-    alternative = {}
-    for name, law in laws.items():
-        start = time.perf_counter()
-        other = gq.refine_batch(surface, starts, law, length_scale=None if args.paper_units else 1.0)
-        alternative[name] = summarize(other, semi_axes, time.perf_counter() - start)
-
-    # Sensitivity the paper mentions: damping and β change the approximate/switching order.
-    sensitivity = {}
-    for label, law in {
-        "approximate damping=0.1": gq.ApproximateNullSpace(damping=0.1),
-        "switching beta=0.5": gq.Switching(beta=0.5),
-        "switching beta=0.01": gq.Switching(beta=0.01),
-    }.items():
-        sensitivity[label] = summarize(gq.refine_batch(surface, starts, law, length_scale=length_scale), semi_axes, 0.0)
-
-    three_starts = free_contact_starts(surface, args.trials, 3, args.seed + 1)
-    three = {name: three_contact_report(gq.refine_batch(surface, three_starts, law, length_scale=length_scale))
-             for name, law in laws.items()}
-
-    force_only = gq.refine_batch(surface, starts, "force", length_scale=length_scale)
-    force_only_summary = {
-        "final_force_error_max": float(max(result.force_error for result in force_only)),
-        "final_moment_error_median": float(np.median([result.moment_error for result in force_only])),
-        "ended_at_a_principal_axis_pair": int(sum(_end_axis(result, semi_axes) is not None for result in force_only)),
-    }
-
-    closure = {name: closure_fractions(surface, results) for name, results in runs.items()}
-
-    # Fig. 5: the representative run is the trial whose exact-law step count is the median.
-    exact_steps = np.array([result.steps for result in runs["exact"]])
-    representative = int(np.argsort(exact_steps)[len(exact_steps) // 2])
-    beta_runs = {
-        f"beta = {beta:g}": gq.refine(surface, starts[representative], gq.Switching(beta=beta), length_scale=length_scale)
-        for beta in (0.5, 0.1, 0.01)
-    }
-    figures = {}
+    data, histories = run_experiment1(args.trials, args.seed, args.paper_units)
     if not args.no_figures:
-        histories = {name: runs[name][representative].history for name in laws}
-        paths = {key: RESULTS / f"experiment1_fig5{key}.png" for key in "abc"}
-        RESULTS.mkdir(parents=True, exist_ok=True)
-        _figure(histories, 0, "force residual ‖f‖", "Fig. 5(a): force residual, one run", paths["a"])
-        _figure(histories, 1, "moment residual ‖m‖ / L", "Fig. 5(b): moment residual, one run", paths["b"])
-        _figure({k: v.history for k, v in beta_runs.items()}, 1, "moment residual ‖m‖ / L",
-                "Fig. 5(c): switching law, three β", paths["c"])
-        figures = {key: str(path.relative_to(RESULTS.parent.parent)) for key, path in paths.items()}
-
-    data = {
-        "setup": {
-            "surface": surface.describe(),
-            "semi_axes": semi_axes.tolist(),
-            "trials": args.trials,
-            "seed": args.seed,
-            "length_scale": "L = 1 (paper units)" if args.paper_units else f"L = {surface.characteristic_length:g} (default)",
-            "tolerance": "‖f‖ ≤ 1e-4 and ‖m‖/L ≤ 1e-4",
-            "laws": {name: repr(law) for name, law in laws.items()},
-        },
-        "two_contacts": summaries,
-        "two_contacts_other_units": alternative,
-        "sensitivity": sensitivity,
-        "force_law_alone": force_only_summary,
-        "three_contacts": three,
-        "force_closure_soft": closure,
-        "representative_trial": representative,
-        "fig5c_steps": {label: result.steps for label, result in beta_runs.items()},
-        "figures": figures,
-        "total_wall_seconds_three_laws": total_wall,
-    }
+        data["figures"] = write_figures(histories)
     write_results("experiment1", data, _markdown(data))
     return data
 

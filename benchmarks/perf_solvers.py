@@ -28,96 +28,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import statistics
 import time
-import warnings
 
-import numpy as np
-
-from graspqp.bench import (
-    DATA_DIRECTORY,
-    RESULTS_DIRECTORY,
-    compare_backends,
-    drifting_problems,
-    load_problems,
-    machine as common_machine,
-    random_problem,
-    reference_solution,
-)
-from graspqp.qp import QPProblem
-from graspqp.solvers import Backend, BackendAnswer, available_solvers, default_solver, make_solver
-from graspqp.solvers.cvxpy_backend import CvxpyBackend
-
-SIZES = ((6, 6), (7, 10), (9, 12))  # (n, rows of G); plus 2n box rows
-RESULTS = RESULTS_DIRECTORY
-
-
-class NaiveQpsolvers(Backend):
-    """``qpsolvers.solve_qp`` with dense arrays and default options: the naive call."""
-
-    requires = ("qpsolvers",)
-
-    def __init__(self, solver: str) -> None:
-        self.solver = solver
-        self.name = f"naive qpsolvers.solve_qp({solver})"
-
-    def solve(self, problem: QPProblem) -> BackendAnswer:
-        import qpsolvers
-
-        start = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            x = qpsolvers.solve_qp(problem.P, problem.q, problem.G, problem.h, problem.A, problem.b,
-                                   problem.lb, problem.ub, solver=self.solver)
-        elapsed = time.perf_counter() - start
-        return BackendAnswer(x=x, status="solved" if x is not None else "not found", solve_time=elapsed)
-
-
-def machine() -> dict:
-    """graspqp.bench.machine() plus the load average at the start (this run's timings are load-sensitive)."""
-    info = common_machine()
-    return {**info, "nproc": info["cores"], "load_average_at_start": os.getloadavg()}
-
-
-RECORDED = DATA_DIRECTORY / "step_problems.npz"
-
-
-def problem_sets(steps: int) -> dict[str, list[QPProblem]]:
-    rng = np.random.default_rng(2026)
-    sets = {}
-    if RECORDED.exists():  # the gripper's real steps, recorded by benchmarks/towel_roll.py
-        recorded, _ = load_problems(RECORDED)
-        sets[f"recorded towel-roll steps ({RECORDED.name})"] = recorded
-    for n, m in SIZES:
-        sets[f"n={n}, {m} rows + box, drift"] = drifting_problems(rng, n, m, steps)
-        sets[f"n={n}, {m} rows + box, random"] = [random_problem(rng, n, m) for _ in range(steps)]
-    return sets
-
-
-def construction_time(problems: list[QPProblem], repeats: int) -> float:
-    """Median seconds to build a QPProblem from the arrays of one step."""
-    samples = []
-    fields = [p.arrays() for p in problems]
-    for _ in range(repeats):
-        for f in fields:
-            start = time.perf_counter()
-            QPProblem(**f)
-            samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
-
-
-def full_default_path(problems: list[QPProblem], repeats: int) -> float:
-    """Median seconds of QPProblem(...) + QPSolver.solve with the default backend."""
-    samples = []
-    fields = [p.arrays() for p in problems]
-    for _ in range(repeats):
-        solver = make_solver(default_solver())
-        for f in fields:
-            start = time.perf_counter()
-            solver.solve(QPProblem(**f))
-            samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
+from graspqp.bench import RESULTS_DIRECTORY, load_average, machine, solver_speed
 
 
 def us(seconds: float) -> str:
@@ -128,57 +41,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer problems and repeats (a smoke run)")
     args = parser.parse_args()
-    steps = 12 if args.quick else 40
-    repeats_fast = 3 if args.quick else 15
-    repeats_slow = 1 if args.quick else 3
-
     info = machine()
-    sets = problem_sets(steps)
-    default = default_solver()
-    backends = list(available_solvers())
-    slow = {name for name in backends if name.startswith(("qpsolvers:", "cvxpy:"))}
-    baselines = {
-        "cvxpy rebuilt per step (CLARABEL)": lambda: CvxpyBackend("CLARABEL", rebuild=True),
-        "cvxpy rebuilt per step (OSQP)": lambda: CvxpyBackend("OSQP", rebuild=True),
-        "naive qpsolvers.solve_qp(osqp)": lambda: NaiveQpsolvers("osqp"),
-        "naive qpsolvers.solve_qp(clarabel)": lambda: NaiveQpsolvers("clarabel"),
-    }
+    info = {**info, "nproc": info["cores"], "load_average_at_start": load_average()}
     started = time.perf_counter()
+    measured = solver_speed(quick=args.quick, progress=lambda line: print(line, flush=True))
     report: dict = {"machine": info, "command": "/work/venv/bin/python benchmarks/perf_solvers.py"
-                    + (" --quick" if args.quick else ""), "default": default, "sets": {}}
-    for set_name, problems in sets.items():
-        references = [reference_solution(p) for p in problems]
-        rows = []
-        for name in backends:
-            repeats = repeats_slow if name in slow else repeats_fast
-            rows += compare_backends(problems, [name], repeats=repeats, references=references)
-        for label, factory in baselines.items():
-            stats = compare_backends(problems, [factory], repeats=repeats_slow, references=references)[0]
-            stats.backend = label
-            rows.append(stats)
-        by_name = {r.backend: r for r in rows}
-        construct = construction_time(problems, repeats_fast)
-        full = full_default_path(problems, repeats_fast)
-        naive = by_name["cvxpy rebuilt per step (CLARABEL)"]
-        entry = {
-            "problems": len(problems),
-            "n": problems[0].n, "rows": int(max(p.stacked.C.shape[0] for p in problems)),
-            "qpproblem_construction_median": construct,
-            "default_full_step_median": full,
-            "ratio_naive_cvxpy_over_default_build_solve": naive.build_solve_median / by_name[default].build_solve_median,
-            "ratio_naive_cvxpy_over_default_full_step": naive.build_solve_median / full,
-            "backends": [r.to_dict() for r in rows],
-        }
-        report["sets"][set_name] = entry
-        print(f"{set_name}: default {default} build+solve {us(by_name[default].build_solve_median)} µs, "
-              f"full step {us(full)} µs, naive cvxpy {us(naive.build_solve_median)} µs, "
-              f"ratio {entry['ratio_naive_cvxpy_over_default_full_step']:.0f}x", flush=True)
+                    + (" --quick" if args.quick else ""), **measured}
     report["elapsed_seconds"] = time.perf_counter() - started
-    report["machine"]["load_average_at_end"] = os.getloadavg()
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "perf_solvers.json").write_text(json.dumps(report, indent=1, default=float))
-    (RESULTS / "perf_solvers.md").write_text(markdown(report))
-    print(f"wrote {RESULTS / 'perf_solvers.md'} and .json in {report['elapsed_seconds']:.0f} s")
+    report["machine"]["load_average_at_end"] = load_average()
+    RESULTS_DIRECTORY.mkdir(parents=True, exist_ok=True)
+    (RESULTS_DIRECTORY / "perf_solvers.json").write_text(json.dumps(report, indent=1, default=float))
+    (RESULTS_DIRECTORY / "perf_solvers.md").write_text(markdown(report))
+    print(f"wrote {RESULTS_DIRECTORY / 'perf_solvers.md'} and .json in {report['elapsed_seconds']:.0f} s")
 
 
 def markdown(report: dict) -> str:

@@ -26,122 +26,23 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
-import time
-from typing import Any, Callable, Sequence
+from typing import Sequence
 
-import numpy as np
-
-import graspqp as gq
 from graspqp.bench import (
     DATA_DIRECTORY,
-    limit_sets,
+    backend_table,
+    daqp_references,
     load_problems,
-    measure_backend,
-    penetration_watcher,
-    polish,
-    towel_roll_surface,
+    towel_roll_configurations,
+    whole_step_timings,
     write_results,
 )
-from graspqp.hands import TwoFingerGripper
-from graspqp.limits import ObjectObstacle
-from graspqp.refinement import QPStepper, refine_batch, towel_roll_starts
-from graspqp.residuals import residuals_from_surface
-from graspqp.solvers import available_solvers, default_solver, make_solver
-from graspqp.solvers.cvxpy_backend import CvxpyBackend
-from graspqp.step import build_step_unchecked, solve_step, take_step
+from graspqp.solvers import default_solver
 
 DATA = DATA_DIRECTORY / "step_problems.npz"
 TARGET_BUILD_SOLVE = 60e-6
 TARGET_WHOLE_STEP = 150e-6
 TARGET_RATIO = 20.0
-
-
-def median_of(function: Callable[[], Any], repeats: int) -> float:
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
-
-
-def references(problems) -> list[np.ndarray]:
-    solver = make_solver("daqp", fallback=False)
-    out = []
-    for problem in problems:
-        x = solver.solve(problem).x
-        polished = polish(problem, x)
-        out.append(x if polished is None else polished)
-    return out
-
-
-def backend_table(problems, refs, repeats_fast: int, repeats_slow: int) -> list[dict[str, Any]]:
-    rows = []
-    candidates: list[tuple[str, Any]] = [(name, name) for name in available_solvers()]
-    candidates += [("cvxpy rebuilt per step (CLARABEL)", lambda: CvxpyBackend("CLARABEL", rebuild=True)),
-                   ("cvxpy rebuilt per step (OSQP)", lambda: CvxpyBackend("OSQP", rebuild=True))]
-    for label, backend in candidates:
-        slow = label.startswith(("qpsolvers:", "cvxpy"))
-        stats = measure_backend(backend, problems, repeats=repeats_slow if slow else repeats_fast, references=refs)
-        entry = stats.to_dict()
-        entry["backend"] = label
-        rows.append(entry)
-        print(f"  {label:36s} build+solve {entry['build_solve_median'] * 1e6:9.1f} µs  checked "
-              f"{entry['checked_median'] * 1e6:9.1f} µs  passed {entry['passed']}/{entry['problems']}", flush=True)
-    return rows
-
-
-class OneGraspStep:
-    """The refinement loop's work for one grasp and one step, split into timed parts."""
-
-    def __init__(self, surface, gripper, limits) -> None:
-        self.surface, self.gripper = surface, gripper
-        self.stepper = QPStepper(gripper, limits)
-        self.law = gq.get_law("approximate")
-        self.scale = surface.characteristic_length
-
-    def sense(self, q):
-        tips = self.gripper.fingertips(q[None])
-        query = self.surface.query(tips.reshape(-1, 3))
-        residuals = residuals_from_surface(query, 1, self.scale)
-        desired = 0.05 * self.scale * self.law.displacement(residuals)
-        # Row-wise ‖Δx‖ as the loop computes it (three products, no np.linalg call).
-        lengths = np.sqrt(desired[..., 0] ** 2 + desired[..., 1] ** 2 + desired[..., 2] ** 2)
-        desired *= np.minimum(1.0, 0.05 * self.scale / np.maximum(lengths, 1e-300))[..., None]
-        return residuals.normals[0], query.distance, desired[0]
-
-    def build(self, q, sensed):
-        normals, distance, desired = sensed
-        return build_step_unchecked(self.gripper, q, normals, distance, desired, self.stepper.limits,
-                                    self.stepper.settings)
-
-    def whole(self, q):
-        normals, distance, desired = self.sense(q)
-        stepper = self.stepper
-        outcome = take_step(stepper.hand, q, normals, distance, desired, stepper.limits, stepper.settings,
-                            stepper.solver)
-        return stepper.hand.integrate_unchecked(q, outcome.dq)
-
-
-def whole_step_timings(surface, gripper, limits, configurations: Sequence[np.ndarray], repeats: int) -> dict[str, float]:
-    runner = OneGraspStep(surface, gripper, limits)
-    parts: dict[str, list[float]] = {"sense": [], "build": [], "solve": [], "integrate": [], "whole": []}
-    solver = runner.stepper.solver
-    for q in configurations:
-        sensed = runner.sense(q)
-        problem, metadata = runner.build(q, sensed)
-        outcome = solve_step(problem, metadata, solver)
-        parts["sense"].append(median_of(lambda: runner.sense(q), repeats))
-        parts["build"].append(median_of(lambda: runner.build(q, sensed), repeats))
-        # A fresh problem per solve, as in the loop: the re-check caches per-problem scales
-        # and labels, so re-solving one problem object would time less than a step pays.
-        fresh = iter([runner.build(q, sensed) for _ in range(repeats)])
-        parts["solve"].append(median_of(lambda: solve_step(*next(fresh), solver), repeats))
-        # What the stepper calls: its state and the re-checked step need no validation.
-        parts["integrate"].append(median_of(lambda: gripper.integrate_unchecked(q, outcome.dq), repeats))
-        parts["whole"].append(median_of(lambda: runner.whole(q), repeats))
-    return {name: statistics.median(values) for name, values in parts.items()}
 
 
 def us(seconds: float) -> str:
@@ -157,24 +58,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     load_at_start = os.getloadavg()
     problems, meta = load_problems(DATA)
-    refs = references(problems)
+    refs = daqp_references(problems)
     print(f"{len(problems)} recorded step problems ({meta.get('source')})")
-    rows = backend_table(problems, refs, repeats_fast, repeats_slow)
+    rows = backend_table(problems, refs, repeats_fast, repeats_slow, progress=lambda line: print(line, flush=True))
     by_name = {row["backend"]: row for row in rows}
     default = default_solver()
     naive = by_name["cvxpy rebuilt per step (CLARABEL)"]
 
-    gripper = TwoFingerGripper()
-    surface = towel_roll_surface(gripper)
-    obstacle = ObjectObstacle(surface)
-    starts, _ = towel_roll_starts(gripper, surface, penetration_watcher(obstacle), 12, 2010)
-    sets = limit_sets(gripper, surface, obstacle)
-    results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets["with_limits"], max_steps=1500,
-                           closure=None)
-    configurations = np.concatenate([r.configuration[:-1] for r in results])
-    rng = np.random.default_rng(0)
-    chosen = configurations[np.sort(rng.choice(len(configurations), size=min(config_count, len(configurations)),
-                                               replace=False))]
+    surface, gripper, sets, chosen = towel_roll_configurations(config_count)
     steps = {}
     for name, limits in (("with collision limits", sets["with_limits"]),
                          ("joint and step limits only", sets["without_limits"])):

@@ -1,7 +1,7 @@
 """The fields of the ``mesh-grasp bench --json`` report (:data:`BENCH_FIELDS`), after the header.
 
-The rows are :class:`graspqp.bench.QPRow` and :class:`graspqp.bench.LPRow` as dicts; the
-other fields are :func:`graspqp.bench.quick_bench`'s ``info``.
+The rows are :class:`graspqp.bench.BackendRow` as dicts (layouts ``qp`` and ``lp`` of
+:data:`graspqp.bench.LAYOUTS`); the other fields are :func:`graspqp.bench.quick_bench`'s ``info``.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ _SLOWDOWN = {
 }
 
 _QP_ROW = _object(
-    "One QP backend at one accuracy over every problem set (graspqp.bench.QPRow); times in seconds.",
+    "One QP backend at one accuracy over every problem set (graspqp.bench.BackendRow, layout qp); times in seconds.",
     {
         "backend": _string("QP backend name (see mesh-grasp solvers)."),
         "accuracy": _string("high_accuracy: graspqp's settings; default: the solver's own tolerances.", enum=["high_accuracy", "default"]),
@@ -73,7 +73,7 @@ _QP_ROW = _object(
 )
 
 _LP_ROW = _object(
-    "One force-closure LP backend over every grasp set (graspqp.bench.LPRow); times in seconds.",
+    "One force-closure LP backend over every grasp set (graspqp.bench.BackendRow, layout lp); times in seconds.",
     {
         "backend": _string("LP backend name."),
         "lps": _integer("Closure LPs solved (those not decided before solving).", minimum=0),

@@ -21,16 +21,23 @@ The pieces, one concept per module:
   :mod:`~graspqp.bench.qp_measure` and :mod:`~graspqp.bench.lp_measure` the measurement loops;
 * :mod:`~graspqp.bench.report` — tables, the machine description and the result files.
 
-**The paper's gripper experiments** (towel roll, bottles): :mod:`~graspqp.bench.scenes`
+**The paper's experiments**: :mod:`~graspqp.bench.experiment1` (free contacts on the ellipsoid);
+the gripper on the towel roll and the bottles: :mod:`~graspqp.bench.scenes`
 (set-ups and limit sets), :mod:`~graspqp.bench.gripper_runs` (both runs and their summaries),
 :mod:`~graspqp.bench.clearance` (penetration watching), :mod:`~graspqp.bench.closure_fractions`.
-**Speed**: :mod:`~graspqp.bench.offset_speed` (offset-surface queries), :func:`median_time`.
+**Speed** (the ``perf_*`` benchmarks): :mod:`~graspqp.bench.core_speed` (laws, Experiment 1 against a
+plain loop), :mod:`~graspqp.bench.offset_speed` (offset-surface queries), :mod:`~graspqp.bench.solver_speed`
+(QP backends on step-sized problems), :mod:`~graspqp.bench.step_speed` (the gripper's whole step),
+:mod:`~graspqp.bench.closure_speed` (force closure and ε); :func:`median_time`.
 """
 
 from __future__ import annotations
 
 from .clearance import EXACT_BELOW, clearance_trace, fingertip_angle
 from .closure_fractions import CLOSURE_MUS, closure_fractions, closure_markdown
+from .closure_speed import CLOSURE_BATCH, CLOSURE_CONFIGS, DEFAULT_BATCH, closure_speed
+from .core_speed import CORE_LAWS, experiment1_speed, law_evaluation, naive_refine
+from .experiment1 import AXIS_NAMES, MOMENT_THRESHOLDS, end_axis, run_experiment1, summarize_free_run, three_contact_report
 from .generate import generate_problem_sets
 from .gripper_runs import (
     NEAR_HALF_PI,
@@ -67,8 +74,8 @@ from .problem_sets import (
 )
 from .qp_measure import compare_backends, measure_backend, measure_trajectory, qp_comparison
 from .quick import BenchReport, lp_grasp_sets, quick_bench
-from .recording import PROBLEMS_PER_SET, record_bottles, record_experiment1, record_problem_sets, record_towel_roll
 from .quiet import quiet_stdout
+from .recording import PROBLEMS_PER_SET, record_bottles, record_experiment1, record_problem_sets, record_towel_roll
 from .references import (
     ENUMERATION_SIDES,
     LP_REFERENCE_ORDER,
@@ -114,14 +121,21 @@ from .settings import (
     default_tolerances,
     make_bench_backend,
 )
+from .solver_speed import NaiveQpsolvers, RECORDED_STEPS, SPEED_SIZES, solver_speed, speed_problem_sets
+from .step_speed import OneGraspStep, backend_table, daqp_references, towel_roll_configurations, whole_step_timings
 from .synthetic import drifting_problems, random_grasp_arrays, random_grasps, random_problem
 from .timing import median_time
 
 __all__ = [
     "ACCURACIES",
+    "AXIS_NAMES",
     "BOTTLES",
+    "CLOSURE_BATCH",
+    "CLOSURE_CONFIGS",
     "CLOSURE_MUS",
+    "CORE_LAWS",
     "DATA_DIRECTORY",
+    "DEFAULT_BATCH",
     "DEFAULT_LEVEL_OPTIONS",
     "ENUMERATION_SIDES",
     "EXACT_BELOW",
@@ -133,13 +147,16 @@ __all__ = [
     "LAYOUTS",
     "LP_REFERENCE_ORDER",
     "LP_REFERENCE_TOL",
+    "MOMENT_THRESHOLDS",
     "NEAR_HALF_PI",
     "OFFSET_RHO",
     "PROBLEMS_PER_SET",
     "PROBLEM_SET_FILES",
+    "RECORDED_STEPS",
     "RESULTS_DIRECTORY",
     "SHIFT",
     "SOLVER_DEFAULTS",
+    "SPEED_SIZES",
     "SPHERE_RADIUS",
     "STEP_FRACTIONS",
     "TIGHT_TOLERANCE",
@@ -152,21 +169,28 @@ __all__ = [
     "Failure",
     "GraspSet",
     "LPAnswers",
+    "NaiveQpsolvers",
+    "OneGraspStep",
     "Outcome",
     "ProblemSet",
     "backend_settings",
+    "backend_table",
     "bottle_surface",
     "clearance_trace",
     "closure_comparison",
     "closure_fractions",
     "closure_lps",
     "closure_markdown",
+    "closure_speed",
     "command",
     "compare_backends",
+    "daqp_references",
     "data_directory",
     "default_tolerances",
     "drifting_problems",
+    "end_axis",
     "enumerate_solution",
+    "experiment1_speed",
     "final_grasps",
     "fingertip_angle",
     "format_rate",
@@ -174,6 +198,7 @@ __all__ = [
     "format_table",
     "format_us",
     "generate_problem_sets",
+    "law_evaluation",
     "limit_sets",
     "load_average",
     "load_problem_sets",
@@ -187,6 +212,7 @@ __all__ = [
     "measure_offset_scaling",
     "measure_trajectory",
     "median_time",
+    "naive_refine",
     "padded_histories",
     "penetration_watcher",
     "polish",
@@ -206,6 +232,7 @@ __all__ = [
     "reference_solution",
     "reference_solutions",
     "row_from_outcomes",
+    "run_experiment1",
     "run_gripper_experiment",
     "save_problem_set",
     "save_problems",
@@ -213,8 +240,14 @@ __all__ = [
     "set_slowdowns",
     "shifted_geometric_mean",
     "solve_closure_lps",
+    "solver_speed",
+    "speed_problem_sets",
+    "summarize_free_run",
     "summarize_gripper_run",
+    "three_contact_report",
+    "towel_roll_configurations",
     "towel_roll_step_problems",
     "towel_roll_surface",
+    "whole_step_timings",
     "write_results",
 ]

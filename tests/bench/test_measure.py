@@ -18,11 +18,8 @@ from graspqp.bench import (
 )
 
 
-def test_shifted_geometric_mean():
-    assert shifted_geometric_mean([1.0, 1.0], shift=0.0) == pytest.approx(1.0)
-    assert shifted_geometric_mean([1.0, 4.0], shift=0.0) == pytest.approx(2.0)
-    assert shifted_geometric_mean([0.0, 0.0], shift=1.0) == pytest.approx(0.0)
-    assert math.isnan(shifted_geometric_mean([]))
+def test_the_shifted_geometric_mean_of_nothing_is_nan():
+    assert math.isnan(shifted_geometric_mean([]))  # its values: tests/test_solvers.py
 
 
 def outcomes() -> list[Outcome]:

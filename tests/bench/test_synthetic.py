@@ -1,21 +1,10 @@
-"""Synthetic problems: drifting trajectories and random grasps."""
+"""Synthetic problems: random grasps (random QPs and drifting trajectories: tests/test_solvers.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from graspqp.bench import drifting_problems, random_grasp_arrays, random_grasps
-from graspqp.solvers import make_solver
-
-
-def test_drifting_problems_keep_their_shape_and_move_a_little():
-    problems = drifting_problems(np.random.default_rng(2), 7, 10, 8)
-    assert len(problems) == 8
-    assert {(p.n, p.n_ineq, p.stacked.n_box) for p in problems} == {(7, 10, 7)}
-    steps = [np.max(np.abs(b.G - a.G)) for a, b in zip(problems, problems[1:])]
-    assert 0 < max(steps) < 0.2
-    solver = make_solver("daqp", fallback=False)
-    assert all(solver.solve(p).backend == "daqp" for p in problems)
+from graspqp.bench import random_grasp_arrays, random_grasps
 
 
 def test_random_grasps_are_on_the_unit_sphere_with_outward_normals():
