@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from graspqp.errors import InvalidInputError, NoSolutionFound
 from graspqp.qp import QPDuals, QPProblem, Tolerance, soften
-from graspqp.solvers.compare import enumerate_solution, random_problem
+from graspqp.bench import enumerate_solution, random_problem
 
 
 def small_problem() -> QPProblem:

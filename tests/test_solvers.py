@@ -26,7 +26,7 @@ from graspqp.solvers import (
     register_backend,
     solve_qp,
 )
-from graspqp.solvers.compare import (
+from graspqp.bench import (
     drifting_problems,
     enumerate_solution,
     load_problems,

@@ -16,7 +16,6 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import closure as _closure  # noqa: F401  (loaded first so its ~0.6 s import is not timed as the first law's)
 from ..laws import ApproximateNullSpace, ExactNullSpace, Switching
 from ..refinement import RefineResult, free_contact_starts, refine, refine_batch
 from ..surfaces import Ellipsoid
@@ -132,6 +131,8 @@ def run_experiment1(trials: int = 100, seed: int = 0, paper_units: bool = False,
         (the data of ``experiment1.json`` with ``figures`` left empty, the residual histories
         of Fig. 5: ``{"5ab": {law: history}, "5c": {"beta = ...": history}}``).
     """
+    from .. import closure  # noqa: F401  (imported now so its ~0.6 s load is not timed as the first law's)
+
     surface = Ellipsoid(SEMI_AXES)
     starts = free_contact_starts(surface, trials, 2, seed)
     laws = {"exact": ExactNullSpace(), "approximate": ApproximateNullSpace(damping=0.01), "switching": Switching(beta=0.1)}
@@ -140,7 +141,7 @@ def run_experiment1(trials: int = 100, seed: int = 0, paper_units: bool = False,
     runs, summaries = _timed_runs(surface, starts, laws, length_scale)
     total_wall = time.perf_counter() - total_start
     variants = _variants(surface, starts, laws, length_scale, None if paper_units else 1.0, trials, seed)
-    closure = {name: closure_fractions(surface, results) for name, results in runs.items()}
+    fractions = {name: closure_fractions(surface, results) for name, results in runs.items()}
     # Fig. 5: the representative run is the trial whose exact-law step count is the median.
     exact_steps = np.array([result.steps for result in runs["exact"]])
     representative = int(np.argsort(exact_steps)[len(exact_steps) // 2])
@@ -155,7 +156,7 @@ def run_experiment1(trials: int = 100, seed: int = 0, paper_units: bool = False,
         },
         "two_contacts": summaries,
         **variants,
-        "force_closure_soft": closure,
+        "force_closure_soft": fractions,
         "representative_trial": representative,
         "fig5c_steps": {label: result.steps for label, result in beta_runs.items()},
         "figures": {},

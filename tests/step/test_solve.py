@@ -77,7 +77,7 @@ def test_take_step_is_build_then_solve_and_times_the_build(roll, roll_starts, se
 
 
 def _recorded_problems():
-    from graspqp.solvers.compare import load_problems
+    from graspqp.bench import load_problems
 
     problems, meta = load_problems(STEP_PROBLEMS)
     return problems, meta
@@ -92,7 +92,7 @@ def recorded_references():
     100x tighter than the default.
     """
     from graspqp.qp import Tolerance
-    from graspqp.solvers.compare import polish
+    from graspqp.bench import polish
 
     problems, meta = _recorded_problems()
     assert len(problems) >= 20 and meta.get("source", "").startswith("benchmarks/towel_roll.py")
