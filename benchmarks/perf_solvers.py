@@ -16,7 +16,7 @@ Baselines, measured in the same run: a cvxpy problem rebuilt from constants ever
 (CLARABEL and OSQP), and a plain ``qpsolvers.solve_qp`` call with dense arrays and default
 options on osqp and clarabel. The ratio naive-cvxpy / default is of medians, per size.
 
-Also measured: building a :class:`~graspqp.qp.QPProblem` from arrays (validation and the
+Also measured: building a :class:`~graspqp.optim.QPProblem` from arrays (validation and the
 stacked rows), which every step pays once whatever the backend, and the full default
 path ``QPProblem(...)`` + ``QPSolver.solve`` as a control loop runs it.
 

@@ -37,8 +37,7 @@ from typing import Any, Sequence
 
 from graspqp import bench
 from graspqp.bench import BackendRow
-from graspqp.closure.backends import closure_backends, default_closure_backend
-from graspqp.solvers import available_solvers, default_solver
+from graspqp.solvers import available_solvers, closure_backends, default_closure_backend, default_solver
 
 SEED = 2010
 RANDOM_GRASPS = 200  # per contact count, for the LP comparison
@@ -192,7 +191,7 @@ def markdown(report: dict[str, Any], qp_rows: list[BackendRow], lp_rows: list[Ba
         "In the manner of [qpbenchmark](https://github.com/qpsolvers/qpbenchmark): a fixed test set of the "
         "problems graspqp really solves, every installed backend at two settings, and a success rate that "
         "counts an answer only when it passes graspqp's own re-check (`QPProblem.check` at the default "
-        "`Tolerance`: primal 1e-7, optimality 1e-6; for LPs `closure.recheck` at 1e-7) — a solver's "
+        "`Tolerance`: primal 1e-7, optimality 1e-6; for LPs `optim.kkt` at 1e-7) — a solver's "
         "\"solved\" flag counts for nothing. Definitions: `graspqp/bench/` (the package docstring and `measure.py`).",
         "",
         "## Test set",

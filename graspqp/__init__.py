@@ -23,16 +23,18 @@ from .errors import (
     UnknownNameError,
 )
 from .laws import LAWS, ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching, get_law
-from .qp import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
-from .refinement import ClosureSettings, RefineResult, StepRecords, refine, refine_batch
+from .closure.settings import ClosureSettings
+from .optim import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
+from .refinement import RefineResult, StepRecords, refine, refine_batch
 from .residuals import Residuals, compute_residuals, force_residual, moment_residual
 from .solvers import QPSolver, available_solvers, default_solver, make_solver, solve_qp
 from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, SurfacePoint
 
 __version__ = "0.1.0"
 
-# Loaded on first use so that `import graspqp` (and the CLI) start fast: the closure module
-# pulls in scipy.spatial (qhull) and LP solvers, the limits FCL and trimesh.
+# Loaded on first use so that `import graspqp` (and the CLI) start fast: the limits pull in
+# FCL and trimesh, the hands and objects more. (The closure package itself is light: its
+# qhull and LP solvers load when a function first needs them.)
 _LAZY = {
     **{
         name: "closure"
@@ -73,7 +75,10 @@ _LAZY = {
     **{name: "step" for name in ("StepSettings", "build_step", "solve_step")},
     # refine_hand(_batch): deprecated wrappers of refine(_batch)(..., hand=...), kept for one release.
     **{name: "refinement" for name in ("QPStepper", "refine_hand", "refine_hand_batch")},
-    **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
+    **{name: "geometry.meshes" for name in ("bundled_meshes", "load_mesh")},
+    **{name: "geometry.repair" for name in ("repair_mesh",)},
+    **{name: "surfaces.load" for name in ("load_surface", "parse_spec")},
+    **{name: "dataset" for name in ("DatasetSettings", "read_dataset", "run_dataset")},
 }
 
 

@@ -35,6 +35,7 @@ import sys
 from pathlib import Path
 from typing import Any, Callable, Sequence, TextIO
 
+from ..closure.settings import DEFAULT_CLOSURE
 from .exits import EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
 from .loading import DEFAULT_OBJECT
 from .options import cone_edges, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int
@@ -44,10 +45,10 @@ __all__ = ["COMMANDS", "EXIT_CODES", "CommandError", "build_parser", "command_ru
 LAWS = ("exact", "approximate", "switching", "force", "moment")
 HANDS = ("free", "gripper")
 DEFAULT_FINGER_RADIUS = 0.01
-DEFAULT_MU = 0.5
+DEFAULT_MU = DEFAULT_CLOSURE.mu
 DEFAULT_TRIALS = 5
 #: The subcommands, each run by ``graspqp.app.commands.<name>.run`` (imported only when it runs).
-COMMANDS = ("refine", "check", "solvers", "bench")
+COMMANDS = ("refine", "check", "solvers", "bench", "dataset")
 
 EXAMPLES = """examples:
   mesh-grasp refine                                   5 grasps on the towel roll
@@ -69,7 +70,7 @@ def _epilog(examples: bool = False) -> str:
 
 
 def _object_help() -> str:
-    from ..objects import bundled_meshes
+    from ..geometry.meshes import bundled_meshes
 
     names = ", ".join(bundled_meshes()) or "none installed"
     return (
@@ -82,10 +83,11 @@ def _add_closure_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("force closure")
     group.add_argument("--mu", type=nonnegative_float, default=DEFAULT_MU, help=f"friction coefficient (default {DEFAULT_MU})")
     group.add_argument(
-        "--contact", choices=("soft", "hard"), default="soft",
-        help="soft: with torsional friction (two-finger closure needs it); hard: point contact (default soft)",
+        "--contact", choices=("soft", "hard"), default=DEFAULT_CLOSURE.contact,
+        help=f"soft: with torsional friction (two-finger closure needs it); hard: point contact (default {DEFAULT_CLOSURE.contact})",
     )
-    group.add_argument("--edges", type=cone_edges, default=8, help="friction-cone edges, at least 3 (default 8)")
+    group.add_argument("--edges", type=cone_edges, default=DEFAULT_CLOSURE.edges,
+                       help=f"friction-cone edges, at least 3 (default {DEFAULT_CLOSURE.edges})")
 
 
 def _add_common_options(parser: argparse.ArgumentParser, plot: bool = True) -> None:
@@ -201,6 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_check(commands)
     _add_solvers(commands)
     _add_bench(commands)
+    from .dataset_parser import add_dataset_parser  # argparse only: pyarrow and ray load when it runs
+
+    add_dataset_parser(commands)
     return parser
 
 

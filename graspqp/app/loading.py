@@ -50,7 +50,7 @@ def reported_warnings(stream: TextIO, collected: list[str]) -> Iterator[None]:
 
 def default_object() -> str:
     """:data:`DEFAULT_OBJECT` if the bundled meshes are installed, else :data:`DEFAULT_ANALYTIC_OBJECT`."""
-    from ..objects import bundled_meshes
+    from ..geometry.meshes import bundled_meshes
 
     return DEFAULT_OBJECT if DEFAULT_OBJECT in bundled_meshes() else DEFAULT_ANALYTIC_OBJECT
 
@@ -61,7 +61,8 @@ def load_object(text: str, finger_radius: float, stream: TextIO = sys.stderr) ->
     Raises:
         CommandError: EXIT_INPUT for a bad spec or an unusable mesh.
     """
-    from ..objects import bundled_meshes, load_surface
+    from ..geometry.meshes import bundled_meshes
+    from ..surfaces.load import load_surface
 
     repairs: list[str] = []
     try:

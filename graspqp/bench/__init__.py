@@ -2,7 +2,7 @@
 
 **The solver comparison** — in the manner of qpbenchmark: a fixed test set of problems that
 graspqp really poses, every installed backend at two accuracy settings, and a success rate
-that counts only answers that pass graspqp's *own* re-check (:meth:`graspqp.qp.QPProblem.check`;
+that counts only answers that pass graspqp's *own* re-check (:meth:`graspqp.optim.QPProblem.check`;
 a solver's "solved" flag counts for nothing). ``benchmarks/solvers.py`` records the test set
 and writes the full report; ``mesh-grasp bench`` runs a quick version (:func:`quick_bench`).
 The pieces, one concept per module:

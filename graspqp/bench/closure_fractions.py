@@ -19,7 +19,7 @@ def closure_fractions(surface: Any, results: Sequence[Any], mus: Sequence[float]
     centroid over its characteristic length. Also counts converged grasps that are not
     force closure (Lemma 1 says there should be none).
     """
-    from ..closure import force_closure_batch
+    from ..closure import ClosureSettings, force_closure_batch
 
     points = np.stack([result.contacts for result in results])
     normals = np.stack([result.normals for result in results])
@@ -27,7 +27,7 @@ def closure_fractions(surface: Any, results: Sequence[Any], mus: Sequence[float]
     report = {}
     for mu in mus:
         verdicts = force_closure_batch(
-            points, normals, mu=mu, contact="soft",
+            points, normals, ClosureSettings(mu=mu, contact="soft"),
             center=surface.centroid, characteristic_length=surface.characteristic_length,
         )
         flags = np.asarray(verdicts.is_force_closure)

@@ -17,6 +17,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..closure import ClosureSettings
 from .report import load_average
 from .synthetic import random_grasp_arrays
 
@@ -49,12 +50,12 @@ class _Clock:
         return float(np.median(self.wall)) / count, float(np.median(self.cpu)) / count
 
 
-def _time_backend(name: str, points: np.ndarray, normals: np.ndarray, contact: str, repeats: int, quick: bool,
-                  ) -> dict[str, Any]:
+def _time_backend(name: str, points: np.ndarray, normals: np.ndarray, settings: ClosureSettings, repeats: int,
+                  quick: bool) -> dict[str, Any]:
     """Batched, single and solver-only speed of LP backend ``name``, and its rejected answers."""
     from ..closure import force_closure, force_closure_batch, primitive_wrench_matrix_batch
-    from ..closure.backends import get_backend
     from ..closure.lp import build_closure_lp
+    from ..solvers import get_backend
 
     batch = CLOSURE_BATCH.get(name, DEFAULT_BATCH) // (4 if quick else 1)
     rejected = 0
@@ -63,14 +64,14 @@ def _time_backend(name: str, points: np.ndarray, normals: np.ndarray, contact: s
         start = r * batch % (len(points) - batch + 1)
         p, n = points[start : start + batch], normals[start : start + batch]
         with batched:
-            result = force_closure_batch(p, n, mu=0.5, contact=contact, backend=name)
+            result = force_closure_batch(p, n, settings, backend=name)
         rejected += sum(solver not in (name, None) for solver in result.solver)
     single = _Clock()
     for i in range(min(batch, 200)):
         with single:
-            force_closure(points[i], normals[i], mu=0.5, contact=contact, backend=name)
+            force_closure(points[i], normals[i], settings, backend=name)
     # The backend alone, on prebuilt LPs (no validation, W, rank or re-check).
-    w = primitive_wrench_matrix_batch(points[:batch], normals[:batch], mu=0.5, contact=contact)
+    w = primitive_wrench_matrix_batch(points[:batch], normals[:batch], settings)
     lps = [build_closure_lp(matrix) for matrix in w]
     backend = get_backend(name)
     raw = _Clock()
@@ -93,19 +94,19 @@ def _time_backend(name: str, points: np.ndarray, normals: np.ndarray, contact: s
     }
 
 
-def _time_epsilon(points: np.ndarray, normals: np.ndarray, contact: str, count: int) -> dict[str, Any]:
+def _time_epsilon(points: np.ndarray, normals: np.ndarray, settings: ClosureSettings, count: int) -> dict[str, Any]:
     """ε per grasp: batched in twenties and single calls, with the statuses of the single ones."""
     from ..closure import ferrari_canny, ferrari_canny_batch
 
     batched = _Clock()
     for start in range(0, count, 20):
         with batched:
-            ferrari_canny_batch(points[start : start + 20], normals[start : start + 20], mu=0.5, contact=contact)
+            ferrari_canny_batch(points[start : start + 20], normals[start : start + 20], settings)
     single = _Clock()
     statuses: dict[str, int] = {}
     for i in range(count):
         with single:
-            q = ferrari_canny(points[i], normals[i], mu=0.5, contact=contact)
+            q = ferrari_canny(points[i], normals[i], settings)
         statuses[q.status] = statuses.get(q.status, 0) + 1
     return {
         "batched_ms_per_grasp": 1e3 * batched.per(20)[0],
@@ -136,8 +137,8 @@ def closure_speed(quick: bool = False, progress: Callable[[str], None] | None = 
         ``configs`` (per configuration: force-closure fraction, per-backend speeds, ε), the
         backends, the fastest passing one, the default and the fallback order, load averages.
     """
-    from ..closure import closure_backends, default_closure_backend, force_closure_batch
-    from ..closure.backends import FALLBACK_ORDER, get_backend
+    from ..closure import force_closure_batch
+    from ..solvers import LP_FALLBACK_ORDER, closure_backends, default_closure_backend, get_backend
 
     say = progress or (lambda line: None)
     repeats = 3 if quick else 25
@@ -145,23 +146,24 @@ def closure_speed(quick: bool = False, progress: Callable[[str], None] | None = 
     results: dict[str, Any] = {"configs": {}, "backends": list(installed), "load_average_before": load_average()}
     for label, contacts, contact in CLOSURE_CONFIGS:
         points, normals = random_grasp_arrays(4000, contacts, seed=contacts, noise=0.3, unit_normals=False)
-        fraction = force_closure_batch(points[:1000], normals[:1000], mu=0.5, contact=contact).fraction
+        settings = ClosureSettings(mu=0.5, contact=contact)
+        fraction = force_closure_batch(points[:1000], normals[:1000], settings).fraction
         entry: dict[str, Any] = {"force_closure_fraction": fraction, "backends": {}}
         for name in installed:
             get_backend(name)  # import and set-up cost kept out of the timings
-            force_closure_batch(points[:5], normals[:5], mu=0.5, contact=contact, backend=name)
-            row = entry["backends"][name] = _time_backend(name, points, normals, contact, repeats, quick)
+            force_closure_batch(points[:5], normals[:5], settings, backend=name)
+            row = entry["backends"][name] = _time_backend(name, points, normals, settings, repeats, quick)
             say(f"{label:18s} {name:9s} batched {row['batched_checks_per_s']:9.0f}/s "
                 f"single {row['single_checks_per_s']:8.0f}/s solver {row['solver_only_us']:7.1f} µs "
                 f"rejected {row['rejected_answers']}")
-        entry["epsilon"] = _time_epsilon(points, normals, contact, 100 if quick else 400)
+        entry["epsilon"] = _time_epsilon(points, normals, settings, 100 if quick else 400)
         say(f"{label:18s} epsilon batched {entry['epsilon']['batched_ms_per_grasp']:.3f} ms, "
             f"single {entry['epsilon']['single_ms_per_grasp']:.3f} ms")
         results["configs"][label] = entry
     fastest = _fastest_passing(results, installed)
     results["fastest_passing_backend"] = fastest
     results["default_backend"] = default_closure_backend()
-    results["fallback_order"] = list(FALLBACK_ORDER)
+    results["fallback_order"] = list(LP_FALLBACK_ORDER)
     results["default_is_fastest"] = fastest == results["default_backend"]
     results["load_average_after"] = load_average()
     return results

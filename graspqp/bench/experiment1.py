@@ -131,7 +131,7 @@ def run_experiment1(trials: int = 100, seed: int = 0, paper_units: bool = False,
         (the data of ``experiment1.json`` with ``figures`` left empty, the residual histories
         of Fig. 5: ``{"5ab": {law: history}, "5c": {"beta = ...": history}}``).
     """
-    from .. import closure  # noqa: F401  (imported now so its ~0.6 s load is not timed as the first law's)
+    from ..closure import force_closure_batch  # noqa: F401  (imported now so its ~0.6 s load is not timed as the first law's)
 
     surface = Ellipsoid(SEMI_AXES)
     starts = free_contact_starts(surface, trials, 2, seed)

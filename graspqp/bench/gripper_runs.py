@@ -17,7 +17,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..qp import QPProblem
+from ..optim import QPProblem
 from .clearance import clearance_trace, fingertip_angle
 from .closure_fractions import closure_fractions
 from .scenes import GRIPPER_LAW, limit_sets, penetration_watcher

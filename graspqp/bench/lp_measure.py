@@ -5,7 +5,7 @@ The LP of :mod:`graspqp.closure.lp` for each grasp, built as
 infeasible LPs are decided before any solver and left out), solved by every installed LP
 backend at the settings graspqp ships (1e-10; the LP backends take no settings), and
 accepted only when the backend claims an optimum *and* the answer passes
-:func:`graspqp.closure.recheck.recheck_answers` at ``RECHECK_TOL``. The distance is
+:func:`graspqp.optim.kkt.lp_residuals` at ``RECHECK_TOL``. The distance is
 |margin − reference margin| (:func:`graspqp.bench.reference_margins`). The statistics are
 those of every comparison (:func:`graspqp.bench.row_from_outcomes`).
 """
@@ -91,7 +91,7 @@ class LPAnswers:
 
 def solve_closure_lps(backend: Any, batch: ClosureLPs, repeats: int) -> LPAnswers:
     """``backend`` on every LP of ``batch``, ``repeats`` passes; the first pass's answers re-checked."""
-    from ..closure.recheck import recheck_answers
+    from ..optim import lp_residuals
 
     n, columns = len(batch.lps), batch.wrenches.shape[2]
     x = np.full((n, columns + 1), np.nan)
@@ -111,17 +111,17 @@ def solve_closure_lps(backend: Any, batch: ClosureLPs, repeats: int) -> LPAnswer
             if repeat == 0:
                 if answer.x is not None and answer.x.shape == (columns + 1,):
                     x[j] = answer.x
-                if answer.bound_duals is not None and answer.bound_duals.shape == (columns,):
-                    duals[j] = answer.bound_duals
+                if answer.duals is not None and answer.duals.shape == (columns,):
+                    duals[j] = answer.duals
                 claimed[j], statuses[j] = bool(answer.optimal), answer.status
-    margins, residuals = recheck_answers(batch.wrenches, x, duals) if n else (np.zeros(0), np.zeros((0, 6)))
+    margins, residuals = lp_residuals(batch.wrenches, x, duals) if n else (np.zeros(0), np.zeros((0, 6)))
     worst = residuals.max(axis=1) if n else np.zeros(0)
     return LPAnswers(margins, worst, np.array(claimed, dtype=bool), statuses, samples)
 
 
 def _lp_outcomes(batch: ClosureLPs, answers: LPAnswers, reference: Array) -> list[Outcome]:
     """One outcome per LP: accepted when claimed optimal with every residual ≤ RECHECK_TOL."""
-    from ..closure.recheck import RECHECK_TOL
+    from ..optim import RECHECK_TOL
 
     outcomes = []
     for j, samples in enumerate(answers.samples):
@@ -147,16 +147,16 @@ def closure_comparison(
     """Every closure LP backend on the LPs of ``grasp_sets`` (see the module docstring).
 
     Args:
-        factory: name -> LP backend (default ``graspqp.closure.backends.get_backend``).
+        factory: name -> LP backend (default :func:`graspqp.solvers.get_backend`).
 
     Returns:
         (one row of layout ``lp`` per backend, a summary per grasp set: grasps, LPs solved,
         decided before solving, references found).
     """
-    from ..closure import backends as closure_backends_module
+    from ..solvers import closure_backends, get_backend
 
-    names = list(closure_backends_module.closure_backends() if backends is None else backends)
-    make = factory if factory is not None else closure_backends_module.get_backend
+    names = list(closure_backends() if backends is None else backends)
+    make = factory if factory is not None else get_backend
     batches = [closure_lps(g) for g in grasp_sets]
     answers: dict[str, list[LPAnswers]] = {}
     for name in names:

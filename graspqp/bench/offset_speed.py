@@ -39,7 +39,7 @@ def _icosphere(subdivisions: int) -> Any:
 def _mustard(subdivisions: int) -> Any:
     import trimesh
 
-    from ..objects import bundled_meshes
+    from ..geometry.meshes import bundled_meshes
 
     mesh = trimesh.load(bundled_meshes()["mustard_bottle"])
     for _ in range(subdivisions):

@@ -9,11 +9,11 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..qp import QPProblem
+from ..optim import QPProblem
 
 __all__ = ["PROBLEM_FIELDS", "load_problems", "save_problems"]
 
-#: The arrays of a :class:`~graspqp.qp.QPProblem` that are written (those that are not None).
+#: The arrays of a :class:`~graspqp.optim.QPProblem` that are written (those that are not None).
 PROBLEM_FIELDS = ("P", "q", "G", "h", "A", "b", "lb", "ub")
 
 

@@ -19,7 +19,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..qp import QPProblem
+from ..closure import DEFAULT_CLOSURE
+from ..optim import QPProblem
 from .problem_files import load_problems, save_problems
 
 __all__ = [
@@ -63,8 +64,8 @@ class GraspSet:
     contact: str
     center: Array | None = None
     characteristic_length: Array | None = None
-    mu: float = 0.5
-    edges: int = 8
+    mu: float = DEFAULT_CLOSURE.mu
+    edges: int = DEFAULT_CLOSURE.edges
 
     def __len__(self) -> int:
         return int(self.points.shape[0])

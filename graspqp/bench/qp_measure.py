@@ -3,7 +3,7 @@
 Every backend solves a problem set *in order*, as one trajectory (a stateful backend is set
 up on the first problem and updated after), ``repeats`` times; per problem the times of
 every pass are kept and the first pass's answer is judged by graspqp's re-check
-(:meth:`graspqp.qp.QPProblem.check`) — once, right after it is returned. What a problem
+(:meth:`graspqp.optim.QPProblem.check`) — once, right after it is returned. What a problem
 caches on its first check is dropped before each call, since every control step checks a
 new problem. :func:`measure_backend` is the loop for one backend on one trajectory;
 :func:`qp_comparison` runs it for every backend at every accuracy on every problem set.
@@ -18,7 +18,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..qp import QPCheck, QPProblem, Tolerance
+from ..optim import QPCheck, QPProblem, Tolerance
 from ..solvers import Backend, BackendAnswer, make_backend
 from .measure import BackendRow, Outcome, row_from_outcomes, set_slowdowns
 from .problem_sets import ProblemSet

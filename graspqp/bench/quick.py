@@ -50,13 +50,14 @@ class BenchReport:
 def _check_arguments(chosen: Sequence[str], accuracies: Sequence[str], counts: Mapping[str, tuple[int, int]]) -> None:
     """Raise for an unknown or missing backend, an unknown accuracy, a count below its minimum."""
     from ..solvers import available_solvers, backend_names
+    from ..solvers.registry import spec
 
     installed = available_solvers()
     for name in chosen:
         if name not in backend_names():
             raise UnknownNameError("solver backend", name, backend_names())
         if name not in installed:
-            raise SolverNotAvailable(name, "its package is not installed")
+            raise SolverNotAvailable(name, "its package is not installed", install=spec(name).install or None)
     for accuracy in accuracies:
         if accuracy not in ACCURACIES:
             raise UnknownNameError("accuracy", accuracy, ACCURACIES)
@@ -110,8 +111,7 @@ def quick_bench(
         UnknownNameError, SolverNotAvailable: a backend name that is unknown or not installed.
         InvalidInputError: a count below 1.
     """
-    from ..closure.backends import closure_backends, default_closure_backend
-    from ..solvers import available_solvers, default_solver
+    from ..solvers import available_solvers, closure_backends, default_closure_backend, default_solver
 
     installed = available_solvers()
     chosen = list(installed if backends is None else backends)

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidInputError, NoSolutionFound
-from ..qp import QPProblem, Tolerance
+from ..optim import Attempt, QPProblem, Tolerance
 from ..solvers import make_backend
 
 __all__ = [
@@ -139,21 +139,23 @@ def reference_solution(problem: QPProblem, backends: Sequence[str] = ("clarabel"
     Raises:
         NoSolutionFound: no polished answer passed.
     """
-    tried = []
+    tried: list[Attempt] = []
     for name in backends:
         try:
             answer = make_backend(name).solve(problem)
         except Exception as error:  # a reference is best effort over several solvers
-            tried.append(f"{name}: {type(error).__name__}: {error}")
+            text = f"{type(error).__name__}: {error}"
+            tried.append(Attempt(name, False, f"the backend raised {text}", "error", error=text))
             continue
         if answer.x is None:
-            tried.append(f"{name}: no point ({answer.status})")
+            tried.append(Attempt(name, False, "no point", answer.status))
             continue
         for candidate in (polish(problem, answer.x), answer.x):
             if candidate is not None and problem.check(candidate, None, TIGHT_TOLERANCE).passed:
                 return candidate
-        tried.append(f"{name}: {answer.status}, not verified at tight tolerance")
-    raise NoSolutionFound("no reference solution: " + "; ".join(tried), problem=problem, results=tried)
+        tried.append(Attempt(name, False, "not verified at tight tolerance", answer.status, answer.x))
+    raise NoSolutionFound("no reference solution: " + "; ".join(a.describe() for a in tried), problem=problem,
+                          results=tried)
 
 
 def reference_solutions(problems: Sequence[QPProblem], enumerate_small: bool = True) -> tuple[list[Array | None], dict[str, Any]]:

@@ -52,7 +52,7 @@ def towel_roll_surface(gripper: TwoFingerGripper) -> Cylinder:
 
 def bottle_surface(name: str, gripper: TwoFingerGripper) -> Surface:
     """The offset surface of the bottle ``name`` of :data:`BOTTLES` for ``gripper``'s fingertips."""
-    from ..objects import load_surface
+    from ..surfaces.load import load_surface
 
     return load_surface(BOTTLES[name]["mesh"], fingertip_radius=gripper.fingertip_radius)
 

@@ -69,11 +69,11 @@ def solver_of(name: str) -> str:
 
 def shipped_settings(name: str) -> dict[str, Any]:
     """The options graspqp ships for backend ``name`` (a copy; {} for a backend without any)."""
-    from ..solvers.clarabel_native import CLARABEL_SETTINGS
-    from ..solvers.cvxpy_backend import CVXPY_OPTIONS
-    from ..solvers.daqp_native import DEFAULT_SETTINGS as DAQP_SETTINGS
-    from ..solvers.osqp_native import OSQP_SETTINGS
-    from ..solvers.qpsolvers_backend import QPSOLVERS_OPTIONS
+    from ..solvers.qp.clarabel import CLARABEL_SETTINGS
+    from ..solvers.qp.cvxpy import CVXPY_OPTIONS
+    from ..solvers.qp.daqp import DEFAULT_SETTINGS as DAQP_SETTINGS
+    from ..solvers.qp.osqp import OSQP_SETTINGS
+    from ..solvers.qp.qpsolvers import QPSOLVERS_OPTIONS
 
     if name == "daqp":
         return dict(DAQP_SETTINGS)

@@ -8,7 +8,7 @@ each set in order, as one trajectory, several times (:func:`~graspqp.bench.compa
 against references (:func:`~graspqp.bench.reference_solution`). Baselines, measured in the
 same run: a cvxpy problem rebuilt from constants every step (CLARABEL and OSQP), and a plain
 ``qpsolvers.solve_qp`` call with dense arrays and default options (:class:`NaiveQpsolvers`).
-Also: building a :class:`~graspqp.qp.QPProblem` from arrays, and the full default path
+Also: building a :class:`~graspqp.optim.QPProblem` from arrays, and the full default path
 ``QPProblem(...)`` + ``QPSolver.solve`` as a control loop runs it.
 """
 
@@ -21,7 +21,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..qp import QPProblem
+from ..optim import QPProblem
 from ..solvers import Backend, BackendAnswer, available_solvers, default_solver, make_solver
 from .measure import BackendRow
 from .problem_files import load_problems
@@ -98,11 +98,11 @@ def _full_default_path(problems: list[QPProblem], repeats: int) -> float:
 
 
 def _baselines() -> dict[str, Callable[[], Backend]]:
-    from ..solvers.cvxpy_backend import CvxpyBackend
+    from ..solvers.qp.cvxpy import CvxpyQPBackend
 
     return {
-        "cvxpy rebuilt per step (CLARABEL)": lambda: CvxpyBackend("CLARABEL", rebuild=True),
-        "cvxpy rebuilt per step (OSQP)": lambda: CvxpyBackend("OSQP", rebuild=True),
+        "cvxpy rebuilt per step (CLARABEL)": lambda: CvxpyQPBackend("CLARABEL", rebuild=True),
+        "cvxpy rebuilt per step (OSQP)": lambda: CvxpyQPBackend("OSQP", rebuild=True),
         "naive qpsolvers.solve_qp(osqp)": lambda: NaiveQpsolvers("osqp"),
         "naive qpsolvers.solve_qp(clarabel)": lambda: NaiveQpsolvers("clarabel"),
     }

@@ -17,7 +17,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..laws import get_law
-from ..qp import QPProblem
+from ..optim import QPProblem
 from ..refinement import QPStepper, refine_batch, towel_roll_starts
 from ..residuals import residuals_from_surface
 from ..solvers import available_solvers, make_solver
@@ -44,12 +44,12 @@ def daqp_references(problems: Sequence[QPProblem]) -> list[np.ndarray]:
 def backend_table(problems: Sequence[QPProblem], refs: Sequence[np.ndarray], repeats_fast: int, repeats_slow: int,
                   progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
     """Every installed backend and the rebuilt-cvxpy baselines on ``problems`` (trajectory rows as dicts)."""
-    from ..solvers.cvxpy_backend import CvxpyBackend
+    from ..solvers.qp.cvxpy import CvxpyQPBackend
 
     rows = []
     candidates: list[tuple[str, Any]] = [(name, name) for name in available_solvers()]
-    candidates += [("cvxpy rebuilt per step (CLARABEL)", lambda: CvxpyBackend("CLARABEL", rebuild=True)),
-                   ("cvxpy rebuilt per step (OSQP)", lambda: CvxpyBackend("OSQP", rebuild=True))]
+    candidates += [("cvxpy rebuilt per step (CLARABEL)", lambda: CvxpyQPBackend("CLARABEL", rebuild=True)),
+                   ("cvxpy rebuilt per step (OSQP)", lambda: CvxpyQPBackend("OSQP", rebuild=True))]
     for label, backend in candidates:
         slow = label.startswith(("qpsolvers:", "cvxpy"))
         stats = measure_backend(backend, problems, repeats=repeats_slow if slow else repeats_fast, references=refs)

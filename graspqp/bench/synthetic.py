@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ..qp import QPProblem
+from ..optim import QPProblem
 from .problem_sets import GraspSet
 
 __all__ = ["drifting_problems", "random_grasp_arrays", "random_grasps", "random_problem"]

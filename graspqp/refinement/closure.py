@@ -1,38 +1,21 @@
-"""Judging refined grasps: the friction model (:class:`ClosureSettings`) and the batched verdicts.
+"""Judging refined grasps: the batched verdicts under one :class:`~graspqp.closure.ClosureSettings`.
 
-The one place the refinement package gets :class:`ClosureSettings` from (its other modules
+The one place the refinement package imports the friction model from (its other modules
 import it from here).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..closure.settings import ClosureSettings
 from ..surfaces.base import Surface
 from .result import RefineResult
 
 __all__ = ["ClosureSettings", "evaluate_closure", "grasp_closure"]
-
-
-@dataclass(frozen=True)
-class ClosureSettings:
-    """The friction model a refined grasp is judged with (see :mod:`graspqp.closure`).
-
-    Attributes:
-        mu: Coulomb friction coefficient μ ≥ 0.
-        contact: "soft" (torsional friction too; two-finger closure needs it, Lemma 1) or "hard".
-        edges: friction-cone edges.
-        torsion: soft-contact torsion coefficient in metres (None: the closure module's default).
-    """
-
-    mu: float = 0.5
-    contact: str = "soft"
-    edges: int = 8
-    torsion: float | None = None
 
 
 def grasp_closure(
@@ -49,15 +32,9 @@ def grasp_closure(
     """
     from ..closure import ferrari_canny_batch, force_closure_batch
 
-    options = dict(
-        mu=settings.mu,
-        contact=settings.contact,
-        edges=settings.edges,
-        torsion=settings.torsion,
-        center=surface.centroid,
-        characteristic_length=surface.characteristic_length,
-    )
-    return force_closure_batch(contacts, normals, **options), ferrari_canny_batch(contacts, normals, **options)
+    where = dict(center=surface.centroid, characteristic_length=surface.characteristic_length)
+    return (force_closure_batch(contacts, normals, settings, **where),
+            ferrari_canny_batch(contacts, normals, settings, **where))
 
 
 def evaluate_closure(surface: Surface, results: Sequence[RefineResult], settings: ClosureSettings) -> None:

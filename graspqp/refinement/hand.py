@@ -11,7 +11,7 @@ from .._validate import as_positive
 from ..errors import InvalidInputError, NoSolutionFound
 from ..hands.base import Hand
 from ..limits.base import Limit
-from ..qp import QPProblem
+from ..optim import QPProblem
 from ..residuals import Residuals
 from ..step import StepOutcome, StepSettings, check_limits, take_step
 from ..surfaces.base import Surface

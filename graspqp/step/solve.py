@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from ..hands.base import Hand
 from ..limits.base import Limit
-from ..qp import QPProblem
+from ..optim import QPProblem
 from .build import StepMetadata, build_step_unchecked
 from .relax import build_relaxation, relaxed_step
 from .settings import StepSettings

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from graspqp.bench import closure_comparison, random_grasps
-from graspqp.closure.backends import LPAnswer, get_backend
+from graspqp.solvers import BackendAnswer, get_backend
 
 
 class OverclaimingLPBackend:
@@ -16,7 +16,7 @@ class OverclaimingLPBackend:
     def solve(self, lp):
         m = lp.num_wrenches
         x = np.concatenate([np.full(m, 1.0 / m), [2.0 / m]])
-        return LPAnswer(backend=self.name, status="optimal", optimal=True, x=x, bound_duals=np.full(m, 1.0 / m))
+        return BackendAnswer(x=x, status="optimal", duals=np.full(m, 1.0 / m), optimal=True)
 
 
 def with_overclaiming(name: str):

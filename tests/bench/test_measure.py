@@ -60,3 +60,9 @@ def test_every_layout_writes_its_fields():
     trajectory = row_from_outcomes("x", outcomes(), "trajectory").to_dict()
     assert trajectory["worst_primal_residual"] == math.inf  # an answer without a point
     assert trajectory["failures"][0] == [1, "solved: infeasible"]
+
+
+def test_shifted_geometric_mean():
+    assert shifted_geometric_mean([1.0, 1.0], shift=0.0) == pytest.approx(1.0)
+    assert shifted_geometric_mean([1.0, 4.0], shift=0.0) == pytest.approx(2.0)
+    assert shifted_geometric_mean([0.0, 0.0], shift=1.0) == pytest.approx(0.0)

@@ -16,7 +16,7 @@ from graspqp.bench import (
     save_problem_set,
     select_step_problems,
 )
-from graspqp.qp import QPProblem
+from graspqp.optim import QPProblem
 from graspqp.solvers import available_solvers, make_backend
 
 REPO = Path(__file__).resolve().parents[2]

@@ -5,9 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graspqp.bench import FAILURE_TIME, make_bench_backend, measure_backend, qp_comparison
-from graspqp.qp import QPProblem
+from graspqp.bench import (
+    FAILURE_TIME,
+    make_bench_backend,
+    measure_backend,
+    qp_comparison,
+    random_problem,
+    reference_solution,
+)
+from graspqp.optim import QPProblem
 from graspqp.solvers import Backend, BackendAnswer
+
+from ..solvers.problems import WrongPointBackend as OffByAThousandthBackend
+from ..solvers.problems import feasible_problem
 
 
 class WrongPointBackend(Backend):
@@ -77,3 +87,14 @@ def test_measure_backend_writes_the_trajectory_fields(recorded):
                              "worst_primal_residual", "max_distance", "failures"]
     assert written["passed"] == 3 and written["failures"] == []
     assert 0 < row.solve_median <= row.build_solve_median <= row.checked_median
+
+
+def test_measure_backend_counts_only_answers_that_pass_the_recheck():
+    problems = [feasible_problem(), random_problem(np.random.default_rng(5), 6, 12)]
+    references = [reference_solution(p) for p in problems]
+    good = measure_backend("daqp", problems, repeats=2, references=references)
+    assert good.passed == 2 and good.success_rate == 1.0 and good.max_distance < 1e-12
+    assert 0 < good.solve_median <= good.build_solve_median <= good.checked_median
+    bad = measure_backend(OffByAThousandthBackend(), problems, repeats=1, references=references)
+    assert bad.passed == 0 and len(bad.failures) == 2
+    assert all("not optimal" in f.reason or "infeasible" in f.reason for f in bad.failures)

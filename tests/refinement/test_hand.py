@@ -7,7 +7,7 @@ import numpy as np
 import graspqp as gq
 from graspqp.hands import FreeContacts, TwoFingerGripper
 from graspqp.limits import CollisionLimit, JointLimit, ObjectObstacle, StepLimit, TablePlane, default_limits
-from graspqp.qp import QPProblem
+from graspqp.optim import QPProblem
 from graspqp.solvers.base import Backend, BackendAnswer
 
 

@@ -7,7 +7,7 @@ import pytest
 import graspqp as gq
 from graspqp.hands import TwoFingerGripper
 from graspqp.limits import default_limits
-from graspqp.qp import QPProblem
+from graspqp.optim import QPProblem
 from graspqp.refinement import LoopSettings, QPStepper, run_refinement
 from graspqp.solvers import available_solvers
 

@@ -6,7 +6,7 @@ import numpy as np
 
 import graspqp as gq
 from graspqp.hands import TwoFingerGripper
-from graspqp.qp import QPProblem
+from graspqp.optim import QPProblem
 from graspqp.refinement import RefineResult, StepRecords
 
 

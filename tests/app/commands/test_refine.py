@@ -64,7 +64,7 @@ def test_refine_on_a_bundled_mesh_records_where_it_came_from(towel_roll_run) -> 
     assert source["source"] == "bundled" and source["path"].endswith("towel_roll.stl") and source["faces"] > 0
     assert report["argv"][:2] == ["refine", "towel_roll"]
     # The seed decides the starts: the report's first start is surface.sample(trials * k, rng=seed)[0].
-    from graspqp.objects import load_surface
+    from graspqp import load_surface
 
     surface = load_surface("towel_roll", 0.01)
     starts = surface.sample(3 * 2, rng=7).reshape(3, 2, 3)
