@@ -21,18 +21,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
-
-import graspqp  # noqa: E402
-from graspqp.dataset import TIMING_COLUMNS, DatasetSettings, EngineOptions, read_dataset, run_dataset  # noqa: E402
-from graspqp.dataset.faults import (  # noqa: E402
+import graspqp
+from graspqp.bench import write_results
+from graspqp.dataset import TIMING_COLUMNS, DatasetSettings, EngineOptions, read_dataset, run_dataset
+from graspqp.dataset.faults import (
     complete_partitions, kill_a_ray_task_later, kill_run, pool_workers, start_run, wait_for_partition)
 
 #: Kept aside for independent evaluation: never used here (nor in any test).

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from graspqp.closure import build_closure_lp
 from graspqp.errors import NoSolutionFound
 from graspqp.optim import LPProblem, QPDuals, QPProblem
-from graspqp.solvers.compare import enumerate_solution, random_problem
+from graspqp.bench import enumerate_solution, random_problem
 
 from .problems import small_problem
 

@@ -7,7 +7,7 @@ import pytest
 
 from graspqp.errors import InvalidInputError
 from graspqp.optim import QPProblem, soften
-from graspqp.solvers.compare import enumerate_solution
+from graspqp.bench import enumerate_solution
 
 from .problems import conflicting_problem
 

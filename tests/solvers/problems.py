@@ -6,7 +6,7 @@ import numpy as np
 
 from graspqp.optim import QPProblem
 from graspqp.solvers import Backend, BackendAnswer, make_backend
-from graspqp.solvers.compare import random_problem
+from graspqp.bench import random_problem
 
 
 def infeasible_problem() -> QPProblem:

@@ -7,7 +7,7 @@ import pytest
 
 from graspqp.errors import NoSolutionFound
 from graspqp.solvers import FALLBACK_ORDER, QPSolver, available_solvers, make_solver
-from graspqp.solvers.compare import reference_solution
+from graspqp.bench import reference_solution
 
 from .problems import NoPointBackend, RaisingBackend, WrongPointBackend, feasible_problem, infeasible_problem
 

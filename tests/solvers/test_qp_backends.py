@@ -12,7 +12,7 @@ import pytest
 from graspqp.errors import NoSolutionFound
 from graspqp.optim import QPProblem, soften
 from graspqp.solvers import available_solvers, make_solver, solve_qp
-from graspqp.solvers.compare import enumerate_solution, random_problem, reference_solution
+from graspqp.bench import enumerate_solution, random_problem, reference_solution
 
 from .problems import infeasible_problem
 
