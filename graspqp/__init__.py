@@ -72,6 +72,12 @@ _LAZY = {
     },
     **{name: "step" for name in ("QPStepper", "StepSettings", "build_step", "refine_hand", "refine_hand_batch", "solve_step")},
     **{name: "objects" for name in ("bundled_meshes", "load_mesh", "load_surface", "parse_spec", "repair_mesh")},
+    # MuJoCo validation (the physics extra); importing graspqp.physics itself needs no MuJoCo.
+    **{
+        name: "physics"
+        for name in ("DisturbanceOutcome", "PhysicsNotAvailable", "RobustnessResult", "SettleOutcome",
+                     "ValidationResult", "validate", "validate_batch")
+    },
 }
 
 
@@ -97,6 +103,7 @@ __all__ = [
     "CollisionLimit",
     "Constraint",
     "Cylinder",
+    "DisturbanceOutcome",
     "Ellipsoid",
     "ExactNullSpace",
     "ForceClosureBatch",
@@ -117,6 +124,7 @@ __all__ = [
     "NoSolutionFound",
     "ObjectObstacle",
     "OffsetSurface",
+    "PhysicsNotAvailable",
     "QPCheck",
     "QPDuals",
     "QPProblem",
@@ -127,6 +135,8 @@ __all__ = [
     "QualityResult",
     "RefineResult",
     "Residuals",
+    "RobustnessResult",
+    "SettleOutcome",
     "SlackMap",
     "SoftFinger",
     "SolverNotAvailable",
@@ -140,6 +150,7 @@ __all__ = [
     "Tolerance",
     "TwoFingerGripper",
     "UnknownNameError",
+    "ValidationResult",
     "available_solvers",
     "build_step",
     "bundled_meshes",
@@ -171,4 +182,6 @@ __all__ = [
     "soften",
     "solve_qp",
     "solve_step",
+    "validate",
+    "validate_batch",
 ]

@@ -108,10 +108,14 @@ def _validate_prepared(grasp: PhysicsGrasp, obj: PhysicsObject, parts: ConvexPar
                        settings: ProtocolSettings, noise: PoseNoise | None, decomposition_seconds: float) -> ValidationResult:
     """The protocol (and the replays) on prepared inputs, with the decomposition time."""
     result = run_protocol(grasp, obj, parts, settings)
+    replays = 0.0
     if noise is not None:
+        start = time.perf_counter()
         result = replace(result, robustness=replay_noise(grasp, obj, parts, settings, noise))
-    return replace(result, timings=replace(result.timings, decomposition=decomposition_seconds,
-                                           total=result.timings.total + decomposition_seconds))
+        replays = time.perf_counter() - start
+    timings = result.timings
+    return replace(result, timings=replace(timings, decomposition=decomposition_seconds, replays=replays,
+                                           total=timings.total + decomposition_seconds + replays))
 
 
 def _warn_far_contacts(results: Sequence[ValidationResult]) -> None:

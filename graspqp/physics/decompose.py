@@ -61,7 +61,7 @@ class DecompositionSettings:
     """
 
     mode: str = "auto"
-    threshold: float = 0.05
+    threshold: float = 0.02
     max_convex_hull: int = -1
     preprocess_mode: str = "auto"
     resolution: int = 2000

@@ -99,12 +99,14 @@ class DisturbanceOutcome(_Plain):
 
 @dataclass(frozen=True)
 class Timings(_Plain):
-    """Wall-clock seconds spent: decomposing (0 when cached), building, settling, disturbing, in all."""
+    """Wall-clock seconds spent: decomposing (0 when cached), building, settling, disturbing,
+    replaying under pose noise, and in all."""
 
     decomposition: float = 0.0
     build: float = 0.0
     settle: float = 0.0
     disturbances: float = 0.0
+    replays: float = 0.0
     total: float = 0.0
 
 

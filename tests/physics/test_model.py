@@ -1,0 +1,50 @@
+"""The MuJoCo model of a grasp: what is in it, where the fingertips start, what collides."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from graspqp import physics  # noqa: E402
+from graspqp.physics.model import build_model, fingertip_gaps, start_penetration  # noqa: E402
+
+from .cases import direction, sphere_grasp  # noqa: E402
+
+DEFAULT = physics.PRESETS["graspqp"]
+
+
+def test_the_model_has_a_free_object_and_one_servo_per_finger(sphere, antipodal) -> None:
+    sim = build_model(physics.as_object(sphere), antipodal, DEFAULT)
+    model = sim.model
+    assert model.nu == 2 and model.nbody == 4  # world, object, two fingers
+    assert model.body_mass[sim.object_body] == pytest.approx(DEFAULT.mass)
+    assert tuple(model.opt.gravity) == (0.0, 0.0, 0.0)
+    assert model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and model.opt.noslip_iterations == 10
+    assert set(model.geom_condim[sim.finger_geoms]) == {4}
+    # kp δ = F: the servo pushes with the grip force at the nominal centre.
+    assert model.actuator_gainprm[0, 0] * sim.target == pytest.approx(sim.grip_force)
+    assert sim.start == pytest.approx(-DEFAULT.approach * 0.05)
+
+
+def test_gaps_and_start_penetration(sphere) -> None:
+    inside = physics.HandBody("palm", "sphere", [0.01], np.eye(3), [0.0, 0.0, 0.045])
+    grasp = sphere_grasp(direction(0.0), direction(180.0), bodies=(inside,))
+    sim = build_model(physics.as_object(sphere), grasp, DEFAULT)
+    data = mujoco.MjData(sim.model)
+    np.testing.assert_allclose(fingertip_gaps(sim, data), 0.0, atol=1e-9)
+    data.qpos[sim.finger_qpos] = sim.start
+    depth, name = start_penetration(sim, data)
+    assert name == "hand_palm" and depth == pytest.approx(0.015, abs=1e-6)
+
+
+def test_a_mesh_object_without_parts_is_refused() -> None:
+    import trimesh
+
+    box = physics.PhysicsObject.from_mesh(trimesh.creation.box([0.1, 0.1, 0.1]))
+    with pytest.raises(physics.PhysicsError, match="convex parts"):
+        build_model(box, sphere_grasp(direction(0.0), direction(180.0)), DEFAULT)
+    parts = physics.convex_parts(box)
+    sim = build_model(box, sphere_grasp(direction(0.0), direction(180.0)), DEFAULT, parts)
+    assert sim.object_geoms.shape == (1,)
