@@ -28,7 +28,7 @@ from ..errors import GraspQPWarning, InvalidInputError
 from .adapter import as_grasp, as_object
 from .decompose import ConvexParts, DecompositionSettings, convex_parts
 from .grasp import PhysicsGrasp
-from .model import build_model, fingertip_gaps
+from .model import fingertip_gaps, model_for
 from .results import RobustnessResult, Timings, ValidationResult
 from .settings import PoseNoise, ProtocolSettings, PROTOCOL_VERSION, get_preset
 from .simulate import Simulation
@@ -52,7 +52,7 @@ def run_protocol(grasp: PhysicsGrasp, obj: PhysicsObject, parts: ConvexParts | N
                  settings: ProtocolSettings) -> ValidationResult:
     """Build the model, squeeze and settle, then apply each disturbance (settings' docstring)."""
     start = time.perf_counter()
-    sim = build_model(obj, grasp, settings, parts)
+    sim = model_for(obj, grasp, settings, parts)
     simulation = Simulation(sim, settings)
     gaps = fingertip_gaps(sim, simulation.data)
     built = time.perf_counter()

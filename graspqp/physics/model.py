@@ -5,18 +5,28 @@ Bodies, in the world frame of the grasp:
 * ``object``: a free body at the object's centroid with mass m and the inertia m · I₁ of its
   shape (:attr:`PhysicsObject.unit_inertia`); its geoms are the MuJoCo primitive of an
   analytic object, or one convex mesh geom per part (:mod:`graspqp.physics.decompose`).
-* ``finger<i>``: a body at fingertip centre cᵢ on a slide joint along the press direction
-  dᵢ (q = 0 at cᵢ, q > 0 into the object), carrying the fingertip sphere of radius ρ and any
-  link that moves with it; driven by a position servo of stiffness kₚ = F / δ and damping
+* ``finger<i>``: a body at fingertip centre cᵢ whose x axis is the press direction dᵢ, on a
+  slide joint along that axis (q = 0 at cᵢ, q > 0 into the object), carrying the fingertip
+  sphere of radius ρ; driven by a position servo of stiffness kₚ = F / δ and damping
   k_v = 2 ζ √(kₚ m_f), so that at q = 0 with the target at δ it pushes with F along dᵢ.
-* palm and other fixed hand bodies: geoms of the world body.
+* ``hand<j>``: one body per palm or link, its geom at the body's origin; a child of its
+  finger's body (a link rides with its fingertip) or of the world (the palm).
 
 Only hand–object pairs collide (contype/conaffinity), all with the same friction
 (μ, γ, 0), condim, solref and solimp (:class:`~graspqp.physics.settings.ContactSettings`).
+
+Compiling is the slow part (MuJoCo processes every mesh part), and a batch of grasps on one
+object only moves the hand. So every hand body's geom sits at its body's origin and every
+slide is along its body's own x axis: a grasp with the same layout (finger count, ρ, hand
+body shapes and sizes) is then :func:`repose`-d into a compiled model by changing body
+poses only, followed by ``mj_setConst`` for the constants that depend on them. The model is
+the one compiling would give (same flags: slides stay axis-aligned in their frames), which
+``tests/physics/test_model.py`` checks by comparing whole runs.
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
@@ -30,7 +40,10 @@ from .grasp import HandBody, PhysicsGrasp
 from .settings import GRAVITY, ProtocolSettings
 from .solid import PhysicsObject
 
-__all__ = ["SimModel", "build_model", "fingertip_gaps", "start_penetration"]
+__all__ = ["MODEL_CACHE_SIZE", "SimModel", "build_model", "fingertip_gaps", "layout", "model_for", "repose", "start_penetration"]
+
+#: Compiled models kept for reuse (one per object, parts, settings and grasp layout).
+MODEL_CACHE_SIZE = 8
 
 _OBJECT_BITS = (1, 2)  # contype, conaffinity: the object touches hand geoms only
 _HAND_BITS = (2, 1)
@@ -51,6 +64,9 @@ class SimModel:
         target: the servo target after the squeeze: δ = compliance · L.
         grip_force: F, each finger's nominal push (N).
         length: the object's characteristic length L (m).
+        layout: the grasp layout the model was built for (:func:`layout`).
+        finger_bodies: (k,) body ids of the fingers.
+        hand_bodies: body ids of the palm and links, in the grasp's order.
     """
 
     model: Any
@@ -63,6 +79,42 @@ class SimModel:
     target: float
     grip_force: float
     length: float
+    layout: tuple
+    finger_bodies: NDArray[np.int64]
+    hand_bodies: NDArray[np.int64]
+
+
+def layout(grasp: PhysicsGrasp) -> tuple:
+    """What a compiled model fixes about a grasp: finger count, ρ, each hand body's shape, size and finger."""
+    bodies = tuple((b.shape, tuple(b.half_extents.tolist()), b.finger) for b in grasp.bodies)
+    return (grasp.finger_count, float(grasp.fingertip_radius), bodies)
+
+
+def _frame(direction: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A rotation whose first column is the unit ``direction`` (the slide axis of a finger)."""
+    helper = np.eye(3)[int(np.argmin(np.abs(direction)))]
+    second = np.cross(direction, helper)
+    second /= np.linalg.norm(second)
+    return np.column_stack([direction, second, np.cross(direction, second)])
+
+
+def _poses(grasp: PhysicsGrasp) -> list[tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """(position, rotation) of every finger body, then of every hand body relative to its parent."""
+    fingers = [(grasp.centers[i], _frame(grasp.press_directions[i])) for i in range(grasp.finger_count)]
+    poses = list(fingers)
+    for body in grasp.bodies:
+        if body.finger is None:
+            poses.append((body.translation, body.rotation))
+        else:
+            origin, axes = fingers[body.finger]
+            poses.append((axes.T @ (body.translation - origin), axes.T @ body.rotation))
+    return poses
+
+
+def _quaternion(mujoco: Any, rotation: NDArray[np.float64]) -> list[float]:
+    quaternion = np.zeros(4)
+    mujoco.mju_mat2Quat(quaternion, np.ascontiguousarray(rotation).ravel())
+    return quaternion.tolist()
 
 
 def build_model(obj: PhysicsObject, grasp: PhysicsGrasp, settings: ProtocolSettings,
@@ -90,21 +142,20 @@ def build_model(obj: PhysicsObject, grasp: PhysicsGrasp, settings: ProtocolSetti
     finger_mass = settings.finger_mass_ratio * settings.mass
     stiffness = grip / delta
     damping = 2.0 * settings.damping_ratio * np.sqrt(stiffness * finger_mass)
+    poses = _poses(grasp)
+    fingers = []
     for index in range(grasp.finger_count):
-        finger = _add_finger(mujoco, spec, grasp, index, finger_mass, friction, settings)
-        for hand_body in grasp.bodies:
-            if hand_body.finger == index:
-                _add_hand_geom(mujoco, finger, hand_body, grasp.centers[index], friction, settings)
+        fingers.append(_add_finger(mujoco, spec, grasp.fingertip_radius, poses[index], index, finger_mass, friction, settings))
         actuator = spec.add_actuator(name=f"servo{index}", target=f"slide{index}", trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=float(stiffness), kv=float(damping))
-    for hand_body in grasp.bodies:
-        if hand_body.finger is None:
-            _add_hand_geom(mujoco, spec.worldbody, hand_body, np.zeros(3), friction, settings)
+    for number, hand_body in enumerate(grasp.bodies):
+        parent = spec.worldbody if hand_body.finger is None else fingers[hand_body.finger]
+        _add_hand_body(mujoco, parent, hand_body, number, poses[grasp.finger_count + number], friction, settings)
     try:
         model = spec.compile()
     except Exception as error:  # MuJoCo raises ValueError with its compiler message
         raise PhysicsError(f"MuJoCo could not compile the grasp's model: {error}", "compile") from None
-    return _locate(mujoco, model, grasp.finger_count, -settings.approach * length, delta, grip, length)
+    return _locate(mujoco, model, grasp, -settings.approach * length, delta, grip, length)
 
 
 def _set_options(mujoco: Any, spec: Any, settings: ProtocolSettings) -> None:
@@ -150,42 +201,44 @@ def _add_object_geoms(mujoco: Any, spec: Any, body: Any, obj: PhysicsObject, par
         _contact_geom(geom, _OBJECT_BITS, friction, settings)
 
 
-def _add_finger(mujoco: Any, spec: Any, grasp: PhysicsGrasp, index: int, mass: float,
-                friction: list[float], settings: ProtocolSettings) -> Any:
-    rho = grasp.fingertip_radius
-    finger = spec.worldbody.add_body(name=f"finger{index}", pos=grasp.centers[index].tolist())
+def _add_finger(mujoco: Any, spec: Any, rho: float, pose: tuple[NDArray[np.float64], NDArray[np.float64]],
+                index: int, mass: float, friction: list[float], settings: ProtocolSettings) -> Any:
+    finger = spec.worldbody.add_body(name=f"finger{index}", pos=pose[0].tolist(), quat=_quaternion(mujoco, pose[1]))
     finger.explicitinertial = True
     finger.mass = mass
     finger.inertia = [0.4 * mass * rho * rho] * 3
-    finger.add_joint(name=f"slide{index}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=grasp.press_directions[index].tolist())
+    finger.add_joint(name=f"slide{index}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1.0, 0.0, 0.0])
     geom = finger.add_geom(name=f"fingertip{index}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[rho, 0.0, 0.0])
     _contact_geom(geom, _HAND_BITS, friction, settings)
     return finger
 
 
-def _add_hand_geom(mujoco: Any, parent: Any, body: HandBody, origin: NDArray[np.float64],
-                   friction: list[float], settings: ProtocolSettings) -> None:
-    quaternion = np.zeros(4)
-    mujoco.mju_mat2Quat(quaternion, np.ascontiguousarray(body.rotation).ravel())
+def _add_hand_body(mujoco: Any, parent: Any, body: HandBody, number: int,
+                   pose: tuple[NDArray[np.float64], NDArray[np.float64]], friction: list[float],
+                   settings: ProtocolSettings) -> None:
+    holder = parent.add_body(name=f"hand{number}", pos=pose[0].tolist(), quat=_quaternion(mujoco, pose[1]))
     size = np.zeros(3)
     size[: body.half_extents.shape[0]] = body.half_extents
     kind = mujoco.mjtGeom.mjGEOM_BOX if body.shape == "box" else mujoco.mjtGeom.mjGEOM_SPHERE
-    geom = parent.add_geom(name=f"hand_{body.name}", type=kind, size=size.tolist(),
-                           pos=(body.translation - origin).tolist(), quat=quaternion.tolist())
+    geom = holder.add_geom(name=f"hand_{body.name}", type=kind, size=size.tolist())
     _contact_geom(geom, _HAND_BITS, friction, settings)
 
 
-def _locate(mujoco: Any, model: Any, count: int, start: float, target: float, grip: float, length: float) -> SimModel:
+def _locate(mujoco: Any, model: Any, grasp: PhysicsGrasp, start: float, target: float, grip: float,
+            length: float) -> SimModel:
     """Ids and addresses of the model's parts."""
-    object_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "object")
+    def body(name: str) -> int:
+        return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+
+    count = grasp.finger_count
+    object_body = body("object")
     geom_bodies = np.asarray(model.geom_bodyid)
-    object_geoms = np.flatnonzero(geom_bodies == object_body)
     fingers = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"fingertip{i}") for i in range(count)])
     joints = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"slide{i}") for i in range(count)]
     return SimModel(
         model=model,
         object_body=object_body,
-        object_geoms=object_geoms,
+        object_geoms=np.flatnonzero(geom_bodies == object_body),
         finger_geoms=fingers,
         hand_geoms=np.flatnonzero(geom_bodies != object_body),
         finger_qpos=np.asarray(model.jnt_qposadr)[joints],
@@ -193,7 +246,46 @@ def _locate(mujoco: Any, model: Any, count: int, start: float, target: float, gr
         target=target,
         grip_force=grip,
         length=length,
+        layout=layout(grasp),
+        finger_bodies=np.array([body(f"finger{i}") for i in range(count)], dtype=np.int64),
+        hand_bodies=np.array([body(f"hand{j}") for j in range(len(grasp.bodies))], dtype=np.int64),
     )
+
+
+def repose(sim: SimModel, grasp: PhysicsGrasp) -> SimModel:
+    """Move ``sim``'s hand to ``grasp`` (same :func:`layout`) in place: body poses, then ``mj_setConst``.
+
+    Raises:
+        PhysicsError: the grasp's layout differs from the model's.
+    """
+    mujoco = import_mujoco()
+    if layout(grasp) != sim.layout:
+        raise PhysicsError(f"cannot repose a model built for {sim.layout} to a grasp of layout {layout(grasp)}", "compile")
+    model = sim.model
+    for body, (position, rotation) in zip(np.concatenate([sim.finger_bodies, sim.hand_bodies]), _poses(grasp)):
+        model.body_pos[body] = position
+        model.body_quat[body] = _quaternion(mujoco, rotation)
+    mujoco.mj_setConst(model, mujoco.MjData(model))
+    return sim
+
+
+# key -> (object, parts, model): the object and parts are kept so their ids cannot be reused.
+_MODELS: "OrderedDict[tuple, tuple[PhysicsObject, ConvexParts | None, SimModel]]" = OrderedDict()
+
+
+def model_for(obj: PhysicsObject, grasp: PhysicsGrasp, settings: ProtocolSettings,
+              parts: ConvexParts | None = None) -> SimModel:
+    """:func:`build_model`, or a cached model of the same object, settings and layout :func:`repose`-d."""
+    key = (id(obj), id(parts), settings, layout(grasp))
+    entry = _MODELS.get(key)
+    if entry is not None and entry[0] is obj and entry[1] is parts:
+        _MODELS.move_to_end(key)
+        return repose(entry[2], grasp)
+    sim = build_model(obj, grasp, settings, parts)
+    _MODELS[key] = (obj, parts, sim)
+    while len(_MODELS) > MODEL_CACHE_SIZE:
+        _MODELS.popitem(last=False)
+    return sim
 
 
 def fingertip_gaps(sim: SimModel, data: Any) -> NDArray[np.float64]:

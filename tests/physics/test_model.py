@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -48,3 +50,24 @@ def test_a_mesh_object_without_parts_is_refused() -> None:
     parts = physics.convex_parts(box)
     sim = build_model(box, sphere_grasp(direction(0.0), direction(180.0)), DEFAULT, parts)
     assert sim.object_geoms.shape == (1,)
+
+
+def test_a_reposed_model_runs_exactly_like_a_freshly_compiled_one(sphere) -> None:
+    from graspqp.physics.model import _MODELS, model_for, repose
+
+    link = physics.HandBody("link1", "box", [0.004, 0.004, 0.02], np.eye(3), [0.07, 0.0, 0.0], finger=0)
+    palm = physics.HandBody("palm", "box", [0.02, 0.02, 0.01], np.eye(3), [0.0, 0.0, 0.09])
+    first = sphere_grasp(direction(0.0), direction(120.0), direction(240.0), bodies=(link, palm))
+    turned = first.moved(np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.zeros(3), np.zeros(3))
+    second = sphere_grasp(direction(10.0, 5.0), direction(130.0), direction(250.0, -5.0), bodies=turned.bodies)
+    obj = physics.as_object(sphere)
+    settings = replace(DEFAULT, disturbances=("+fx", "+tz"))
+    _MODELS.clear()
+    assert model_for(obj, first, settings) is model_for(obj, second, settings)  # reused, reposed
+    reposed = physics.run_protocol(second, obj, None, settings).to_dict()
+    _MODELS.clear()
+    fresh = physics.run_protocol(second, obj, None, settings).to_dict()
+    reposed.pop("timings"), fresh.pop("timings")
+    assert reposed == fresh
+    with pytest.raises(physics.PhysicsError, match="layout"):
+        repose(build_model(obj, first, settings), sphere_grasp(direction(0.0), direction(180.0)))
