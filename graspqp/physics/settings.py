@@ -65,8 +65,9 @@ class ContactSettings:
     cones make friction the true Coulomb cone (pyramidal cones slip below it); the no-slip
     post-solver removes the creep of MuJoCo's soft contacts under a load inside the cone;
     condim 4 adds torsional friction (a soft finger) and no rolling friction (which Coulomb
-    theory does not have); solref's 4 ms time constant keeps penetration well below a
-    millimetre so the fingertips press with the force they were set to.
+    theory does not have); a 4 ms time constant (solref) and an impedance of 0.99 (solimp)
+    make contacts stiff enough that a fingertip sinks in by about 1 % of its yield δ, so it
+    presses with 99 % of the force it was set to.
 
     Attributes:
         condim: 4 (sliding + torsional friction) or 6 (+ rolling) or 3 (sliding only).
@@ -84,7 +85,7 @@ class ContactSettings:
     impratio: float = 10.0
     noslip_iterations: int = 10
     solref: tuple[float, float] = (0.004, 1.0)
-    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    solimp: tuple[float, float, float, float, float] = (0.99, 0.99, 0.001, 0.5, 2.0)
     timestep: float = 0.002
     iterations: int = 100
 
@@ -129,7 +130,7 @@ class ProtocolSettings:
     mass: float = 0.1
     mu: float = 0.5
     torsion: float | None = None
-    grip_factor: float = 2.0
+    grip_factor: float = 10.0
     compliance: float = 0.05
     damping_ratio: float = 1.0
     finger_mass_ratio: float = 0.5

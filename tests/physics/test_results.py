@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
@@ -10,7 +11,6 @@ pytest.importorskip("mujoco")
 
 from graspqp import physics  # noqa: E402
 
-from .cases import direction, sphere_grasp  # noqa: E402
 
 
 def test_results_round_trip_through_json(sphere, antipodal) -> None:
@@ -24,8 +24,10 @@ def test_results_round_trip_through_json(sphere, antipodal) -> None:
     assert result.max_position_drift >= result.disturbances[0].position_drift
 
 
-def test_a_failed_result_names_what_failed(sphere) -> None:
-    result = physics.validate(sphere_grasp(direction(0.0, 20.0), direction(180.0)), sphere)
+def test_a_failed_result_names_what_failed(sphere, antipodal) -> None:
+    default = physics.PRESETS["graspqp"]
+    beyond_friction = 1.2 * 2.0 * default.mu * default.grip_factor  # tangential load 1.2 x 2 μ F
+    result = physics.validate(antipodal, sphere, replace(default, force_factor=beyond_friction, disturbances=("+fx", "+fy")))
     assert not result.success and result.status == "slipped"
-    assert result.failed and all(name in physics.DISTURBANCES for name in result.failed)
-    assert all(o.reason in physics.results.FAILURE_REASONS for o in result.disturbances if not o.held)
+    assert result.failed == ("+fy",) and result.held == {"+fx": True, "+fy": False}
+    assert result.disturbances[1].reason in physics.results.FAILURE_REASONS
