@@ -133,6 +133,7 @@ def build_model(obj: PhysicsObject, grasp: PhysicsGrasp, settings: ProtocolSetti
     body = spec.worldbody.add_body(name="object", pos=obj.centroid.tolist())
     body.add_freejoint(name="object")
     body.explicitinertial = True
+    body.ipos, body.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]  # unset, MuJoCo would move the centre of mass
     body.mass = settings.mass
     inertia = settings.mass * obj.unit_inertia
     body.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
@@ -205,6 +206,7 @@ def _add_finger(mujoco: Any, spec: Any, rho: float, pose: tuple[NDArray[np.float
                 index: int, mass: float, friction: list[float], settings: ProtocolSettings) -> Any:
     finger = spec.worldbody.add_body(name=f"finger{index}", pos=pose[0].tolist(), quat=_quaternion(mujoco, pose[1]))
     finger.explicitinertial = True
+    finger.ipos, finger.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
     finger.mass = mass
     finger.inertia = [0.4 * mass * rho * rho] * 3
     finger.add_joint(name=f"slide{index}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1.0, 0.0, 0.0])
@@ -220,7 +222,8 @@ def _add_hand_body(mujoco: Any, parent: Any, body: HandBody, number: int,
     size = np.zeros(3)
     size[: body.half_extents.shape[0]] = body.half_extents
     kind = mujoco.mjtGeom.mjGEOM_BOX if body.shape == "box" else mujoco.mjtGeom.mjGEOM_SPHERE
-    geom = holder.add_geom(name=f"hand_{body.name}", type=kind, size=size.tolist())
+    # Massless: a link adds nothing to its finger's moving mass (the finger_mass_ratio is all of it).
+    geom = holder.add_geom(name=f"hand_{body.name}", type=kind, size=size.tolist(), density=0.0)
     _contact_geom(geom, _HAND_BITS, friction, settings)
 
 

@@ -71,3 +71,13 @@ def test_a_reposed_model_runs_exactly_like_a_freshly_compiled_one(sphere) -> Non
     assert reposed == fresh
     with pytest.raises(physics.PhysicsError, match="layout"):
         repose(build_model(obj, first, settings), sphere_grasp(direction(0.0), direction(180.0)))
+
+
+def test_the_object_turns_about_its_own_centroid_wherever_it_is() -> None:
+    cylinder = physics.PhysicsObject.cylinder(0.05, 0.1, center=[0.3, -0.2, 1.0])
+    grasp = physics.PhysicsGrasp.from_contacts([[0.35, -0.2, 1.0], [0.25, -0.2, 1.0]], [[1, 0, 0], [-1, 0, 0]], 0.01)
+    sim = build_model(cylinder, grasp, DEFAULT)
+    data = mujoco.MjData(sim.model)
+    mujoco.mj_forward(sim.model, data)
+    np.testing.assert_allclose(data.xipos[sim.object_body], [0.3, -0.2, 1.0])
+    np.testing.assert_allclose(data.xipos[sim.finger_bodies], grasp.centers)

@@ -71,3 +71,21 @@ def test_each_disturbance_starts_from_the_same_settled_state(sphere, antipodal) 
     settings = replace(DEFAULT, disturbances=("+fy", "+fy"))
     first, second = physics.validate(antipodal, sphere, settings).disturbances
     assert first.to_dict() == second.to_dict()
+
+
+@pytest.mark.parametrize("fraction, holds", [(0.8, True), (1.2, False)])
+def test_a_force_at_the_centre_of_mass_off_the_fingertip_line_twists_at_two_gamma_f_over_d(fraction, holds) -> None:
+    # A cylinder pinched across its axis at d = 0.07 m below its centre of mass, far from the
+    # world origin: F_d (perpendicular to the fingertip line) twists it about that line once
+    # F_d d > 2 γ F.
+    centre = np.array([0.3, -0.2, 1.0])
+    cylinder = physics.PhysicsObject.cylinder(0.05, 0.1, center=centre)
+    d = 0.07
+    normals = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    grasp = physics.PhysicsGrasp.from_contacts(centre + 0.05 * normals - [0.0, 0.0, d], normals, 0.0125)
+    length = cylinder.characteristic_length
+    grip = DEFAULT.grip_factor * DEFAULT.mass * 9.81
+    threshold = 2.0 * DEFAULT.torsion_length(length) * grip / d
+    settings = replace(DEFAULT, force_factor=fraction * threshold / (DEFAULT.mass * 9.81), disturbances=("-fy",))
+    outcome = physics.validate(grasp, cylinder, settings).disturbances[0]
+    assert outcome.held is holds
