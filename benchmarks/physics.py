@@ -22,6 +22,7 @@ import argparse
 import sys
 import time
 import warnings
+from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
 from typing import Any, Sequence
@@ -177,6 +178,43 @@ def time_one_grasp(surface: Any, result: Any, repeats: int) -> dict[str, float]:
             "wall_min": float(np.min(wall)), "cpu_min": float(np.min(cpu))}
 
 
+def coulomb_thresholds(steps: int = 14) -> list[dict[str, Any]]:
+    """Bisect the load at which textbook grasps start to slip, against Coulomb theory.
+
+    Antipodal pair on a sphere (R 5 cm): tangential force, theory 2μF; torque about the
+    fingertip line, theory 2γF. Cylinder (R 5 cm, half height 10 cm) pinched d below its
+    centre of mass: a perpendicular force twists it, theory with the elliptic cone coupling
+    (F_d d / 2γF)² + (F_d / 2μF)² = 1.
+    """
+    settings = physics.PRESETS["graspqp"]
+    weight = settings.mass * 9.81
+    grip = settings.grip_factor * weight
+    sphere = physics.PhysicsObject.sphere(0.05)
+    x = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    pair = physics.PhysicsGrasp.from_contacts(0.05 * x, x, 0.01)
+    gamma = settings.torsion_length(0.05)
+    cases = [("sphere, tangential force", sphere, pair, "+fy", "force", 2 * settings.mu * grip),
+             ("sphere, torque about the fingertip line", sphere, pair, "+tx", "torque", 2 * gamma * grip)]
+    cylinder = physics.PhysicsObject.cylinder(0.05, 0.1)
+    for d in (0.03, 0.07):
+        pinch = physics.PhysicsGrasp.from_contacts(0.05 * x - [0.0, 0.0, d], x, 0.0125)
+        g = settings.torsion_length(cylinder.characteristic_length)
+        theory = 1.0 / np.hypot(d / (2 * g * grip), 1.0 / (2 * settings.mu * grip))
+        cases.append((f"cylinder pinched {d * 100:g} cm off its centre, perpendicular force", cylinder, pinch, "-fy",
+                      "force", theory))
+    rows = []
+    for label, obj, grasp, disturbance, kind, theory in cases:
+        low, high = 0.3 * theory, 3.0 * theory
+        for _ in range(steps):
+            load = float(np.sqrt(low * high))
+            changes = ({"force_factor": load / weight} if kind == "force"
+                       else {"force_factor": 1.0, "torque_arm": load / (weight * obj.characteristic_length)})
+            held = physics.validate(grasp, obj, replace(settings, disturbances=(disturbance,), **changes)).success
+            low, high = (load, high) if held else (low, load)
+        rows.append({"case": label, "theory": theory, "measured": low, "ratio": low / theory, "unit": "N" if kind == "force" else "N m"})
+    return rows
+
+
 def plot_roc(curves: dict[str, Any], path: Path) -> None:
     """ROC curves of ε and of −residual, on the final grasps and on all grasps."""
     import matplotlib
@@ -221,6 +259,8 @@ def markdown(report: dict[str, Any]) -> str:
                      f"{d['residual']:.2g} | {d['contact_distance_mm']:.2f} |"
                      for d in summary["disagreements"][:40])
     timing = report["timing"]
+    coulomb = "\n".join(f"| {r['case']} | {r['theory']:.4g} {r['unit']} | {r['measured']:.4g} {r['unit']} | {r['ratio']:.3f} |"
+                        for r in report["coulomb"])
     return f"""# Physics validation: does a refined grasp hold in MuJoCo?
 
 Protocol `{report['protocol']}` version {report['protocol_version']} (docs/physics.md): gravity off, squeeze
@@ -260,6 +300,12 @@ Agreement: {summary['agreement']:.1%}.
 | object | class | force closure | physics | ε | residual | contact off collision surface (mm) |
 |---|---|---|---|---|---|---|
 {why}
+
+## Slip thresholds against Coulomb theory (bisected, default contact settings)
+
+| case | theory | measured | measured / theory |
+|---|---|---|---|
+{coulomb}
 
 ## Time to validate one grasp (decomposition and compiled model cached)
 
@@ -304,7 +350,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
         "gripper_steps": args.gripper_steps, "seed": args.seed,
         "decomposition_threshold": physics.DecompositionSettings().threshold,
         "versions": {p: metadata.version(p) for p in ("mujoco", "coacd")},
-        "summary": summarize(rows), "timing": timing, "grasps": rows,
+        "summary": summarize(rows), "timing": timing, "coulomb": coulomb_thresholds(), "grasps": rows,
     }
     if not args.quick:
         write_results("physics", report, markdown(report))
