@@ -133,15 +133,6 @@ def _warn_far_contacts(results: Sequence[ValidationResult]) -> None:
             GraspQPWarning, stacklevel=3)
 
 
-def _prepare(obj_like: Any, settings: ProtocolSettings | str | None,
-             decomposition: DecompositionSettings) -> tuple[PhysicsObject, ProtocolSettings, ConvexParts | None, float]:
-    obj = as_object(obj_like)
-    protocol = get_preset(settings)
-    start = time.perf_counter()
-    parts = collision_parts(obj, decomposition)
-    return obj, protocol, parts, time.perf_counter() - start
-
-
 def validate(
     grasp: Any,
     surface: Any,
@@ -176,12 +167,8 @@ def validate(
     Warns:
         GraspQPWarning: a contact lies more than 0.5 mm from the collision surface.
     """
-    obj, protocol, parts, seconds = _prepare(surface, settings, decomposition)
-    physics_grasp = as_grasp(grasp, surface, hand=hand, fingertip_radius=fingertip_radius,
-                             length=obj.characteristic_length)
-    result = _validate_prepared(physics_grasp, obj, parts, protocol, noise, seconds)
-    _warn_far_contacts([result])
-    return result
+    return validate_batch([grasp], surface, settings, hand=hand, fingertip_radius=fingertip_radius,
+                          decomposition=decomposition, noise=noise, workers=1)[0]
 
 
 # Per-worker inputs, set once by the pool's initializer (so each task ships only its grasp).
@@ -220,7 +207,11 @@ def validate_batch(
     Returns:
         One :class:`ValidationResult` per grasp, in order.
     """
-    obj, protocol, parts, seconds = _prepare(surface, settings, decomposition)
+    obj = as_object(surface)
+    protocol = get_preset(settings)
+    start = time.perf_counter()
+    parts = collision_parts(obj, decomposition)
+    seconds = time.perf_counter() - start
     prepared = [as_grasp(g, surface, hand=hand, fingertip_radius=fingertip_radius, length=obj.characteristic_length)
                 for g in grasps]
     if workers is not None and (int(workers) != workers or workers < 1):

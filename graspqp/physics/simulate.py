@@ -95,6 +95,13 @@ class Simulation:
             return "rotation"
         return ""
 
+    def _check(self, reference: tuple[NDArray[np.float64], NDArray[np.float64]],
+               worst: tuple[float, float]) -> tuple[tuple[float, float], str]:
+        """The largest drifts so far (position, rotation) and the failure reason ("" if none)."""
+        now = self.drift(reference)
+        worst = (max(worst[0], now[0]), max(worst[1], now[1]))
+        return worst, "unstable" if self._unstable() else self._failure(*worst)
+
     def _unstable(self) -> bool:
         """MuJoCo flagged bad accelerations (it then resets the data: the run is void)."""
         return int(self.data.warning[self.mujoco.mjtWarning.mjWARN_BADQACC].number) > 0
@@ -120,14 +127,11 @@ class Simulation:
             self.data.ctrl[:] = sim.start + fraction * (sim.target - sim.start)
             self.mujoco.mj_step(sim.model, self.data)
             if (step + 1) % self.check_steps == 0 or step + 1 == total:
-                now = self.drift(reference)
-                worst = (max(worst[0], now[0]), max(worst[1], now[1]))
-                reason = "unstable" if self._unstable() else self._failure(*worst)
+                worst, reason = self._check(reference, worst)
                 if reason:
                     break
         touching = self.touching()
-        if not reason and not all(touching):
-            reason = "lost_contact"
+        reason = reason or ("" if all(touching) else "lost_contact")
         forces = tuple(float(f) for f in self.normal_forces())
         if not reason:
             self._settled = np.empty(self.mujoco.mj_stateSize(sim.model, self._state_kind))
@@ -159,14 +163,11 @@ class Simulation:
                 self.mujoco.mj_step(sim.model, self.data, nstep=chunk)
                 step += chunk
             if step % self.check_steps == 0 or step == total:
-                now = self.drift(reference)
-                worst = (max(worst[0], now[0]), max(worst[1], now[1]))
-                reason = "unstable" if self._unstable() else self._failure(*worst)
+                worst, reason = self._check(reference, worst)
                 if reason:
                     break
         touching = self.touching()
-        if not reason and not all(touching):
-            reason = "lost_contact"
+        reason = reason or ("" if all(touching) else "lost_contact")
         return DisturbanceOutcome(
             name, tuple(force.tolist()), tuple(torque.tolist()), not reason, reason,
             worst[0], worst[1], touching, step * self.timestep,
