@@ -242,22 +242,31 @@ def _rate(cell: dict[str, int] | None) -> str:
     return "–" if not cell else f"{cell['held']}/{cell['total']} ({cell['held'] / cell['total']:.0%})"
 
 
-def markdown(report: dict[str, Any]) -> str:
-    """The results page."""
-    summary = report["summary"]
+def _rates_table(rates: dict[str, dict[str, Any]]) -> str:
+    """Hold rates per object and class, with a total row."""
     rows = ["| object | " + " | ".join(CLASSES) + " |", "|---|" + "---|" * len(CLASSES)]
-    for obj, cells in summary["rates"].items():
+    for obj, cells in rates.items():
         rows.append(f"| {obj} | " + " | ".join(_rate(cells.get(kind)) for kind in CLASSES) + " |")
-    totals = {kind: {"held": sum(c.get(kind, {}).get("held", 0) for c in summary["rates"].values()),
-                     "total": sum(c.get(kind, {}).get("total", 0) for c in summary["rates"].values())}
+    totals = {kind: {"held": sum(c.get(kind, {}).get("held", 0) for c in rates.values()),
+                     "total": sum(c.get(kind, {}).get("total", 0) for c in rates.values())}
               for kind in CLASSES}
     rows.append("| **all** | " + " | ".join(_rate(totals[k] if totals[k]["total"] else None) for k in CLASSES) + " |")
+    return "\n".join(rows)
+
+
+def _disagreement_table(disagreements: list[dict[str, Any]], limit: int = 40) -> str:
+    return "\n".join(f"| {d['object']} | {d['class']} | {'yes' if d['force_closure'] else 'no'} | "
+                     f"{'held' if d['held'] else d['status'] + ' ' + ','.join(d['failed'][:4])} | {d['epsilon']:.4f} | "
+                     f"{d['residual']:.2g} | {d['contact_distance_mm']:.2f} |" for d in disagreements[:limit])
+
+
+def markdown(report: dict[str, Any]) -> str:
+    """The results page (a template: long by its text, not by its logic)."""
+    summary = report["summary"]
     c = summary["confusion"]
     aucs = {key: value["auc"] for key, value in summary["roc"].items()}
-    why = "\n".join(f"| {d['object']} | {d['class']} | {'yes' if d['force_closure'] else 'no'} | "
-                     f"{'held' if d['held'] else d['status'] + ' ' + ','.join(d['failed'][:4])} | {d['epsilon']:.4f} | "
-                     f"{d['residual']:.2g} | {d['contact_distance_mm']:.2f} |"
-                     for d in summary["disagreements"][:40])
+    rows = _rates_table(summary["rates"])
+    why = _disagreement_table(summary["disagreements"])
     timing = report["timing"]
     coulomb = "\n".join(f"| {r['case']} | {r['theory']:.4g} {r['unit']} | {r['measured']:.4g} {r['unit']} | {r['ratio']:.3f} |"
                         for r in report["coulomb"])
@@ -275,7 +284,7 @@ at most {report['gripper_steps']} steps. Meshes collide through CoACD convex par
 
 ## Hold rates (held / validated)
 
-{chr(10).join(rows)}
+{rows}
 
 ## Force closure against physical success (final grasps: converged, non-converged, gripper)
 
