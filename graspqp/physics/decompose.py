@@ -24,7 +24,8 @@ import json
 import os
 import tempfile
 import time
-from dataclasses import asdict, dataclass
+from collections import OrderedDict
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -35,13 +36,18 @@ from ..errors import InvalidInputError, MeshError
 from .deps import import_coacd
 from .solid import PhysicsObject
 
-__all__ = ["DECOMPOSITION_MODES", "ConvexParts", "DecompositionSettings", "cache_directory", "convex_parts"]
+__all__ = ["DECOMPOSITION_MODES", "MEMORY_CACHE_SIZE", "ConvexParts", "DecompositionSettings", "cache_directory", "convex_parts"]
 
 #: "auto": decompose a mesh that is not convex; "always": decompose every mesh;
 #: "never": collide through the convex hull (what MuJoCo does by itself).
 DECOMPOSITION_MODES = ("auto", "always", "never")
 
 _CACHE_ENV = "GRASPQP_CACHE_DIR"
+
+#: Decompositions kept in memory too (by cache key), so repeated calls skip reading the file
+#: and return the same ConvexParts (which lets compiled models be reused).
+MEMORY_CACHE_SIZE = 16
+_MEMORY: "OrderedDict[str, ConvexParts]" = OrderedDict()
 
 
 @dataclass(frozen=True)
@@ -141,9 +147,13 @@ def convex_parts(obj: PhysicsObject, settings: DecompositionSettings = Decomposi
     parameters = settings.coacd_parameters()
     key = _cache_key(obj, parameters, getattr(coacd, "__version__", "unknown"))
     path = cache_directory(settings) / "coacd" / f"{key}.npz"
+    memory_key = f"{path}"
+    if memory_key in _MEMORY and path.is_file():
+        _MEMORY.move_to_end(memory_key)
+        return _MEMORY[memory_key]
     loaded = _read(path)
     if loaded is not None:
-        return ConvexParts(*loaded, method="coacd", key=key, cached=True)
+        return _remember(memory_key, ConvexParts(*loaded, method="coacd", key=key, cached=True))
     start = time.perf_counter()
     pieces = coacd.run_coacd(coacd.Mesh(np.asarray(mesh.vertices, dtype=np.float64),
                                         np.asarray(mesh.faces, dtype=np.int64)), **parameters)
@@ -153,7 +163,15 @@ def convex_parts(obj: PhysicsObject, settings: DecompositionSettings = Decomposi
     vertices = tuple(np.asarray(v, dtype=np.float64) for v, _ in pieces)
     faces = tuple(np.asarray(f, dtype=np.int64) for _, f in pieces)
     _write(path, vertices, faces)
+    _remember(memory_key, ConvexParts(vertices, faces, "coacd", key=key, cached=True))
     return ConvexParts(vertices, faces, "coacd", key=key, seconds=seconds)
+
+
+def _remember(key: str, parts: ConvexParts) -> ConvexParts:
+    _MEMORY[key] = parts
+    while len(_MEMORY) > MEMORY_CACHE_SIZE:
+        _MEMORY.popitem(last=False)
+    return parts
 
 
 def _cache_key(obj: PhysicsObject, parameters: dict[str, Any], version: str) -> str:

@@ -26,6 +26,7 @@ the one compiling would give (same flags: slides stay axis-aligned in their fram
 
 from __future__ import annotations
 
+import hashlib
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
@@ -272,20 +273,29 @@ def repose(sim: SimModel, grasp: PhysicsGrasp) -> SimModel:
     return sim
 
 
-# key -> (object, parts, model): the object and parts are kept so their ids cannot be reused.
-_MODELS: "OrderedDict[tuple, tuple[PhysicsObject, ConvexParts | None, SimModel]]" = OrderedDict()
+_MODELS: "OrderedDict[tuple, SimModel]" = OrderedDict()
+
+
+def _parts_key(parts: ConvexParts | None) -> tuple:
+    """What identifies the collision shape: the decomposition's cache key, or the parts' own content."""
+    if parts is None:
+        return ("primitive",)
+    if parts.key:
+        return (parts.method, parts.key)
+    return (parts.method, tuple(hashlib.sha256(v.tobytes()).hexdigest() for v in parts.vertices))
 
 
 def model_for(obj: PhysicsObject, grasp: PhysicsGrasp, settings: ProtocolSettings,
               parts: ConvexParts | None = None) -> SimModel:
-    """:func:`build_model`, or a cached model of the same object, settings and layout :func:`repose`-d."""
-    key = (id(obj), id(parts), settings, layout(grasp))
-    entry = _MODELS.get(key)
-    if entry is not None and entry[0] is obj and entry[1] is parts:
+    """:func:`build_model`, or a cached model of the same object (by content), collision shape,
+    settings and layout, :func:`repose`-d to ``grasp``."""
+    key = (obj.content_hash(), _parts_key(parts), settings, layout(grasp))
+    sim = _MODELS.get(key)
+    if sim is not None:
         _MODELS.move_to_end(key)
-        return repose(entry[2], grasp)
+        return repose(sim, grasp)
     sim = build_model(obj, grasp, settings, parts)
-    _MODELS[key] = (obj, parts, sim)
+    _MODELS[key] = sim
     while len(_MODELS) > MODEL_CACHE_SIZE:
         _MODELS.popitem(last=False)
     return sim

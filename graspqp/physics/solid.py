@@ -138,7 +138,13 @@ class PhysicsObject:
         return self.kind != "mesh" or bool(self.mesh.is_convex)
 
     def content_hash(self) -> str:
-        """SHA-256 of the shape (kind, size, centre, mesh vertices and faces): the cache key's base."""
+        """SHA-256 of the shape (kind, size, centre, mesh vertices and faces): the cache keys' base.
+
+        Computed once per object (a mesh is not expected to change under it).
+        """
+        cached = self.__dict__.get("_content_hash")
+        if cached is not None:
+            return cached
         digest = hashlib.sha256(self.kind.encode())
         digest.update(np.ascontiguousarray(self.size, dtype=np.float64).tobytes())
         if self.kind == "mesh":
@@ -146,7 +152,8 @@ class PhysicsObject:
             digest.update(np.ascontiguousarray(self.mesh.faces, dtype=np.int64).tobytes())
         else:
             digest.update(self.center.tobytes())
-        return digest.hexdigest()
+        object.__setattr__(self, "_content_hash", digest.hexdigest())
+        return self.__dict__["_content_hash"]
 
     def _mass_source(self) -> Any:
         """The mesh itself when it is a closed volume, else its convex hull."""

@@ -28,6 +28,9 @@ def test_convex_meshes_are_their_own_part_and_never_means_the_hull() -> None:
 
 def test_the_decomposition_is_cached_by_content_and_parameters(waisted_parts, decomposition) -> None:
     obj, parts = waisted_parts
+    same_mesh = physics.PhysicsObject.from_mesh(obj.mesh.copy())
+    assert physics.convex_parts(same_mesh, decomposition) is physics.convex_parts(obj, decomposition)  # in memory
+    physics.decompose._MEMORY.clear()
     again = physics.convex_parts(obj, decomposition)
     assert again.cached and again.key == parts.key and again.seconds == 0.0
     for first, second in zip(parts.vertices, again.vertices):
@@ -63,6 +66,7 @@ def test_a_damaged_cache_entry_is_recomputed(tmp_path, monkeypatch) -> None:
     assert not first.cached and calls[0]["threshold"] == settings.threshold
     path = tmp_path / "coacd" / f"{first.key}.npz"
     path.write_bytes(b"not an npz")
+    physics.decompose._MEMORY.clear()  # as in a new process: only the damaged file is left
     second = physics.convex_parts(obj, settings)
     assert not second.cached and len(calls) == 2
     assert physics.convex_parts(obj, settings).cached and len(calls) == 2
