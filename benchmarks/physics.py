@@ -44,6 +44,9 @@ YCB = ("002_master_chef_can", "005_tomato_soup_can", "007_tuna_fish_can", "008_p
        "040_large_marker", "061_foam_brick")
 CLASSES = ("converged", "non-converged", "random", "gripper")
 RHO = 0.01
+#: A weaker squeeze (2 m g per fingertip, the rest of the default protocol): whether ε also
+#: ranks force-closure grasps by how much load they take, not only closure against none.
+WEAK_GRIP = 2.0
 
 
 def load_objects(names: Sequence[str]) -> list[tuple[str, Any]]:
@@ -103,15 +106,18 @@ def gripper_grasps(surface: Any, trials: int, seed: int, max_steps: int) -> tupl
 def records_for(name: str, surface: Any, grasps: list[tuple[str, Any]], settings: physics.ProtocolSettings,
                 hand: Any = None, workers: int = 1) -> list[dict[str, Any]]:
     """Validate each grasp and keep what the analysis needs."""
+    weak = replace(settings, name=f"{settings.name}, grip {WEAK_GRIP:g} m g", grip_factor=WEAK_GRIP)
     with warnings.catch_warnings(record=True):
         warnings.simplefilter("always", gq.GraspQPWarning)
         verdicts = physics.validate_batch([r for _, r in grasps], surface, settings, hand=hand, workers=workers)
+        weak_verdicts = physics.validate_batch([r for _, r in grasps], surface, weak, hand=hand, workers=workers)
     rows = []
-    for (kind, result), verdict in zip(grasps, verdicts):
+    for (kind, result), verdict, weak_verdict in zip(grasps, verdicts, weak_verdicts):
         rows.append({
             "object": name, "class": kind, "converged": bool(result.converged),
             "force_closure": bool(result.closure.is_force_closure), "epsilon": float(result.quality.epsilon),
             "residual": float(max(result.force_error, result.moment_error)), "held": bool(verdict.success),
+            "held_weak_grip": bool(weak_verdict.success),
             "status": verdict.status, "failed": list(verdict.failed),
             "contact_distance_mm": 1000.0 * max(verdict.contact_distances),
             "seconds": verdict.timings.total,
@@ -155,11 +161,18 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
             scores = sign * np.array([r[metric] for r in members], dtype=np.float64)
             fpr, tpr, auc = roc(scores, labels)
             curves[f"{metric}/{population}"] = {"auc": auc, "fpr": fpr.tolist(), "tpr": tpr.tolist()}
+    closure = [r for r in final if r["force_closure"]]
+    weak_labels = np.array([r["held_weak_grip"] for r in closure], dtype=bool)
+    for metric, sign in (("epsilon", 1.0), ("residual", -1.0)):
+        fpr, tpr, auc = roc(sign * np.array([r[metric] for r in closure], dtype=np.float64), weak_labels)
+        curves[f"{metric}/closure_weak_grip"] = {"auc": auc, "fpr": fpr.tolist(), "tpr": tpr.tolist()}
+    weak_held = int(weak_labels.sum())
     disagreements = [r for r in final if r["force_closure"] != r["held"]]
     return {
         "rates": {obj: {k: {"held": v[0], "total": v[1]} for k, v in c.items()} for obj, c in rates.items()},
         "confusion": confusion, "agreement": agree / len(final) if final else float("nan"),
         "roc": curves, "disagreements": disagreements,
+        "weak_grip": {"grip_factor": WEAK_GRIP, "closure_grasps": len(closure), "held": weak_held},
     }
 
 
@@ -301,6 +314,11 @@ Agreement: {summary['agreement']:.1%}.
 |---|---|---|
 | Ferrari–Canny ε | {aucs['epsilon/final']:.3f} | {aucs['epsilon/all']:.3f} |
 | −final residual max(‖f‖, ‖m‖/L) | {aucs['residual/final']:.3f} | {aucs['residual/all']:.3f} |
+
+With a weaker squeeze ({summary['weak_grip']['grip_factor']:g}·m·g per fingertip, the rest unchanged),
+{summary['weak_grip']['held']} of the {summary['weak_grip']['closure_grasps']} force-closure final grasps hold. Among those
+force-closure grasps, ε ranks the ones that hold with ROC-AUC {aucs['epsilon/closure_weak_grip']:.3f}
+(−residual: {aucs['residual/closure_weak_grip']:.3f}).
 
 ![ROC curves](physics_roc.png)
 
