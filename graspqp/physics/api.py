@@ -85,10 +85,15 @@ def replay_noise(grasp: PhysicsGrasp, obj: PhysicsObject, parts: ConvexParts | N
     """Run the protocol on N copies of the grasp moved rigidly about the object's centroid.
 
     Sample j: t ~ U[−a, a]³, axis u uniform on the sphere, angle θ ~ U[−b, b];
-    the hand moves by x ↦ R(u, θ)(x − c) + c + t (Rodrigues' formula for R).
+    the hand moves by x ↦ R(u, θ)(x − c) + c + t (Rodrigues' formula for R). The fingertips
+    start farther back by the most the noise can move a point of the object, √3 a + 2 L sin(b/2),
+    so that they close on the object where it is rather than starting inside it.
     """
     rng = np.random.default_rng(noise.seed)
     pivot = obj.centroid
+    length = obj.characteristic_length
+    reach = math.sqrt(3.0) * noise.translation + 2.0 * length * math.sin(math.radians(noise.rotation) / 2.0)
+    settings = replace(settings, approach=settings.approach + reach / length)
     successes, translations, rotations = [], [], []
     for _ in range(noise.samples):
         translation = rng.uniform(-noise.translation, noise.translation, size=3)
