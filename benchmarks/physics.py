@@ -120,9 +120,21 @@ def records_for(name: str, surface: Any, grasps: list[tuple[str, Any]], settings
             "held_weak_grip": bool(weak_verdict.success),
             "status": verdict.status, "failed": list(verdict.failed),
             "contact_distance_mm": 1000.0 * max(verdict.contact_distances),
+            "settle_drift_mm": 1000.0 * verdict.settle.position_drift, "settle_rotation_deg": verdict.settle.rotation_drift,
+            "separation_mm": 1000.0 * float(np.linalg.norm(result.contacts[1] - result.contacts[0])),
+            "cone_angle_deg": _cone_angle(result.contacts, result.normals),
             "seconds": verdict.timings.total,
         })
     return rows
+
+
+def _cone_angle(contacts: np.ndarray, normals: np.ndarray) -> float:
+    """Largest angle (degrees) between a contact's inward normal and the line to the other contact
+    (two contacts; a pair is force closure with friction μ iff both are below atan μ)."""
+    line = contacts[1] - contacts[0]
+    line /= max(float(np.linalg.norm(line)), 1e-300)
+    cosines = [float(np.dot(-normals[0], line)), float(np.dot(normals[1], line))]
+    return float(np.degrees(np.arccos(np.clip(min(cosines), -1.0, 1.0))))
 
 
 def roc(scores: np.ndarray, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -270,7 +282,29 @@ def _rates_table(rates: dict[str, dict[str, Any]]) -> str:
 def _disagreement_table(disagreements: list[dict[str, Any]], limit: int = 40) -> str:
     return "\n".join(f"| {d['object']} | {d['class']} | {'yes' if d['force_closure'] else 'no'} | "
                      f"{'held' if d['held'] else d['status'] + ' ' + ','.join(d['failed'][:4])} | {d['epsilon']:.4f} | "
-                     f"{d['residual']:.2g} | {d['contact_distance_mm']:.2f} |" for d in disagreements[:limit])
+                     f"{d['residual']:.2g} | {d['cone_angle_deg']:.1f} | {d['separation_mm']:.1f} | "
+                     f"{d['settle_drift_mm']:.2f} / {d['settle_rotation_deg']:.1f} | {d['contact_distance_mm']:.2f} |"
+                     for d in disagreements[:limit])
+
+
+def _targets(report: dict[str, Any]) -> str:
+    """The issue's targets, checked on this run."""
+    summary, rates = report["summary"], report["summary"]["rates"]
+    bundled = [name for name in rates if name in gq.bundled_meshes()]
+    converged = {name: rates[name].get("converged", {"held": 0, "total": 0}) for name in bundled}
+    worst = min(converged.items(), key=lambda item: item[1]["held"] / max(item[1]["total"], 1))
+    random = [c["random"] for c in rates.values() if "random" in c]
+    random_rate = sum(c["held"] for c in random) / max(sum(c["total"] for c in random), 1)
+    slowest = max(report["timing"], key=lambda t: t["cpu_median"])
+    mark = lambda ok: "yes" if ok else "**no**"  # noqa: E731
+    worst_rate = worst[1]["held"] / max(worst[1]["total"], 1)
+    return "\n".join([
+        "| target | this run | met |", "|---|---|---|",
+        f"| ≥ 95 % of converged grasps hold on every bundled object | lowest: {worst[0]} {_rate(worst[1])} | {mark(worst_rate >= 0.95)} |",
+        f"| random initial grasps hold ≤ 20 % | {random_rate:.1%} | {mark(random_rate <= 0.2)} |",
+        f"| force-closure verdict agrees with physics on ≥ 90 % of final grasps | {summary['agreement']:.1%} | {mark(summary['agreement'] >= 0.9)} |",
+        f"| one grasp validated in ≤ 0.2 s on one core (cached) | slowest CPU median: {slowest['object']} {slowest['cpu_median']:.3f} s | {mark(slowest['cpu_median'] <= 0.2)} |",
+    ])
 
 
 def markdown(report: dict[str, Any]) -> str:
@@ -294,6 +328,10 @@ Free contacts: {report['trials']} seeded starts per object (seed {report['seed']
 default settings; gripper: {report['gripper_trials']} starts per bundled mesh, approximate law, default limits,
 at most {report['gripper_steps']} steps. Meshes collide through CoACD convex parts (threshold
 {report['decomposition_threshold']:g}).
+
+## Targets (issue 12)
+
+{_targets(report)}
 
 ## Hold rates (held / validated)
 
@@ -324,9 +362,18 @@ force-closure grasps, ε ranks the ones that hold with ROC-AUC {aucs['epsilon/cl
 
 ## Where the verdict and the simulation disagree (first 40)
 
-| object | class | force closure | physics | ε | residual | contact off collision surface (mm) |
-|---|---|---|---|---|---|---|
+| object | class | force closure | physics | ε | residual | cone angle (°) | contacts apart (mm) | settle drift (mm / °) | contact off collision surface (mm) |
+|---|---|---|---|---|---|---|---|---|---|
 {why}
+
+The cone angle is the larger angle between a contact's inward normal and the line to the other
+contact: a pair is force closure iff both are below atan μ = 26.6° (the LP's 8-edge cone is a
+little smaller). Not force closure but held: the squeeze slid the object into a grasp that holds
+(a settle drift of millimetres, within the 0.1 L limit), or the fingertip (radius 1 cm) rests
+on a scan's bumps with a contact normal other than the facet's (the LP judges the facet's).
+Force closure but slipped: ε near zero — force closure says a grasp resists any wrench given
+enough squeeze, and a pinch of a millimetre-thick wall far from the centre of mass needs more
+than 10 m g.
 
 ## Slip thresholds against Coulomb theory (bisected, default contact settings)
 
