@@ -79,6 +79,12 @@ _LAZY = {
     **{name: "geometry.repair" for name in ("repair_mesh",)},
     **{name: "surfaces.load" for name in ("load_surface", "parse_spec")},
     **{name: "dataset" for name in ("DatasetSettings", "read_dataset", "run_dataset")},
+    # MuJoCo validation (the physics extra); importing graspqp.physics itself needs no MuJoCo.
+    **{
+        name: "physics"
+        for name in ("DisturbanceOutcome", "PhysicsNotAvailable", "RobustnessResult", "SettleOutcome",
+                     "ValidationResult", "validate", "validate_batch")
+    },
 }
 
 
@@ -104,6 +110,7 @@ __all__ = [
     "CollisionLimit",
     "Constraint",
     "Cylinder",
+    "DisturbanceOutcome",
     "Ellipsoid",
     "ExactNullSpace",
     "ForceClosureBatch",
@@ -124,6 +131,7 @@ __all__ = [
     "NoSolutionFound",
     "ObjectObstacle",
     "OffsetSurface",
+    "PhysicsNotAvailable",
     "QPCheck",
     "QPDuals",
     "QPProblem",
@@ -134,6 +142,8 @@ __all__ = [
     "QualityResult",
     "RefineResult",
     "Residuals",
+    "RobustnessResult",
+    "SettleOutcome",
     "SlackMap",
     "SoftFinger",
     "SolverNotAvailable",
@@ -148,6 +158,7 @@ __all__ = [
     "Tolerance",
     "TwoFingerGripper",
     "UnknownNameError",
+    "ValidationResult",
     "available_solvers",
     "build_step",
     "bundled_meshes",
@@ -179,4 +190,6 @@ __all__ = [
     "soften",
     "solve_qp",
     "solve_step",
+    "validate",
+    "validate_batch",
 ]
