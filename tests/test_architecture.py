@@ -26,8 +26,9 @@ LAYERS: dict[str, int] = {
     "closure": 6,
     "step": 7,
     "refinement": 8,
-    "physics": 9, "dataset": 9, "bench": 9,
-    "app": 10,
+    "physics": 9, "bench": 9,
+    "dataset": 10,  # validates its rows with physics
+    "app": 11,
 }
 SHIMS = {"__init__", "__main__", "cli", "report", "plots", "objects", "qp"}
 #: Package-private modules any package may import from.

@@ -13,6 +13,10 @@
     A quick solver comparison: a few recorded step QPs and closure LPs solved by every
     installed backend, re-checked and timed (:mod:`graspqp.bench`; the full report is
     ``benchmarks/solvers.py``).
+``mesh-grasp validate REPORT.json``
+    Simulate each trial's final grasp of a refine report in MuJoCo (the physics extra) and
+    write a new report with the physical verdicts (:mod:`graspqp.app.commands.validate`);
+    ``refine --validate`` does the same right after refining.
 
 OBJECT is a mesh file (STL/OBJ/PLY/GLB), a bundled mesh name (``towel_roll``) or an
 analytic spec (``sphere:R``, ``ellipsoid:a,b,c``, ``box:x,y,z``, ``cylinder:R,H``, metres).
@@ -23,7 +27,7 @@ files are written atomically, together, at the end: a failed run leaves none beh
 
 Start-up is kept short (a grasp command should answer in about a second): this module
 imports only numpy and the core; trimesh, matplotlib, tqdm, the closure LP and QP backends
-are imported by the commands that need them, and cvxpy and qpsolvers never at start.
+are imported by the commands that need them, and cvxpy, qpsolvers and MuJoCo never at start.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ from typing import Any, Callable, Sequence, TextIO
 from ..closure.settings import DEFAULT_CLOSURE
 from .exits import EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
 from .loading import DEFAULT_OBJECT
-from .options import cone_edges, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int
+from .options import cone_edges, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int, trial_indices
 
 __all__ = ["COMMANDS", "EXIT_CODES", "CommandError", "build_parser", "command_runner", "attach_point_values", "main"]
 
@@ -48,7 +52,12 @@ DEFAULT_FINGER_RADIUS = 0.01
 DEFAULT_MU = DEFAULT_CLOSURE.mu
 DEFAULT_TRIALS = 5
 #: The subcommands, each run by ``graspqp.app.commands.<name>.run`` (imported only when it runs).
-COMMANDS = ("refine", "check", "solvers", "bench", "dataset")
+COMMANDS = ("refine", "check", "solvers", "bench", "dataset", "validate")
+#: graspqp.physics.PRESETS by name (spelled out: the parser does not import the physics package).
+PRESET_NAMES = ("graspqp", "dexgraspbench")
+#: graspqp.physics.PoseNoise's defaults, in the options' units (mm, degrees).
+DEFAULT_NOISE_MM = 2.0
+DEFAULT_NOISE_DEG = 2.0
 
 EXAMPLES = """examples:
   mesh-grasp refine                                   5 grasps on the towel roll
@@ -58,6 +67,8 @@ EXAMPLES = """examples:
   mesh-grasp check mustard_bottle --points-json grasps.json --trial 3
   mesh-grasp solvers
   mesh-grasp bench --json bench.json                  quick solver comparison
+  mesh-grasp refine sphere:0.05 --validate            does each grasp hold in MuJoCo?
+  mesh-grasp validate grasps.json --out held.json --noise-samples 10
 """
 
 
@@ -134,6 +145,17 @@ def _add_refine(commands: Any) -> None:
     refine.add_argument("--tol", type=positive_float, default=1e-4, help="converged when |f| <= tol and |m|/L <= tol (default 1e-4)")
     _add_common_options(refine)
     _add_closure_options(refine)
+    physics = refine.add_argument_group("physics validation (pip install graspqp[physics])")
+    physics.add_argument("--validate", action="store_true",
+                         help="simulate every final grasp in MuJoCo: a holds column, and the records in --json")
+    _add_protocol_options(physics)
+
+
+def _add_protocol_options(group: Any) -> None:
+    group.add_argument("--preset", choices=PRESET_NAMES, default=PRESET_NAMES[0],
+                       help="validation protocol: graspqp's (default) or DexGraspBench's settings (docs/physics.md)")
+    group.add_argument("--mass", type=positive_float, metavar="KG",
+                       help="the object's mass in kg (default: the preset's, 0.1; forces scale with it)")
 
 
 def _add_check(commands: Any) -> None:
@@ -190,6 +212,27 @@ def _add_bench(commands: Any) -> None:
     bench.add_argument("--quiet", "-q", action="store_true", help="print only the summary line")
 
 
+def _add_validate(commands: Any) -> None:
+    validate = _add_command(
+        commands, "validate", "does each grasp of a refine report hold in MuJoCo?",
+        "Read a mesh-grasp refine --json report, rebuild its object, simulate every trial's final grasp in MuJoCo "
+        "(squeeze, settle, then one force or torque at a time; docs/physics.md) and write a new report with each "
+        "trial's verdict and the hold rates. Needs the physics extra: pip install graspqp[physics].",
+    )
+    validate.add_argument("report", type=Path, metavar="REPORT.json", help="a mesh-grasp refine --json report")
+    validate.add_argument("--out", type=output_path, metavar="NEW.json", help="write the validation report (schema: docs/json_schema.md)")
+    validate.add_argument("--trials", type=trial_indices, metavar="I,J,...", help="validate only these trials (default: all)")
+    _add_protocol_options(validate)
+    noise = validate.add_argument_group("pose noise (a success probability per grasp)")
+    noise.add_argument("--noise-samples", type=positive_int, metavar="N", help="replays per grasp with the object's pose perturbed (default: none)")
+    noise.add_argument("--noise-mm", type=nonnegative_float, default=DEFAULT_NOISE_MM, metavar="A",
+                       help=f"translation noise: each coordinate uniform in [-A, A] mm (default {DEFAULT_NOISE_MM:g})")
+    noise.add_argument("--noise-deg", type=nonnegative_float, default=DEFAULT_NOISE_DEG, metavar="B",
+                       help=f"rotation noise: angle uniform in [-B, B] degrees about a random axis (default {DEFAULT_NOISE_DEG:g})")
+    noise.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the pose noise (default 0)")
+    validate.add_argument("--quiet", "-q", action="store_true", help="print only the summary line, no table, no progress bar")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``mesh-grasp`` parser: one subcommand per :data:`COMMANDS` entry (its name in ``command``)."""
     parser = _Parser(
@@ -206,6 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .dataset_parser import add_dataset_parser  # argparse only: pyarrow and ray load when it runs
 
     add_dataset_parser(commands)
+    _add_validate(commands)
     return parser
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..dataset.engines import ENGINES, TASKS
-from ..dataset.settings import CONTACT_MODELS, HANDS, LAW_NAMES, DatasetSettings
+from ..dataset.settings import CONTACT_MODELS, HANDS, LAW_NAMES, VALIDATION_PRESETS, DatasetSettings
 
 __all__ = ["EXAMPLES", "add_dataset_parser"]
 
@@ -22,6 +22,7 @@ EXAMPLES = """examples:
   mesh-grasp dataset meshes/ --out grasps --resume                   continue an interrupted run
   mesh-grasp dataset meshes/ --out grasps --engine ray --address auto join a running Ray cluster
   mesh-grasp dataset --summary grasps                                  per-object convergence, closure, eps
+  mesh-grasp dataset meshes/ --out grasps --validate                 does each grasp hold in MuJoCo?
 
 Output: DIR/object=<id>/part-0.parquet (one row per trial) and DIR/_manifest.json;
 the columns and how to read them (pandas, pyarrow, duckdb): docs/dataset.md.
@@ -64,6 +65,10 @@ def _add_grasp_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--mu", type=_real, default=defaults.mu, help=f"friction coefficient of the closure test (default {defaults.mu:g})")
     group.add_argument("--contact", choices=CONTACT_MODELS, default=defaults.contact, help="soft (default) or hard contacts")
     group.add_argument("--edges", type=_integer(3), default=defaults.edges, help=f"friction-cone edges (default {defaults.edges})")
+    group.add_argument("--validate", action="store_true",
+                       help="simulate every final grasp in MuJoCo and fill the validation_* columns (pip install graspqp[physics])")
+    group.add_argument("--preset", choices=VALIDATION_PRESETS, default=defaults.preset,
+                       help="validation protocol (default graspqp; docs/physics.md); a manifest's mass replaces the preset's")
 
 
 def add_dataset_parser(commands: Any) -> argparse.ArgumentParser:

@@ -32,7 +32,10 @@ EXIT_INTERRUPTED = 130
 EXIT_CODES: dict[int, str] = {
     EXIT_OK: "success (also when some trials did not converge: the report says which)",
     EXIT_INTERNAL: "internal error (a bug: please report it; MESH_GRASP_TRACEBACK=1 shows the traceback)",
-    EXIT_USAGE: "bad usage: unknown or malformed option, impossible combination, feature not available yet",
+    EXIT_USAGE: (
+        "bad usage: unknown or malformed option, impossible combination, feature not available yet, or an optional "
+        "extra not installed (pip install graspqp[physics] for validate and --validate)"
+    ),
     EXIT_INPUT: "bad input: missing, unreadable, empty or unrepairable mesh; bad spec; bad or NaN points",
     EXIT_SOLVER: (
         "solver failure: no backend's answer passed graspqp's re-check (a run whose hand stopped at an "
@@ -55,13 +58,22 @@ class CommandError(Exception):
 def exit_for(error: BaseException) -> tuple[str, int]:
     """The message (before whitespace is collapsed) and exit code of an error ending a command.
 
-    A :class:`CommandError` carries its own code; a solver that found no answer, or is not
-    installed, is :data:`EXIT_SOLVER`; any other graspqp error (a bad mesh, spec or
-    argument) is :data:`EXIT_INPUT`; Ctrl-C is :data:`EXIT_INTERRUPTED`; anything else is
-    a bug, :data:`EXIT_INTERNAL`.
+    A :class:`CommandError` carries its own code; a missing optional extra (MuJoCo or coacd
+    for physics validation: :class:`~graspqp.physics.PhysicsNotAvailable`, whose message
+    names ``pip install graspqp[physics]``) is :data:`EXIT_USAGE`, as the dataset command
+    answers a missing pyarrow; a solver that found no answer, or is not installed, is
+    :data:`EXIT_SOLVER`; any other graspqp error (a bad mesh, spec or argument) is
+    :data:`EXIT_INPUT`; Ctrl-C is :data:`EXIT_INTERRUPTED`; anything else is a bug,
+    :data:`EXIT_INTERNAL`.
     """
     if isinstance(error, CommandError):
         return str(error), error.code
+    if isinstance(error, GraspQPError):
+        # Imported here, on the error path: the physics package stays out of the start-up.
+        from ..physics.errors import PhysicsNotAvailable
+
+        if isinstance(error, PhysicsNotAvailable):
+            return str(error), EXIT_USAGE
     if isinstance(error, (NoSolutionFound, SolverNotAvailable)):
         return f"solver failure: {error}", EXIT_SOLVER
     if isinstance(error, GraspQPError):  # MeshError, InvalidInputError, ...

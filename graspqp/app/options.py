@@ -12,7 +12,9 @@ import math
 from pathlib import Path
 from typing import Any
 
-__all__ = ["positive_float", "nonnegative_float", "positive_int", "nonnegative_int", "cone_edges", "output_path"]
+__all__ = [
+    "positive_float", "nonnegative_float", "positive_int", "nonnegative_int", "cone_edges", "output_path", "trial_indices",
+]
 
 
 def _number(text: str, *, minimum: float, strict: bool, integer: bool = False) -> Any:
@@ -58,3 +60,14 @@ def output_path(text: str) -> Path:
     if path.is_dir():
         raise argparse.ArgumentTypeError(f"{text!r} is a directory; give a file name")
     return path
+
+
+def trial_indices(text: str) -> list[int]:
+    """Trial numbers ``i,j,...`` (each an integer >= 0, no repeats), in the order given."""
+    parts = [part.strip() for part in text.split(",") if part.strip()]
+    if not parts:
+        raise argparse.ArgumentTypeError(f"{text!r} names no trial; give i,j,... (from 0)")
+    indices = [nonnegative_int(part) for part in parts]
+    if len(set(indices)) != len(indices):
+        raise argparse.ArgumentTypeError(f"{text!r} names a trial twice")
+    return indices

@@ -142,6 +142,8 @@ def trial_record(index: int, result: Any, initial: tuple[Any, Any], start_query:
         "limits": limits_record(result.step_records),
         "solver": solver_record(result.step_records),
         "details": details_record(result.step_records),
+        # A hand's joints at the end: what mesh-grasp validate poses the palm and links with.
+        "final_configuration": None if result.step_records is None else result.configuration[-1],
     }
 
 

@@ -1,7 +1,7 @@
 """The JSON report of ``mesh-grasp``: its schema, its validator, and its atomic writer.
 
 Every report is one JSON object with ``schema_version`` (an integer, :data:`SCHEMA_VERSION`)
-and ``command`` ("refine", "check", "solvers" or "bench"); the rest depends on the command
+and ``command`` ("refine", "check", "solvers", "bench" or "validate"); the rest depends on the command
 and is described, field by field, by :data:`SCHEMAS` (:mod:`graspqp.app.schema`).
 ``docs/json_schema.md`` is generated from it (:func:`schema_markdown`) and a test keeps the
 two equal, so the documentation cannot drift from what is written.

@@ -1,7 +1,7 @@
 """The schema of the ``mesh-grasp --json`` reports, field by field, for every command.
 
 Every report is one JSON object with ``schema_version`` (an integer, :data:`SCHEMA_VERSION`)
-and ``command`` ("refine", "check", "solvers" or "bench"); the rest depends on the command
+and ``command`` ("refine", "check", "solvers", "bench" or "validate"); the rest depends on the command
 and is described by :data:`SCHEMAS` (a subset of JSON Schema: ``type``, ``required``,
 ``properties``, ``additionalProperties`` (a map's values), ``items``, ``enum``, ``minimum``,
 ``description``). ``docs/json_schema.md`` is generated from it
@@ -16,6 +16,7 @@ from __future__ import annotations
 from typing import Any
 
 from .schema_bench import BENCH_DESCRIPTION, BENCH_FIELDS
+from .schema_validate import SOURCE_REPORT, VALIDATE_DESCRIPTION, VALIDATED_TRIAL, VALIDATION_RECORD, VALIDATION_SECTION
 from .schema_nodes import array_node as _array
 from .schema_nodes import boolean_node as _boolean
 from .schema_nodes import integer_node as _integer
@@ -25,7 +26,10 @@ from .schema_nodes import points_node as _points
 from .schema_nodes import string_node as _string
 from .schema_nodes import vector3_node as _vector3
 
-__all__ = ["SCHEMA_VERSION", "STABILITY", "SCHEMAS", "REFINE_SCHEMA", "CHECK_SCHEMA", "SOLVERS_SCHEMA", "BENCH_SCHEMA"]
+__all__ = [
+    "SCHEMA_VERSION", "STABILITY", "SCHEMAS", "REFINE_SCHEMA", "CHECK_SCHEMA", "SOLVERS_SCHEMA", "BENCH_SCHEMA",
+    "VALIDATE_SCHEMA",
+]
 
 SCHEMA_VERSION = 1
 """Incremented whenever a field is removed, renamed or changes meaning (never for additions)."""
@@ -34,8 +38,6 @@ STABILITY = (
     "Within one `schema_version` fields are only ever added; a field is never removed, renamed or given "
     "a new meaning or unit without incrementing `schema_version`. Readers should ignore fields they do not know."
 )
-
-
 
 
 _TOOL = _object(
@@ -48,7 +50,7 @@ _TOOL = _object(
 
 _HEADER = {
     "schema_version": _integer(f"Schema version; this document describes version {SCHEMA_VERSION}.", minimum=1),
-    "command": _string("The subcommand that wrote the report.", enum=["refine", "check", "solvers", "bench"]),
+    "command": _string("The subcommand that wrote the report.", enum=["refine", "check", "solvers", "bench", "validate"]),
     "tool": _TOOL,
     "argv": _array("The command-line arguments after the program name.", {"type": "string", "description": "argument"}),
     "created": _string("UTC time the report was written, ISO 8601."),
@@ -122,6 +124,9 @@ def _grasp(description: str) -> dict[str, Any]:
     )
 
 
+# Fields added within schema version 1 are optional, so earlier reports still validate.
+_TRIAL_REQUIRED = ["index", "converged", "status", "steps", "initial", "final", "history", "limits", "solver", "details"]
+
 _TRIAL = _object(
     "One refinement from one random start.",
     {
@@ -179,7 +184,15 @@ _TRIAL = _object(
             "description": "Stepper-specific records (with a hand: its description, the limits, the stepper's status and "
             "message), passed through as given; may be empty.",
         },
+        "final_configuration": _array(
+            "The hand's final configuration q (the gripper's joints; null for free contacts). Added within schema "
+            "version 1 (absent from earlier reports); mesh-grasp validate poses a gripper's palm and links with it.",
+            {"type": "number", "description": "joint"},
+            nullable=True,
+        ),
+        "validation": {**VALIDATION_RECORD, "description": "With --validate only: " + VALIDATION_RECORD["description"]},
     },
+    required=_TRIAL_REQUIRED,
 )
 
 _SUMMARY = _object(
@@ -197,33 +210,37 @@ _SUMMARY = _object(
     },
 )
 
+_REFINE_SETTINGS = _object(
+    "The settings of the run.",
+    {
+        "law": _string("Control law.", enum=["exact", "approximate", "switching", "force", "moment"]),
+        "hand": _string("free: free-floating contacts (paper, Experiment 1); gripper: two-finger gripper.", enum=["free", "gripper"]),
+        "contacts": _integer("Contacts per grasp.", minimum=2),
+        "trials": _integer("Random starts.", minimum=1),
+        "seed": _integer(
+            "Seed of the random starts: surface.sample(trials * contacts, rng=seed); with the gripper, pairs "
+            "outside its aperture range are redrawn from the same generator (graspqp.refinement.starts.gripper_starts)."
+        ),
+        "solver": _string("QP backend of the step QP (null when no QP is posed).", nullable=True),
+        "tol": _number("Convergence tolerance on ‖f‖ and ‖m‖/L.", minimum=0),
+        "max_steps": _integer("Iteration budget per trial.", minimum=0),
+        "step": _number("Step size h (each iteration moves contacts by h L u).", minimum=0),
+        "max_move": _number("Cap on a contact's move per iteration, as a fraction of L.", minimum=0),
+        **_CLOSURE_SETTINGS,
+    },
+)
+
 REFINE_SCHEMA = _object(
     "mesh-grasp refine --json: random starts refined by a control law, each scored by force closure and epsilon.",
     {
         **_HEADER,
-        "settings": _object(
-            "The settings of the run.",
-            {
-                "law": _string("Control law.", enum=["exact", "approximate", "switching", "force", "moment"]),
-                "hand": _string("free: free-floating contacts (paper, Experiment 1); gripper: two-finger gripper.", enum=["free", "gripper"]),
-                "contacts": _integer("Contacts per grasp.", minimum=2),
-                "trials": _integer("Random starts.", minimum=1),
-                "seed": _integer(
-                    "Seed of the random starts: surface.sample(trials * contacts, rng=seed); with the gripper, pairs "
-                    "outside its aperture range are redrawn from the same generator (graspqp.refinement.starts.gripper_starts)."
-                ),
-                "solver": _string("QP backend of the step QP (null when no QP is posed).", nullable=True),
-                "tol": _number("Convergence tolerance on ‖f‖ and ‖m‖/L.", minimum=0),
-                "max_steps": _integer("Iteration budget per trial.", minimum=0),
-                "step": _number("Step size h (each iteration moves contacts by h L u).", minimum=0),
-                "max_move": _number("Cap on a contact's move per iteration, as a fraction of L.", minimum=0),
-                **_CLOSURE_SETTINGS,
-            },
-        ),
+        "settings": _REFINE_SETTINGS,
         "object": _OBJECT,
         "trials": _array("One entry per trial, in order.", _TRIAL),
         "summary": _SUMMARY,
+        "validation": {**VALIDATION_SECTION, "description": "With --validate only: " + VALIDATION_SECTION["description"]},
     },
+    required=[*_HEADER, "settings", "object", "trials", "summary"],
 )
 
 CHECK_SCHEMA = _object(
@@ -265,10 +282,23 @@ SOLVERS_SCHEMA = _object(
 
 BENCH_SCHEMA = _object(BENCH_DESCRIPTION, {**_HEADER, **BENCH_FIELDS})
 
+VALIDATE_SCHEMA = _object(
+    VALIDATE_DESCRIPTION,
+    {
+        **_HEADER,
+        "source": SOURCE_REPORT,
+        "refine_settings": {**_REFINE_SETTINGS, "description": "The settings of the refine run (its report's settings)."},
+        "object": {**_OBJECT, "description": "The object, as the refine report gives it; the simulated object is rebuilt from it."},
+        "validation": VALIDATION_SECTION,
+        "trials": _array("One entry per validated trial, in order.", VALIDATED_TRIAL),
+    },
+)
+
 SCHEMAS: dict[str, dict[str, Any]] = {
     "refine": REFINE_SCHEMA,
     "check": CHECK_SCHEMA,
     "solvers": SOLVERS_SCHEMA,
     "bench": BENCH_SCHEMA,
+    "validate": VALIDATE_SCHEMA,
 }
 """The schema of each command's report, keyed by ``command``."""

@@ -21,6 +21,9 @@ __all__ = [
     "print_best_contacts",
     "print_projection_table",
     "closure_line",
+    "holds_cell",
+    "print_validation_table",
+    "validation_line",
 ]
 
 
@@ -57,9 +60,12 @@ def print_trial_table(records: list[dict[str, Any]], hand: Any, out: TextIO) -> 
     """One row per trial; with a hand, the bodies whose limits bind at the last step."""
     limits = hand is not None
     header = f"{'trial':>5}  {'converged':<9} {'steps':>6} {'|f|':>9} {'|m|/L':>9}  {'closure':<7} {'eps':>8}"
+    validated = any("validation" in record for record in records)
+    if validated:
+        header += f"  {'holds':<16}"
     if limits:
         header += "  binding limits"
-    print(header, file=out)
+    print(header.rstrip(), file=out)
     for record in records:
         final = record["final"]
         closure = "yes" if final["closure"]["is_force_closure"] else "no"
@@ -67,13 +73,15 @@ def print_trial_table(records: list[dict[str, Any]], hand: Any, out: TextIO) -> 
             f"{record['index']:>5}  {'yes' if record['converged'] else 'no':<9} {record['steps']:>6} "
             f"{final['force_error']:9.2e} {final['moment_error']:9.2e}  {closure:<7} {format_epsilon(final['quality']['epsilon']):>8}"
         )
+        if validated:
+            line += f"  {holds_cell(record.get('validation')):<16}"
         if limits:
             binding = (record["limits"] or {}).get("binding") or []
             # Row labels name the body and the obstacle piece ("collision:link1/object:p5:c3");
             # the table names the bodies, the report keeps the rows.
             bodies = list(dict.fromkeys(label.split("/")[0] for label in binding))
             line += "  " + (", ".join(bodies) if bodies else "-")
-        print(line, file=out)
+        print(line.rstrip(), file=out)
 
 
 def print_best_contacts(records: list[dict[str, Any]], summary: dict[str, Any], out: TextIO) -> None:
@@ -107,3 +115,45 @@ def closure_line(grasp: dict[str, Any], contact: str, mu: float, edges: int) -> 
         f"{'yes' if closure['is_force_closure'] else 'no'} ({closure['status']}, rank {closure['rank']}, margin {margin}); "
         f"Ferrari-Canny eps = {format_epsilon(quality['epsilon'])} ({quality['status']})"
     )
+
+
+def holds_cell(validation: dict[str, Any] | None) -> str:
+    """A validation record in a table cell: "yes", "no (slipped)"; with pose noise its success probability."""
+    if validation is None:
+        return "-"
+    text = "yes" if validation["success"] else f"no ({validation['status']})"
+    if validation["success_probability"] is not None:
+        text += f" p={validation['success_probability']:.2f}"
+    return text
+
+
+def print_validation_table(trials: list[dict[str, Any]], validations: list[dict[str, Any]], out: TextIO) -> None:
+    """``validate``: per trial the refinement's verdicts beside the physical one, its drifts and failures."""
+    print(f"{'trial':>5}  {'converged':<9} {'closure':<7} {'eps':>8}  {'holds':<16} {'drift mm':>8} {'rot deg':>7}  failed",
+          file=out)
+    for trial, validation in zip(trials, validations):
+        closure = "yes" if trial["final"]["closure"]["is_force_closure"] else "no"
+        failed = ", ".join(validation["failed"]) or "-"
+        print(
+            f"{trial['index']:>5}  {'yes' if trial['converged'] else 'no':<9} {closure:<7} "
+            f"{format_epsilon(trial['final']['quality']['epsilon']):>8}  {holds_cell(validation):<16} "
+            f"{validation['max_position_drift'] * 1000:8.2f} {validation['max_rotation_drift']:7.2f}  {failed}",
+            file=out,
+        )
+
+
+def validation_line(section: dict[str, Any]) -> str:
+    """The one line a validation prints (``--quiet`` too): hold rates overall, converged, force closure."""
+    summary, settings = section["summary"], section["settings"]
+
+    def rate(held: int, count: int) -> str:
+        return f"{held}/{count}" + (f" ({100.0 * held / count:.0f} %)" if count else "")
+
+    line = (
+        f"physics ({settings['preset']} protocol v{settings['protocol_version']}): held {rate(summary['held'], summary['validated'])}; "
+        f"converged {rate(summary['held_converged'], summary['converged'])}; "
+        f"force closure {rate(summary['held_force_closure'], summary['force_closure'])}"
+    )
+    if summary["mean_success_probability"] is not None:
+        line += f"; mean success probability under noise {summary['mean_success_probability']:.2f}"
+    return line + f"  [{summary['wall_time']:.2f} s]"

@@ -29,6 +29,7 @@ from .seeds import trial_chunks
 from .settings import DatasetSettings
 from .store import DatasetStore
 from .summary import object_summary, unwritten_summary
+from .trials import check_validation_available
 from .worker import UnitFailure, UnitResult, WorkUnit
 
 
@@ -129,11 +130,13 @@ def run_dataset(inputs: Sequence[str], out: str | Path, settings: DatasetSetting
     Raises:
         DatasetError: bad inputs, or ``out`` holds files that are not this dataset.
         ExtraNotInstalled: pyarrow (or, for the ray engine, ray) is missing.
+        PhysicsNotAvailable: ``settings.validate`` and MuJoCo is missing.
         KeyboardInterrupt: after writing the manifest (status "interrupted").
     """
     require_pyarrow()
     if options.engine == "ray":
         require_ray()  # before anything is written
+    check_validation_available(settings)
     began = time.perf_counter()
     objects = resolve_inputs(inputs)
     store = DatasetStore(out)

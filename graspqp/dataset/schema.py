@@ -67,12 +67,14 @@ COLUMNS: tuple[Column, ...] = (
     Column("closure_status", "string", True, "status of the force-closure test"),
     Column("epsilon", "double", True, "Ferrari-Canny ε of the final grasp (0 when not force closure)"),
     Column("quality_status", "string", True, "status of the ε computation"),
-    Column("validation_status", "string", True, "physics validation status (null: not validated; reserved for graspqp.physics)"),
+    Column("validation_status", "string", True,
+           "physics validation (--validate): held, slipped, settle, penetration, or error (MuJoCo refused the grasp); "
+           "null: not validated"),
     Column("validation_success", "bool", True, "the grasp held under the physics protocol (null: not validated)"),
     Column("validation_drift_m", "double", True, "largest object drift under the protocol, metres (null: not validated)"),
     Column("validation_rotation_deg", "double", True, "largest object rotation under the protocol, degrees (null: not validated)"),
     Column("time_load_s", "double", False, "wall time to load and check the object's mesh (same on every row of the object)"),
-    Column("time_trial_s", "double", False, "this trial's share of its chunk's wall time (start, refine, closure, ε)"),
+    Column("time_trial_s", "double", False, "this trial's share of its chunk's wall time (start, refine, closure, ε, validation)"),
 )
 """Every column of a trial row, in file order."""
 

@@ -15,6 +15,8 @@ HANDS = ("free", "gripper")
 #: The control laws (graspqp.LAWS) by name.
 LAW_NAMES = ("exact", "approximate", "switching", "force", "moment")
 CONTACT_MODELS = ("soft", "hard")
+#: graspqp.physics.PRESETS by name (spelled out: the settings are read without importing graspqp.physics).
+VALIDATION_PRESETS = ("graspqp", "dexgraspbench")
 
 
 @dataclass(frozen=True)
@@ -35,6 +37,10 @@ class DatasetSettings:
         solver: QP backend of the gripper's step QP (None: the default).
         chunk: trials refined together in one batch (fixed, so that the rows do not depend
             on how the work is split between workers).
+        validate: simulate every refined trial's final grasp in MuJoCo (graspqp.physics,
+            the physics extra) and fill the ``validation_*`` columns; False leaves them null.
+        preset: the validation protocol (a name of graspqp.physics.PRESETS); the object's
+            manifest ``mass``, when given, replaces the preset's.
     """
 
     hand: str = "free"
@@ -50,10 +56,12 @@ class DatasetSettings:
     edges: int = 8
     solver: str | None = None
     chunk: int = 10
+    validate: bool = False
+    preset: str = "graspqp"
 
     def __post_init__(self) -> None:
         for name, value, choices in (("hand", self.hand, HANDS), ("law", self.law, LAW_NAMES),
-                                     ("contact", self.contact, CONTACT_MODELS)):
+                                     ("contact", self.contact, CONTACT_MODELS), ("preset", self.preset, VALIDATION_PRESETS)):
             if value not in choices:
                 raise UnknownNameError(name, value, choices)
         if self.contacts not in (2, 3):
@@ -67,6 +75,8 @@ class DatasetSettings:
         as_positive(self.tol, "tol")
         as_positive(self.finger_radius, "finger_radius", allow_zero=True)
         as_positive(self.mu, "mu", allow_zero=True)
+        if not isinstance(self.validate, bool):
+            raise InvalidInputError(f"validate must be True or False, got {self.validate!r}", "validate")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -19,9 +19,11 @@ graspqp's public face is re-pointed in one place:
   ``AtomicOutputs`` and ``atomic_write`` (temporary file beside the target, then
   ``os.replace``), used for the partitions and the manifest.
 
-Physics validation hook: :func:`validation_fields` fills the ``validation_*`` columns. It
-returns nulls until ``graspqp.physics.validate`` exists; then it is the one function to
-change (call the validator on the final grasp, with ``spec.mass``).
+- :func:`validation_fields` — with ``settings.validate``, ``graspqp.physics.validate_batch``
+  on a chunk's refined results (the hand's palm and links at their final configurations;
+  the preset ``settings.preset``, its mass replaced by ``spec.mass`` when given; in this
+  process, the engine already spreads the work) fills the ``validation_*`` columns; null
+  otherwise. :func:`check_validation_available` raises ``PhysicsNotAvailable`` up front.
 """
 
 from __future__ import annotations
@@ -94,15 +96,57 @@ def load_object(spec: ObjectSpec, settings: DatasetSettings) -> LoadedObject:
     return LoadedObject(surface, texts, time.perf_counter() - began)
 
 
-def validation_fields(surface: Any, result: Any, spec: ObjectSpec) -> dict[str, Any]:
-    """The ``validation_*`` columns of one refined trial: all null (not validated) for now.
+#: The validation columns of a trial that was not validated.
+NOT_VALIDATED = {"validation_status": None, "validation_success": None, "validation_drift_m": None,
+                 "validation_rotation_deg": None}
 
-    The hook for ``graspqp.physics.validate``: when it lands, call it here on ``result``
-    (final contacts, normals, configuration) with ``spec.mass`` and map its typed result to
-    status, success, drift (m) and rotation (degrees).
+
+def check_validation_available(settings: DatasetSettings) -> None:
+    """With ``settings.validate``, raise ``graspqp.physics.PhysicsNotAvailable`` now if MuJoCo is missing."""
+    if settings.validate:
+        from ..physics.deps import import_mujoco
+
+        import_mujoco()
+
+
+def _validate(surface: Any, results: Sequence[Any], protocol: Any, hand: Any) -> list[dict[str, Any]]:
+    """The columns of each result; a chunk MuJoCo refuses is validated grasp by grasp, a refused grasp is "error"."""
+    from ..physics import PhysicsNotAvailable, validate_batch
+
+    try:
+        with warnings.catch_warnings():
+            # Far-contact warnings concern the simulated shape, not a row: kept out of the workers' stderr.
+            warnings.simplefilter("ignore", GraspQPWarning)
+            verdicts = validate_batch(results, surface, protocol, hand=hand, workers=1)
+    except PhysicsNotAvailable:
+        raise
+    except GraspQPError:
+        if len(results) == 1:
+            return [{**NOT_VALIDATED, "validation_status": "error"}]
+        return [row for result in results for row in _validate(surface, [result], protocol, hand)]
+    return [{"validation_status": verdict.status, "validation_success": bool(verdict.success),
+             "validation_drift_m": float(verdict.max_position_drift),
+             "validation_rotation_deg": float(verdict.max_rotation_drift)} for verdict in verdicts]
+
+
+def validation_fields(surface: Any, results: Sequence[Any], spec: ObjectSpec, settings: DatasetSettings,
+                      hand: Any) -> list[dict[str, Any]]:
+    """The ``validation_*`` columns of a chunk's refined trials: null unless ``settings.validate``.
+
+    Each result's final grasp is simulated under ``settings.preset`` (with ``spec.mass`` when
+    the manifest gives it); the columns are its status, success, largest drift (m) and
+    rotation (degrees) over the settle and every disturbance.
     """
-    return {"validation_status": None, "validation_success": None, "validation_drift_m": None,
-            "validation_rotation_deg": None}
+    if not settings.validate or not results:
+        return [dict(NOT_VALIDATED) for _ in results]
+    from dataclasses import replace
+
+    from ..physics import get_preset
+
+    protocol = get_preset(settings.preset)
+    if spec.mass is not None:
+        protocol = replace(protocol, mass=spec.mass)
+    return _validate(surface, results, protocol, hand)
 
 
 def _grasp(surface: Any, points: np.ndarray, configuration: np.ndarray, errors: np.ndarray, when: str) -> dict[str, Any]:
@@ -117,7 +161,7 @@ def _grasp(surface: Any, points: np.ndarray, configuration: np.ndarray, errors: 
     }
 
 
-def _result_fields(surface: Any, result: Any, spec: ObjectSpec) -> dict[str, Any]:
+def _result_fields(surface: Any, result: Any, validation: dict[str, Any]) -> dict[str, Any]:
     """The columns a refined trial fills: status, grasps, residuals, closure, ε, validation."""
     configuration = result.configuration
     closure, quality = result.closure, result.quality
@@ -139,7 +183,7 @@ def _result_fields(surface: Any, result: Any, spec: ObjectSpec) -> dict[str, Any
         "closure_status": closure.status,
         "epsilon": float(quality.epsilon),
         "quality_status": quality.status,
-        **validation_fields(surface, result, spec),
+        **validation,
     }
 
 
@@ -201,15 +245,17 @@ def run_trials(loaded: LoadedObject, spec: ObjectSpec, content_hash: str | None,
     if ready:
         for index, outcome in zip(ready, _refine(surface, hand, [starts[i] for i in ready], settings)):
             outcomes[index] = outcome
+    refined = [index for index, outcome in enumerate(outcomes) if not isinstance(outcome, (str, GraspQPError))]
+    validations = dict(zip(refined, validation_fields(surface, [outcomes[i] for i in refined], spec, settings, hand)))
     share = (time.perf_counter() - began) / len(trials)
     rows = []
-    for trial, seed, outcome in zip(trials, seeds, outcomes):
+    for index, (trial, seed, outcome) in enumerate(zip(trials, seeds, outcomes)):
         if isinstance(outcome, str):
             fields = _failed_fields("no_start", outcome)
         elif isinstance(outcome, GraspQPError):
             fields = _failed_fields("error", f"{type(outcome).__name__}: {outcome}")
         else:
-            fields = _result_fields(surface, outcome, spec)
+            fields = _result_fields(surface, outcome, validations[index])
         rows.append({
             "object_id": spec.id, "mesh_sha256": content_hash, "source": spec.source, "scale": spec.scale,
             "mass": spec.mass, "hand": settings.hand, "law": settings.law, "trial": int(trial), "seed": seed,

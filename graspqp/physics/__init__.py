@@ -18,7 +18,7 @@ Layout (imports point down): errors, deps → solid, grasp, settings → adapter
 module that reads the rest of graspqp) → decompose → model → simulate → results → api.
 """
 
-from .adapter import as_grasp, as_object
+from .adapter import as_grasp, as_object, grasp_from_arrays
 from .api import run_protocol, validate, validate_batch
 from .decompose import ConvexParts, DecompositionSettings, cache_directory, convex_parts
 from .errors import PHYSICS_EXTRA, PhysicsError, PhysicsNotAvailable
@@ -52,6 +52,7 @@ __all__ = [
     "cache_directory",
     "convex_parts",
     "get_preset",
+    "grasp_from_arrays",
     "run_protocol",
     "validate",
     "validate_batch",

@@ -10,7 +10,8 @@ package survives the reorganisation of the packages it reads.
   ``load_surface`` accepts.
 * :func:`as_grasp`: a :class:`~graspqp.physics.grasp.PhysicsGrasp` from a
   :class:`~graspqp.RefineResult` (its final fingertip centres, contacts and normals; with the
-  ``hand`` it was refined with, the hand's palm and links at its final configuration).
+  ``hand`` it was refined with, the hand's palm and links at its final configuration);
+  :func:`grasp_from_arrays` the same from those arrays (a report's final grasp).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from ..errors import InvalidInputError
 from .grasp import HandBody, PhysicsGrasp, unit_rows
 from .solid import PhysicsObject
 
-__all__ = ["POINT_FINGERTIP_FRACTION", "as_grasp", "as_object", "hand_bodies"]
+__all__ = ["POINT_FINGERTIP_FRACTION", "as_grasp", "as_object", "grasp_from_arrays", "hand_bodies"]
 
 #: A grasp refined with point contacts (ρ = 0) is simulated with fingertips of this radius (· L).
 POINT_FINGERTIP_FRACTION = 0.05
@@ -93,8 +94,29 @@ def as_grasp(grasp: Any, surface: Any = None, *, hand: Any = None, fingertip_rad
     if not isinstance(grasp, RefineResult):
         raise InvalidInputError(
             f"grasp must be a graspqp RefineResult or a PhysicsGrasp, got {type(grasp).__name__}", "grasp")
-    contacts = np.asarray(grasp.contacts, dtype=np.float64)
-    normals = np.asarray(grasp.normals, dtype=np.float64)
+    configuration = None if grasp.configuration is None else grasp.configuration[-1]
+    return grasp_from_arrays(grasp.points, grasp.contacts, grasp.normals, surface, hand=hand,
+                             configuration=configuration, fingertip_radius=fingertip_radius, length=length)
+
+
+def grasp_from_arrays(points: Any, contacts: Any, normals: Any, surface: Any = None, *, hand: Any = None,
+                      configuration: Any = None, fingertip_radius: float | None = None,
+                      length: float | None = None) -> PhysicsGrasp:
+    """The grasp to simulate from a final grasp as arrays (a RefineResult's, or a report's).
+
+    Args:
+        points, contacts, normals: (k, 3) fingertip centres, contacts and outward normals.
+        surface: the surface the grasp was refined on (its ρ is the fingertip radius).
+        hand: the hand, for its palm and links at ``configuration`` (None: free fingertips).
+        configuration: (n,) the hand's final configuration q (ignored without a hand).
+        fingertip_radius, length: as :func:`as_grasp`.
+
+    Raises:
+        InvalidInputError: NaN, or shapes that do not match.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    contacts = np.asarray(contacts, dtype=np.float64)
+    normals = np.asarray(normals, dtype=np.float64)
     surface_rho = float(getattr(surface, "fingertip_radius", 0.0) or 0.0)
     rho = fingertip_radius if fingertip_radius is not None else surface_rho
     if rho <= 0.0:
@@ -102,14 +124,14 @@ def as_grasp(grasp: Any, surface: Any = None, *, hand: Any = None, fingertip_rad
         rho = POINT_FINGERTIP_FRACTION * scale
     bodies: tuple[HandBody, ...] = ()
     press = None
-    if hand is not None and grasp.configuration is not None:
-        bodies = hand_bodies(hand, grasp.configuration[-1], contacts.shape[0])
+    if hand is not None and configuration is not None:
+        bodies = hand_bodies(hand, configuration, contacts.shape[0])
         if bodies and contacts.shape[0] == 2:
             # A gripper's fingers close along the fingertip line, towards each other.
-            line = np.asarray(grasp.points[1] - grasp.points[0], dtype=np.float64)
+            line = points[1] - points[0]
             press = unit_rows(np.stack([line, -line]), "fingertip line")
     if rho == surface_rho and surface_rho > 0.0:
-        return PhysicsGrasp(np.asarray(grasp.points, dtype=np.float64), contacts, normals, rho, bodies, press)
+        return PhysicsGrasp(points, contacts, normals, rho, bodies, press)
     return PhysicsGrasp.from_contacts(contacts, normals, rho, bodies, press)
 
 

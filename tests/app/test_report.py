@@ -40,7 +40,7 @@ def test_the_schema_document_is_generated_from_the_schema() -> None:
 
 
 def test_every_command_has_a_schema_and_a_section() -> None:
-    assert list(SCHEMAS) == ["refine", "check", "solvers", "bench"]
+    assert list(SCHEMAS) == ["refine", "check", "solvers", "bench", "validate"]
     assert SCHEMAS["refine"]["properties"]["command"]["enum"] == list(SCHEMAS)
     document = schema_markdown()
     for command in SCHEMAS:

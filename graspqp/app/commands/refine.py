@@ -1,9 +1,11 @@
 """``mesh-grasp refine [OBJECT]``: refine grasps from random starts and score each one.
 
 Per trial it prints whether the trial converged, its steps, final residuals, force-closure
-verdict and ε; ``--json`` and ``--plot`` write a report and a figure. Trials whose hand
-stopped at a step QP no backend solved still get their complete report, then the command
-exits with EXIT_SOLVER.
+verdict and ε; ``--json`` and ``--plot`` write a report and a figure. With ``--validate``
+every final grasp is also simulated in MuJoCo (:mod:`graspqp.app.validation`, the code path
+of ``mesh-grasp validate``): a "holds" column, ``trials[].validation`` and ``validation`` in
+the report. Trials whose hand stopped at a step QP no backend solved still get their
+complete report, then the command exits with EXIT_SOLVER.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from ..loading import LoadedObject, default_object, load_object
 from ..outputs import check_output_paths, print_written, write_outputs
 from ..progress import Progress, progress_enabled
 from ..records import closure_settings, failed_trials, report_header, summary_record, trial_record
-from ..tables import object_line, print_best_contacts, print_trial_table, summary_line
+from ..tables import object_line, print_best_contacts, print_trial_table, summary_line, validation_line
 
 __all__ = ["TRIAL_BATCH", "make_hand", "check_solver", "refine_trials", "run"]
 
@@ -166,19 +168,37 @@ def _run_trials(args: argparse.Namespace, loaded: LoadedObject, hand: Any, solve
     return results, records, wall_time
 
 
+def _validate(args: argparse.Namespace, loaded: LoadedObject, hand: Any, records: list[dict[str, Any]], err: TextIO) -> dict[str, Any]:
+    """``--validate``: each trial record gets its ``validation``; returns the report's ``validation`` section."""
+    from ..validation import validate_trials, validation_options
+
+    validations, section = validate_trials(loaded.surface, hand, records, validation_options(args), err,
+                                           progress_enabled(args, err))
+    for record, validation in zip(records, validations):
+        record["validation"] = validation
+    return section
+
+
 def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
     """``mesh-grasp refine``: see the module docstring."""
     hand = make_hand(args)
     solver = check_solver(args, hand, err)
     check_output_paths(args.json, args.plot)
+    if args.validate:
+        from ..validation import check_physics_available
+
+        check_physics_available()  # before refining: a missing extra should not cost the run
     loaded = load_object(args.object if args.object is not None else default_object(), args.finger_radius, err)
     if not args.quiet:
         _print_intro(args, loaded, hand, out)
     results, records, wall_time = _run_trials(args, loaded, hand, solver, err)
     summary = summary_record(records, wall_time)
+    validation = _validate(args, loaded, hand, records, err) if args.validate else None
     if not args.quiet:
         print_trial_table(records, hand, out)
     print(summary_line(summary, args.contact, args.mu), file=out)
+    if validation is not None:
+        print(validation_line(validation), file=out)
     if not args.quiet:
         print_best_contacts(records, summary, out)
     report = None
@@ -190,6 +210,8 @@ def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO)
             "trials": records,
             "summary": summary,
         }
+        if validation is not None:
+            report["validation"] = validation
     write_outputs(args.json, report, args.plot, _figure(args, loaded, results, summary, hand))
     if not args.quiet:
         print_written(out, args.json, args.plot)
