@@ -30,7 +30,9 @@ def test_cli_start_imports_no_plotting_or_heavy_solver_package() -> None:
     # Nor does the parser, nor the progress bar's tqdm, nor trimesh; the commands load when they run.
     probe = (
         "import sys; from graspqp.app import cli; cli.build_parser().parse_args(['refine']); "
-        "print(sorted(m for m in ('matplotlib', 'cvxpy', 'qpsolvers', 'tqdm', 'trimesh', 'graspqp.app.commands') if m in sys.modules))"
+        "cli.build_parser().parse_args(['validate', 'r.json']); "
+        "print(sorted(m for m in ('matplotlib', 'cvxpy', 'qpsolvers', 'tqdm', 'trimesh', 'graspqp.app.commands', "
+        "'mujoco', 'coacd', 'graspqp.physics') if m in sys.modules))"
     )
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
     assert result.stdout.strip() == "[]", result.stderr
@@ -56,6 +58,11 @@ def test_each_subcommand_has_its_runner_and_documented_defaults() -> None:
     assert args.command == "check" and args.quiet and args.points_json is None and args.trial is None
     args = parser.parse_args(["solvers", "--json", "s.json"])
     assert args.command == "solvers" and args.json == Path("s.json")
+    args = parser.parse_args(["refine", "--validate"])
+    assert args.validate and (args.preset, args.mass) == ("graspqp", None)
+    args = parser.parse_args(["validate", "r.json", "--trials", "2,0"])
+    assert args.report == Path("r.json") and args.trials == [2, 0] and args.out is None
+    assert (args.preset, args.mass, args.noise_samples, args.seed) == ("graspqp", None, None, 0)
     args = parser.parse_args(["bench", "--backend", "daqp", "--backend", "osqp"])
     assert args.command == "bench" and args.backend == ["daqp", "osqp"]
     assert (args.problems, args.repeats, args.accuracy, args.lp_grasps, args.generate) == (10, 3, "high_accuracy", 20, False)

@@ -11,6 +11,7 @@ import pytest
 from graspqp.app import cli, exits
 from graspqp.app.exits import EXIT_CODES, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_SOLVER, EXIT_USAGE, CommandError, exit_for
 from graspqp.errors import InvalidInputError, MeshError, NoSolutionFound, SolverNotAvailable
+from graspqp.physics import PhysicsNotAvailable
 
 from .helpers import leftovers, run_in_process
 
@@ -92,8 +93,9 @@ def test_every_exit_code_is_its_own_and_documented() -> None:
         (InvalidInputError("radius must be > 0"), "radius must be > 0", EXIT_INPUT),
         (KeyboardInterrupt(), "interrupted", EXIT_INTERRUPTED),
         (RuntimeError("boom"), "internal error: RuntimeError: boom (a bug", EXIT_INTERNAL),
+        (PhysicsNotAvailable("mujoco", "No module named 'mujoco'"), "graspqp.physics needs the 'mujoco' package", EXIT_USAGE),
     ],
-    ids=["command", "no solution", "not installed", "mesh", "input", "ctrl-c", "bug"],
+    ids=["command", "no solution", "not installed", "mesh", "input", "ctrl-c", "bug", "no physics extra"],
 )
 def test_each_exception_maps_to_one_line_and_one_code(error: BaseException, message: str, code: int) -> None:
     said, seen = exit_for(error)

@@ -69,6 +69,12 @@ def test_a_gripper_grasp_brings_its_palm_and_links_and_fails_with_the_palm_insid
         assert [(b.name, b.finger) for b in grasp.bodies] == [("palm", None), ("link1", 0), ("link2", 1)]
         # The jaws close along the fingertip line, towards each other.
         np.testing.assert_allclose(grasp.press_directions, [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], atol=1e-12)
+        # The same grasp from the result's arrays (a report's final grasp) is the same PhysicsGrasp.
+        again = physics.grasp_from_arrays(result.points, result.contacts, result.normals, surface, hand=gripper,
+                                          configuration=result.configuration[-1])
+        for name in ("centers", "contacts", "normals", "press_directions"):
+            np.testing.assert_array_equal(getattr(again, name), getattr(grasp, name))
+        assert [(b.name, b.finger) for b in again.bodies] == [(b.name, b.finger) for b in grasp.bodies]
         verdict = gq.validate(result, surface, hand=gripper)
         assert verdict.success is holds
         if not holds:
