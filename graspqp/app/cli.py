@@ -38,7 +38,7 @@ from typing import Any, Callable, Sequence, TextIO
 from ..closure.settings import DEFAULT_CLOSURE
 from .exits import EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
 from .loading import DEFAULT_OBJECT
-from .options import cone_edges, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int
+from .options import cone_edges, finite_float, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int
 
 __all__ = ["COMMANDS", "EXIT_CODES", "CommandError", "build_parser", "command_runner", "attach_point_values", "main"]
 
@@ -132,8 +132,21 @@ def _add_refine(commands: Any) -> None:
     refine.add_argument("--solver", metavar="NAME", help="QP backend of the step QP (see mesh-grasp solvers; default: the fastest installed)")
     refine.add_argument("--max-steps", type=nonnegative_int, default=2000, help="iteration budget per trial (default 2000)")
     refine.add_argument("--tol", type=positive_float, default=1e-4, help="converged when |f| <= tol and |m|/L <= tol (default 1e-4)")
+    _add_table_options(refine)
     _add_common_options(refine)
     _add_closure_options(refine)
+
+
+def _add_table_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group(
+        "table (--hand gripper only)",
+        "The gripper works above a table, by default at the object's lowest point: it starts clear of the object "
+        "and the table, from every side above the table, and no hand body may go below the table while it moves.",
+    )
+    table = group.add_mutually_exclusive_group()
+    table.add_argument("--table-height", type=finite_float, metavar="Z",
+                       help="z of the table in metres, in the object's frame (default: the object's lowest point)")
+    table.add_argument("--no-table", action="store_true", help="no table: the gripper may start from any side and go anywhere clear of the object")
 
 
 def _add_check(commands: Any) -> None:

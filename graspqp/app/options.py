@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-__all__ = ["positive_float", "nonnegative_float", "positive_int", "nonnegative_int", "cone_edges", "output_path"]
+__all__ = ["finite_float", "positive_float", "nonnegative_float", "positive_int", "nonnegative_int", "cone_edges", "output_path"]
 
 
 def _number(text: str, *, minimum: float, strict: bool, integer: bool = False) -> Any:
@@ -25,6 +25,11 @@ def _number(text: str, *, minimum: float, strict: bool, integer: bool = False) -
     if bad:
         raise argparse.ArgumentTypeError(f"{text!r} must be finite and {'>' if strict else '>='} {minimum:g}")
     return value
+
+
+def finite_float(text: str) -> float:
+    """A finite number (of either sign: a height in metres)."""
+    return _number(text, minimum=-math.inf, strict=False)
 
 
 def positive_float(text: str) -> float:

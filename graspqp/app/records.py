@@ -20,6 +20,8 @@ __all__ = [
     "limits_record",
     "solver_record",
     "trial_record",
+    "best_trial",
+    "group_record",
     "summary_record",
     "failed_trials",
     "median",
@@ -145,18 +147,36 @@ def trial_record(index: int, result: Any, initial: tuple[Any, Any], start_query:
     }
 
 
+def best_trial(records: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The grasp to use: the converged, force-closure trial of largest final ε (the first on ties);
+    None when no converged trial is force closure. A trial that did not converge never counts:
+    its final fingertips need not touch the object."""
+    candidates = [record for record in records if record["converged"] and record["final"]["closure"]["is_force_closure"]]
+    return max(candidates, key=lambda record: record["final"]["quality"]["epsilon"]) if candidates else None
+
+
+def group_record(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Totals over one group of trials (the converged ones, or the others): count, force closure, medians."""
+    return {
+        "trials": len(records),
+        "force_closure": sum(record["final"]["closure"]["is_force_closure"] for record in records),
+        "median_steps": median([record["steps"] for record in records]),
+        "median_epsilon": median([record["final"]["quality"]["epsilon"] for record in records]),
+    }
+
+
 def summary_record(records: list[dict[str, Any]], wall_time: float) -> dict[str, Any]:
-    """Totals over the trial records: converged, force closure, medians, the best trial."""
-    epsilons = [record["final"]["quality"]["epsilon"] for record in records]
-    closed = [record for record in records if record["final"]["closure"]["is_force_closure"]]
-    best = max(closed, key=lambda record: record["final"]["quality"]["epsilon"]) if closed else None
+    """Totals over the trial records (all, then converged and not converged apart) and the best trial."""
+    best = best_trial(records)
     return {
         "trials": len(records),
         "converged": sum(record["converged"] for record in records),
         "force_closure_initial": sum(record["initial"]["closure"]["is_force_closure"] for record in records),
-        "force_closure": len(closed),
+        "force_closure": sum(record["final"]["closure"]["is_force_closure"] for record in records),
         "median_steps": median([record["steps"] for record in records]),
-        "median_epsilon": median(epsilons),
+        "median_epsilon": median([record["final"]["quality"]["epsilon"] for record in records]),
+        "converged_trials": group_record([record for record in records if record["converged"]]),
+        "not_converged_trials": group_record([record for record in records if not record["converged"]]),
         "best_trial": None if best is None else best["index"],
         "best_epsilon": None if best is None else best["final"]["quality"]["epsilon"],
         "wall_time": wall_time,

@@ -27,8 +27,11 @@ from .schema_nodes import vector3_node as _vector3
 
 __all__ = ["SCHEMA_VERSION", "STABILITY", "SCHEMAS", "REFINE_SCHEMA", "CHECK_SCHEMA", "SOLVERS_SCHEMA", "BENCH_SCHEMA"]
 
-SCHEMA_VERSION = 1
-"""Incremented whenever a field is removed, renamed or changes meaning (never for additions)."""
+SCHEMA_VERSION = 2
+"""Incremented whenever a field is removed, renamed or changes meaning (never for additions).
+
+2: refine's ``summary.best_trial`` is the best *converged* force-closure trial (in 1, the best
+force-closure trial, converged or not)."""
 
 STABILITY = (
     "Within one `schema_version` fields are only ever added; a field is never removed, renamed or given "
@@ -182,17 +185,40 @@ _TRIAL = _object(
     },
 )
 
+def _group(description: str) -> dict[str, Any]:
+    return _object(
+        description,
+        {
+            "trials": _integer("Trials in the group.", minimum=0),
+            "force_closure": _integer("Those whose final grasp is force closure.", minimum=0),
+            "median_steps": _number("Median steps over the group (null when the group is empty).", nullable=True),
+            "median_epsilon": _number("Median final epsilon over the group (null when the group is empty).", nullable=True),
+        },
+    )
+
+
 _SUMMARY = _object(
     "Totals over the trials.",
     {
         "trials": _integer("Number of trials.", minimum=0),
         "converged": _integer("Trials that converged.", minimum=0),
         "force_closure_initial": _integer("Trials whose random start was already force closure.", minimum=0),
-        "force_closure": _integer("Trials whose final grasp is force closure.", minimum=0),
-        "median_steps": _number("Median steps over all trials (null with no trials).", nullable=True),
+        "force_closure": _integer("Trials whose final grasp is force closure (converged or not).", minimum=0),
+        "median_steps": _number(
+            "Median steps over all trials, converged or not (null with no trials); see converged_trials and "
+            "not_converged_trials for each group's.", nullable=True,
+        ),
         "median_epsilon": _number("Median final epsilon over all trials (null with no trials).", nullable=True),
-        "best_trial": _integer("Trial with the largest final epsilon (null when no final grasp is force closure).", nullable=True),
-        "best_epsilon": _number("That trial's epsilon (null when no final grasp is force closure).", nullable=True),
+        "converged_trials": _group("The trials that converged."),
+        "not_converged_trials": _group(
+            "The trials that did not converge (their final fingertips need not touch the object: a force-closure "
+            "verdict there is not a grasp to use)."
+        ),
+        "best_trial": _integer(
+            "The grasp to use: the converged trial of largest final epsilon among those whose final grasp is force "
+            "closure (null when none is; schema version 1 also counted trials that did not converge).", nullable=True,
+        ),
+        "best_epsilon": _number("That trial's epsilon (null when there is no best trial).", nullable=True),
         "wall_time": _number("Seconds spent refining and scoring (not loading the object).", minimum=0),
     },
 )
@@ -209,8 +235,10 @@ REFINE_SCHEMA = _object(
                 "contacts": _integer("Contacts per grasp.", minimum=2),
                 "trials": _integer("Random starts.", minimum=1),
                 "seed": _integer(
-                    "Seed of the random starts: surface.sample(trials * contacts, rng=seed); with the gripper, pairs "
-                    "outside its aperture range are redrawn from the same generator (graspqp.refinement.starts.gripper_starts)."
+                    "Seed of the random starts: free contacts are surface.sample(trials * contacts, rng=seed); gripper "
+                    "starts are fingertip pairs on the surface within the aperture range, the hand coming from random "
+                    "sides (above the table when there is one), redrawn from the same generator until every body is "
+                    "clear of the object and the table (graspqp.refinement.starts.clear_gripper_starts)."
                 ),
                 "solver": _string("QP backend of the step QP (null when no QP is posed).", nullable=True),
                 "tol": _number("Convergence tolerance on ‖f‖ and ‖m‖/L.", minimum=0),
@@ -218,6 +246,16 @@ REFINE_SCHEMA = _object(
                 "step": _number("Step size h (each iteration moves contacts by h L u).", minimum=0),
                 "max_move": _number("Cap on a contact's move per iteration, as a fraction of L.", minimum=0),
                 **_CLOSURE_SETTINGS,
+                "table_height": _number(
+                    "z of the table, metres (null: no table, always with --hand free). The gripper starts clear of it and "
+                    "no hand body (palm, links, fingertips) may go below it: it is one of the collision limits.",
+                    nullable=True,
+                ),
+                "table": _string(
+                    "Where the table is: object_base (the default with --hand gripper: the object's lowest point), "
+                    "given (--table-height), none (--no-table, or --hand free).",
+                    enum=["object_base", "given", "none"],
+                ),
             },
         ),
         "object": _OBJECT,

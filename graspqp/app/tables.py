@@ -17,6 +17,7 @@ __all__ = [
     "object_line",
     "format_epsilon",
     "summary_line",
+    "no_best_grasp",
     "print_trial_table",
     "print_best_contacts",
     "print_projection_table",
@@ -41,16 +42,31 @@ def format_epsilon(value: float) -> str:
 
 
 def summary_line(summary: dict[str, Any], contact: str, mu: float) -> str:
-    """The one line every refine run prints (``--quiet`` too)."""
-    trials = summary["trials"]
+    """The one line every refine run prints (``--quiet`` too): converged and other trials apart, the best grasp."""
+    trials, converged, others = summary["trials"], summary["converged_trials"], summary["not_converged_trials"]
+    steps = []
+    if converged["trials"]:
+        steps.append(f"median {converged['median_steps']:g} steps")
+    if others["trials"]:
+        steps.append(f"{others['trials']} not converged, median {others['median_steps']:g} steps")
     line = (
-        f"{summary['converged']}/{trials} converged (median {summary['median_steps']:g} steps); "
-        f"force closure ({contact}, mu={mu:g}): {summary['force_closure']}/{trials}, "
+        f"{summary['converged']}/{trials} converged ({'; '.join(steps) or 'no trials'}); "
+        f"force closure ({contact}, mu={mu:g}): {summary['force_closure']}/{trials} "
+        f"({converged['force_closure']} converged, {others['force_closure']} not converged), "
         f"{summary['force_closure_initial']}/{trials} at the start"
     )
     if summary["best_trial"] is not None:
         line += f"; best eps {format_epsilon(summary['best_epsilon'])} (trial {summary['best_trial']})"
+    else:
+        line += f"; {no_best_grasp(summary)}"
     return line + f"  [{summary['wall_time']:.2f} s]"
+
+
+def no_best_grasp(summary: dict[str, Any]) -> str:
+    """Why there is no best grasp: no trial converged, or no converged trial is force closure."""
+    if summary["converged"] == 0:
+        return f"no best grasp: none of the {summary['trials']} trials converged"
+    return f"no best grasp: none of the {summary['converged']} converged trials is force closure"
 
 
 def print_trial_table(records: list[dict[str, Any]], hand: Any, out: TextIO) -> None:
@@ -77,11 +93,13 @@ def print_trial_table(records: list[dict[str, Any]], hand: Any, out: TextIO) -> 
 
 
 def print_best_contacts(records: list[dict[str, Any]], summary: dict[str, Any], out: TextIO) -> None:
-    """The final contacts (and normals) of the best force-closure trial: the grasp to use."""
+    """The final contacts (and normals) of the best converged force-closure trial, the grasp to use;
+    or the line saying there is none."""
     if summary["best_trial"] is None:
+        print(f"{no_best_grasp(summary)} (the report keeps every trial's final grasp)", file=out)
         return
     final = records[summary["best_trial"]]["final"]
-    print(f"best grasp (trial {summary['best_trial']}), contact points and outward normals:", file=out)
+    print(f"best grasp (trial {summary['best_trial']}, converged), contact points and outward normals:", file=out)
     for point, normal in zip(final["contacts"], final["normals"]):
         coordinates = ", ".join(f"{value:+.4f}" for value in point)
         direction = ", ".join(f"{value:+.3f}" for value in normal)

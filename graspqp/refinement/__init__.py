@@ -30,7 +30,7 @@ from .loop import (
     run_refinement,
 )
 from .result import RefineResult, StepRecords
-from .starts import bottle_starts, free_contact_starts, gripper_starts, towel_roll_starts
+from .starts import bottle_starts, clear_gripper_starts, free_contact_starts, gripper_starts, towel_roll_starts
 
 __all__ = [
     "CONTACT_TOLERANCE",
@@ -48,6 +48,7 @@ __all__ = [
     "Stepper",
     "bottle_starts",
     "check_near_surface",
+    "clear_gripper_starts",
     "evaluate_closure",
     "free_contact_starts",
     "grasp_closure",

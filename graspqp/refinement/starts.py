@@ -3,7 +3,11 @@
 * :func:`free_contact_starts`: k contacts per grasp sampled on the surface
   (``mesh-grasp refine``, the paper's Experiment 1);
 * :func:`gripper_starts`: a two-finger hand on fingertip pairs sampled on the surface, the
-  palm away from the centroid (``mesh-grasp refine --hand gripper``);
+  palm away from the centroid (the dataset's trials);
+* :func:`clear_gripper_starts`: the same pairs, the hand coming from random sides (every
+  side above the table when there is one) and kept only when every body is clear of the
+  object and the table (``mesh-grasp refine --hand gripper``); :func:`object_base_height`
+  is where that command puts the table by default;
 * :func:`towel_roll_starts`, :func:`bottle_starts`: the protocols of the paper's
   Experiments 2 and 3 (``benchmarks/towel_roll.py``, ``benchmarks/bottles.py``): fingertip
   pairs drawn by a :data:`PairSampler`, the palm spun about the fingertip line until the hand
@@ -29,10 +33,15 @@ __all__ = [
     "MAX_DRAWS_PER_START",
     "MAX_START_REDRAWS",
     "PairSampler",
+    "START_MARGIN",
+    "Placer",
     "bottle_starts",
+    "clear_gripper_starts",
     "clear_of_obstacles",
     "free_contact_starts",
     "gripper_starts",
+    "object_base_height",
+    "place_from_sides",
     "place_hand",
     "roll_side_pair",
     "spun_starts",
@@ -43,16 +52,23 @@ __all__ = [
 Array = NDArray[np.float64]
 Seed = int | np.random.Generator | None
 
-#: gripper_starts: redraws allowed per wanted start before giving up (pairs out of the aperture range).
+#: gripper_starts, clear_gripper_starts: pairs drawn per wanted start before giving up on the aperture
+#: range (the object too large or too small for the hand).
 MAX_START_REDRAWS = 50
 #: spun_starts: fingertip pairs drawn per wanted start before giving up.
 MAX_DRAWS_PER_START = 200
 #: A pair is drawn until its fingertips are this far inside the aperture range (metres).
 APERTURE_MARGIN = 0.005
 
+#: clear_gripper_starts: clearance (m) beyond the collision limits' safety distances at a start.
+START_MARGIN = 0.002
+
 #: ``sampler(rng, accepted) -> (p1, p2) or None``: one fingertip pair (None: rejected),
 #: given the number of starts accepted so far.
 PairSampler = Callable[[np.random.Generator, int], "tuple[Array, Array] | None"]
+#: ``place(hand, p1, p2, rng, is_clear) -> q or None``: a configuration with fingertips at
+#: p1, p2 that ``is_clear`` (None: none found), e.g. :func:`place_hand`.
+Placer = Callable[[Any, Array, Array, np.random.Generator, Callable[[Array], bool]], "Array | None"]
 
 
 def free_contact_starts(surface: Surface, count: int, contacts: int = 2, seed: Seed = 0) -> Array:
@@ -102,16 +118,37 @@ def gripper_starts(surface: Surface, hand: Any, count: int, seed: Seed = 0) -> A
     return np.stack(starts)
 
 
-def clear_of_obstacles(hand: Hand, watcher: Any, q: Array, margin: float) -> bool:
+def clear_of_obstacles(hand: Hand, watcher: Any, q: Array, margin: float, exact: bool = True) -> bool:
     """Every body ``watcher`` (a :class:`~graspqp.limits.CollisionLimit`) watches is at least its
-    kind's default safety distance plus ``margin`` (metres) from the obstacles."""
+    kind's default safety distance plus ``margin`` (metres) from the obstacles.
+
+    ``exact=False`` measures meshes by the convex pieces the limit linearizes (a lower bound
+    of the distance to the mesh, and much faster), so a start clear that way is clear both of
+    the mesh and of what the limit sees.
+    """
     from ..limits import CollisionLimit
 
     reference = CollisionLimit(watcher.obstacles)  # default d_safe per body kind
-    for name, distance in watcher.clearances(hand, q).items():
+    for name, distance in watcher.clearances(hand, q, exact=exact).items():
         if distance < reference.safety_distance[name.split("/")[0].rstrip("12")] + margin:
             return False
     return True
+
+
+def object_base_height(surface: Surface) -> float:
+    """z of the object's lowest point (m), where ``mesh-grasp refine --hand gripper`` puts the table.
+
+    The bounds of the fingertip-centre surface S_ρ are the object's grown by ρ, exactly, for
+    meshes and analytic solids alike, so the lowest point is z_min(S_ρ) + ρ.
+    """
+    return float(surface.bounds[0, 2]) + float(surface.fingertip_radius)
+
+
+def within_aperture(hand: Any, p1: Array, p2: Array) -> bool:
+    """a_min + 5 mm ≤ ‖p2 − p1‖ ≤ a_max − 5 mm (:data:`APERTURE_MARGIN`): a pair the hand can hold
+    with room to open and close."""
+    low, high = hand.aperture_range
+    return bool(low + APERTURE_MARGIN <= np.linalg.norm(p2 - p1) <= high - APERTURE_MARGIN)
 
 
 def place_hand(
@@ -135,11 +172,35 @@ def place_hand(
     return None
 
 
+def place_from_sides(upper: bool, attempts: int = 24) -> Placer:
+    """A :data:`Placer` bringing the hand from random sides: per attempt a side s uniform on the
+    unit sphere (``upper``: on the upper hemisphere s_z ≥ 0, the sides a table at the object's
+    base leaves open), the approach −s (its part orthogonal to the fingertip line; a side along
+    the line is redrawn). None after ``attempts`` configurations that are not clear."""
+
+    def place(hand: Any, p1: Array, p2: Array, rng: np.random.Generator, is_clear: Callable[[Array], bool]) -> Array | None:
+        for _ in range(attempts):
+            side = rng.normal(size=3)
+            if upper:
+                side[2] = abs(side[2])
+            try:
+                q = hand.from_contacts(p1, p2, approach=-side)
+            except InvalidInputError:
+                continue  # the side lies along the fingertip line
+            if is_clear(q):
+                return q
+        return None
+
+    return place
+
+
 def spun_starts(
     hand: Any, sampler: PairSampler, is_clear: Callable[[Array], bool], count: int, seed: Seed,
+    place: Placer = place_hand,
 ) -> Array:
     """(count, n) starts: pairs from ``sampler`` within the aperture range (less 5 mm each side),
-    each placed by :func:`place_hand`; at most :data:`MAX_DRAWS_PER_START` · count pairs are drawn.
+    each placed by ``place`` (default :func:`place_hand`); at most :data:`MAX_DRAWS_PER_START` ·
+    count pairs are drawn.
 
     Raises:
         InvalidInputError: fewer than ``count`` clear starts within the draws.
@@ -147,24 +208,92 @@ def spun_starts(
     rng = np.random.default_rng(seed)
     low, high = hand.aperture_range
     starts: list[Array] = []
+    offered = fitting = 0
     for _ in range(MAX_DRAWS_PER_START * count):
         if len(starts) == count:
             break
         pair = sampler(rng, len(starts))
         if pair is None:
             continue
+        offered += 1
         p1, p2 = pair
-        if not low + APERTURE_MARGIN <= np.linalg.norm(p2 - p1) <= high - APERTURE_MARGIN:
+        if not within_aperture(hand, p1, p2):
             continue
-        q = place_hand(hand, p1, p2, rng, is_clear)
+        fitting += 1
+        q = place(hand, p1, p2, rng, is_clear)
         if q is not None:
             starts.append(q)
     if len(starts) < count:
         raise InvalidInputError(
             f"found only {len(starts)} of {count} collision-free starts in {MAX_DRAWS_PER_START * count} "
-            "fingertip pairs; the object does not fit the hand or the obstacles leave no room", "count",
+            f"fingertip draws ({offered} pairs kept by the sampler, {fitting} of those {low + APERTURE_MARGIN:g}-"
+            f"{high - APERTURE_MARGIN:g} m apart, within the hand's aperture range); the object does not fit the hand "
+            "or the obstacles leave no room",
+            "count",
         )
     return np.stack(starts)
+
+
+def clear_gripper_starts(
+    surface: Surface, hand: Any, count: int, seed: Seed = 0, table_height: float | None = None,
+    margin: float = START_MARGIN,
+) -> Array:
+    """(count, n) collision-free starts of a two-finger hand on ``surface``, from every side the table allows.
+
+    Fingertip pairs are ``surface.sample(2, rng)`` (on S_ρ: the fingertips touch the object),
+    kept when they are within the aperture range (:func:`spun_starts`) and, with a table at
+    z = ``table_height``, when both fingertip spheres are clear of it
+    (min zᵢ − ρ ≥ table_height + d_safe(fingertip) + margin). Each pair is placed by
+    :func:`place_from_sides` (the upper hemisphere of sides with a table, the sphere
+    without) and a configuration is kept only when every body is clear
+    (:func:`clear_of_obstacles`, on the convex pieces the collision limit sees):
+
+        d(palm, ·) ≥ d_safe(palm) + margin,  d(linkᵢ, ·) ≥ d_safe(link) + margin
+
+    from the object and the table, d(fingertipᵢ, table) ≥ d_safe(fingertip) + margin
+    (d_safe: :data:`graspqp.limits.DEFAULT_SAFETY_DISTANCE`, those of
+    :func:`graspqp.limits.default_limits`). Everything is drawn from
+    ``numpy.random.default_rng(seed)`` in a fixed order: a seed gives the same starts.
+
+    Raises:
+        InvalidInputError: fewer than ``count`` of the first :data:`MAX_START_REDRAWS` ·
+            count pairs within the aperture range (the object is too large or too small
+            for the hand), a table above the reach of every fingertip, or fewer than
+            ``count`` collision-free starts in :data:`MAX_DRAWS_PER_START` · count draws
+            (the message says how many pairs cleared the table and fit the aperture range).
+    """
+    from ..limits import DEFAULT_SAFETY_DISTANCE, CollisionLimit, ObjectObstacle, TablePlane
+
+    obstacles: list[Any] = [ObjectObstacle(surface)]
+    if table_height is not None:
+        obstacles.append(TablePlane(table_height))
+    watcher = CollisionLimit(obstacles)
+    lowest_centre = (-np.inf if table_height is None else
+                     table_height + hand.fingertip_radius + DEFAULT_SAFETY_DISTANCE["fingertip"] + margin)
+    top = float(surface.bounds[1, 2])
+    if lowest_centre > top:
+        raise InvalidInputError(
+            f"the table at z = {table_height:g} m leaves no room: fingertip centres must be above z = {lowest_centre:g} m "
+            f"to clear it, and the highest point of the fingertip-centre surface is at z = {top:g} m", "table_height",
+        )
+
+    drawn, fitting = 0, 0
+
+    def sample(rng: np.random.Generator, accepted: int) -> tuple[Array, Array] | None:
+        nonlocal drawn, fitting
+        p1, p2 = surface.sample(2, rng=rng)
+        drawn, fitting = drawn + 1, fitting + within_aperture(hand, p1, p2)
+        if drawn > MAX_START_REDRAWS * count and fitting < count:
+            low, high = hand.aperture_range
+            raise InvalidInputError(
+                f"only {fitting} of {drawn} random fingertip pairs on this object are {low + APERTURE_MARGIN:g}-"
+                f"{high - APERTURE_MARGIN:g} m apart (within the gripper's aperture range); the object is too large "
+                "or too small for the gripper", "count",
+            )
+        return (p1, p2) if min(p1[2], p2[2]) >= lowest_centre else None
+
+    return spun_starts(hand, sample, lambda q: clear_of_obstacles(hand, watcher, q, margin, exact=False), count, seed,
+                       place=place_from_sides(upper=table_height is not None))
 
 
 def towel_roll_pair(roll: Any, rho: float, top: bool) -> PairSampler:
@@ -240,7 +369,6 @@ def bottle_starts(
     fingertip line), then spun clear as for the towel roll. Returns (configurations, "random" each).
     """
     rho = hand.fingertip_radius
-    low, high = hand.aperture_range
 
     def sample(rng: np.random.Generator, accepted: int) -> tuple[Array, Array] | None:
         points = surface.sample(2, rng=rng)
@@ -249,7 +377,7 @@ def bottle_starts(
             return None
         # Checked before the surface query (as spun_starts would after it): an offset
         # surface warm-starts its queries, so the queries asked are part of the protocol.
-        if not low + APERTURE_MARGIN <= np.linalg.norm(p2 - p1) <= high - APERTURE_MARGIN:
+        if not within_aperture(hand, p1, p2):
             return None
         normals = surface.query(points).normal
         line = (p2 - p1) / np.linalg.norm(p2 - p1)

@@ -1,9 +1,17 @@
 """``mesh-grasp refine [OBJECT]``: refine grasps from random starts and score each one.
 
 Per trial it prints whether the trial converged, its steps, final residuals, force-closure
-verdict and ε; ``--json`` and ``--plot`` write a report and a figure. Trials whose hand
-stopped at a step QP no backend solved still get their complete report, then the command
-exits with EXIT_SOLVER.
+verdict and ε; then the summary (converged and non-converged trials counted apart) and the
+best grasp: the converged force-closure trial of largest ε, or a line saying there is none.
+``--json`` and ``--plot`` write a report and a figure. Trials whose hand stopped at a step
+QP no backend solved still get their complete report, then the command exits with
+EXIT_SOLVER.
+
+With ``--hand gripper`` a table sits at the object's lowest point (``--table-height Z``
+moves it, ``--no-table`` drops it): the starts are collision-free with the object and the
+table, from every side above it (:func:`graspqp.refinement.starts.clear_gripper_starts`),
+and the table is one of the limits (:func:`graspqp.limits.default_limits`), so no hand
+body goes below it.
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ from ..progress import Progress, progress_enabled
 from ..records import closure_settings, failed_trials, report_header, summary_record, trial_record
 from ..tables import object_line, print_best_contacts, print_trial_table, summary_line
 
-__all__ = ["TRIAL_BATCH", "make_hand", "check_solver", "refine_trials", "run"]
+__all__ = ["TRIAL_BATCH", "make_hand", "check_solver", "check_table_options", "table_of", "refine_trials", "run"]
 
 #: Free-contact trials are refined in batches of this size (one vectorized loop each);
 #: fixed, so the results do not depend on whether a progress bar is shown.
@@ -44,6 +52,24 @@ def make_hand(args: argparse.Namespace) -> Any:
         return TwoFingerGripper(fingertip_radius=args.finger_radius)
     except InvalidInputError as error:
         raise CommandError(f"--hand gripper with --finger-radius {args.finger_radius:g}: {error}", EXIT_USAGE) from None
+
+
+def check_table_options(args: argparse.Namespace) -> None:
+    """``--table-height`` and ``--no-table`` are gripper options: free contacts have no body to keep above a table."""
+    if args.hand == "free" and (args.table_height is not None or args.no_table):
+        option = "--no-table" if args.no_table else "--table-height"
+        raise CommandError(f"{option} needs --hand gripper (free contacts have no hand body to keep above a table)", EXIT_USAGE)
+
+
+def table_of(args: argparse.Namespace, surface: Any, hand: Any) -> tuple[float | None, str]:
+    """(table height in metres or None, where it came from: "object_base", "given" or "none")."""
+    from ...refinement.starts import object_base_height
+
+    if hand is None or args.no_table:
+        return None, "none"
+    if args.table_height is not None:
+        return float(args.table_height), "given"
+    return object_base_height(surface), "object_base"
 
 
 def check_solver(args: argparse.Namespace, hand: Any, stream: TextIO) -> str | None:
@@ -67,36 +93,39 @@ def check_solver(args: argparse.Namespace, hand: Any, stream: TextIO) -> str | N
 
 def refine_trials(
     loaded: LoadedObject, starts: np.ndarray, args: argparse.Namespace, settings: Any, progress: Progress,
-    hand: Any, solver: str | None,
+    hand: Any, solver: str | None, table_height: float | None = None,
 ) -> list[Any]:
-    """Refine every start (free contacts: (B, k, 3) points; a hand: (B, n) configurations)."""
+    """Refine every start (free contacts: (B, k, 3) points; a hand: (B, n) configurations under
+    :func:`graspqp.limits.default_limits`, with the table at ``table_height`` if given)."""
+    from ...limits import default_limits
     from ...refinement import refine_batch
 
+    limits = None if hand is None else default_limits(hand, loaded.surface, table_height=table_height)
     results: list[Any] = []
     # A hand's steps are QPs solved grasp by grasp anyway: batches of one cost little and
     # let the progress bar move per trial.
     size = TRIAL_BATCH if hand is None else 1
     for first in range(0, starts.shape[0], size):
         batch = starts[first : first + size]
-        results += refine_batch(loaded.surface, batch, args.law, hand=hand, solver=solver, max_steps=args.max_steps,
-                                tol=args.tol, closure=settings)
+        results += refine_batch(loaded.surface, batch, args.law, hand=hand, limits=limits, solver=solver,
+                                max_steps=args.max_steps, tol=args.tol, closure=settings)
         progress.advance(batch.shape[0])
     return results
 
 
-def _random_starts(surface: Any, hand: Any, args: argparse.Namespace) -> np.ndarray:
-    """(trials, contacts, 3) fingertip centres, or (trials, n) gripper configurations, from --seed."""
-    from ...refinement.starts import free_contact_starts, gripper_starts
+def _random_starts(surface: Any, hand: Any, args: argparse.Namespace, table_height: float | None) -> np.ndarray:
+    """(trials, contacts, 3) fingertip centres, or (trials, n) collision-free gripper configurations, from --seed."""
+    from ...refinement.starts import clear_gripper_starts, free_contact_starts
 
     try:
         if hand is None:
             return free_contact_starts(surface, args.trials, args.contacts, args.seed)
-        return gripper_starts(surface, hand, args.trials, args.seed)
+        return clear_gripper_starts(surface, hand, args.trials, args.seed, table_height=table_height)
     except InvalidInputError as error:
         raise CommandError(str(error), EXIT_INPUT) from None
 
 
-def _settings_record(args: argparse.Namespace, solver: str | None) -> dict[str, Any]:
+def _settings_record(args: argparse.Namespace, solver: str | None, table: tuple[float | None, str]) -> dict[str, Any]:
     """The report's "settings" of the run."""
     from ...refinement import DEFAULT_MAX_MOVE, DEFAULT_STEP
 
@@ -114,6 +143,8 @@ def _settings_record(args: argparse.Namespace, solver: str | None) -> dict[str, 
         "mu": args.mu,
         "contact_model": args.contact,
         "friction_edges": args.edges,
+        "table_height": table[0],
+        "table": table[1],
     }
 
 
@@ -134,7 +165,7 @@ def _figure(args: argparse.Namespace, loaded: LoadedObject, results: list[Any], 
     return draw
 
 
-def _print_intro(args: argparse.Namespace, loaded: LoadedObject, hand: Any, out: TextIO) -> None:
+def _print_intro(args: argparse.Namespace, loaded: LoadedObject, hand: Any, table: tuple[float | None, str], out: TextIO) -> None:
     print(
         f"mesh-grasp refine {object_line(loaded)}\n"
         f"law {args.law}, {'free contacts' if hand is None else hand.describe()} x{args.contacts}, "
@@ -142,19 +173,25 @@ def _print_intro(args: argparse.Namespace, loaded: LoadedObject, hand: Any, out:
         f"at most {args.max_steps} steps",
         file=out,
     )
+    if hand is not None:
+        height, source = table
+        where = {"object_base": " (the object's lowest point)", "given": " (--table-height)"}
+        print("no table (--no-table)" if height is None else f"table at z = {height:.4g} m{where[source]}", file=out)
 
 
-def _run_trials(args: argparse.Namespace, loaded: LoadedObject, hand: Any, solver: str | None, err: TextIO) -> tuple[list[Any], list[dict[str, Any]], float]:
+def _run_trials(
+    args: argparse.Namespace, loaded: LoadedObject, hand: Any, solver: str | None, table_height: float | None, err: TextIO,
+) -> tuple[list[Any], list[dict[str, Any]], float]:
     """Refine and score every trial: (results, trial records, wall time of refining and scoring)."""
     from ...refinement.closure import grasp_closure
 
     surface = loaded.surface
     settings = closure_settings(args)
     began = time.perf_counter()
-    starts = _random_starts(surface, hand, args)
+    starts = _random_starts(surface, hand, args, table_height)
     progress = Progress(args.trials, err, progress_enabled(args, err))
     try:
-        results = refine_trials(loaded, starts, args, settings, progress, hand, solver)
+        results = refine_trials(loaded, starts, args, settings, progress, hand, solver, table_height)
         start_queries = [surface.query(result.trajectory[0]) for result in results]
         verdicts, qualities = grasp_closure(
             surface, np.stack([q.contact for q in start_queries]), np.stack([q.normal for q in start_queries]), settings
@@ -168,13 +205,15 @@ def _run_trials(args: argparse.Namespace, loaded: LoadedObject, hand: Any, solve
 
 def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
     """``mesh-grasp refine``: see the module docstring."""
+    check_table_options(args)
     hand = make_hand(args)
     solver = check_solver(args, hand, err)
     check_output_paths(args.json, args.plot)
     loaded = load_object(args.object if args.object is not None else default_object(), args.finger_radius, err)
+    table = table_of(args, loaded.surface, hand)
     if not args.quiet:
-        _print_intro(args, loaded, hand, out)
-    results, records, wall_time = _run_trials(args, loaded, hand, solver, err)
+        _print_intro(args, loaded, hand, table, out)
+    results, records, wall_time = _run_trials(args, loaded, hand, solver, table[0], err)
     summary = summary_record(records, wall_time)
     if not args.quiet:
         print_trial_table(records, hand, out)
@@ -185,7 +224,7 @@ def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO)
     if args.json is not None:
         report = {
             **report_header("refine", argv),
-            "settings": _settings_record(args, solver),
+            "settings": _settings_record(args, solver, table),
             "object": loaded.info,
             "trials": records,
             "summary": summary,

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from graspqp.app.exits import EXIT_SOLVER
+from graspqp.app.exits import EXIT_INPUT, EXIT_SOLVER, EXIT_USAGE
 from graspqp.app.report import SCHEMA_VERSION, validate_report
 from graspqp.errors import NoSolutionFound
 
@@ -53,9 +53,18 @@ def test_refine_exits_0_and_writes_a_report_matching_its_schema(fixture: str, re
     trials = report["trials"]
     assert summary["converged"] == sum(t["converged"] for t in trials)
     assert summary["force_closure"] == sum(t["final"]["closure"]["is_force_closure"] for t in trials)
-    if summary["best_trial"] is not None:
+    usable = [t for t in trials if t["converged"] and t["final"]["closure"]["is_force_closure"]]
+    if summary["best_trial"] is not None:  # the best grasp is the best converged force-closure trial
         best = trials[summary["best_trial"]]["final"]["quality"]["epsilon"]
-        assert best == max(t["final"]["quality"]["epsilon"] for t in trials if t["final"]["closure"]["is_force_closure"])
+        assert best == max(t["final"]["quality"]["epsilon"] for t in usable)
+    else:
+        assert not usable
+    for group, members in (("converged_trials", [t for t in trials if t["converged"]]),
+                           ("not_converged_trials", [t for t in trials if not t["converged"]])):
+        assert summary[group]["trials"] == len(members)
+        assert summary[group]["force_closure"] == sum(t["final"]["closure"]["is_force_closure"] for t in members)
+        assert summary[group]["median_steps"] == (float(np.median([t["steps"] for t in members])) if members else None)
+    assert settings["table_height"] is None and settings["table"] == "none"  # free contacts: no table
 
 
 def test_refine_on_a_bundled_mesh_records_where_it_came_from(towel_roll_run) -> None:
@@ -156,3 +165,131 @@ def test_a_hand_step_no_solver_solves_stops_that_trial_and_exits_4_with_a_comple
     trial = report["trials"][0]
     assert trial["status"] == "solver_failed" and not trial["converged"] and trial["steps"] == 10
     assert len(trial["history"]["force_error"]) == 11
+
+
+# --------------------------------------------------------------------------- the gripper's table
+
+
+@pytest.fixture
+def refined(monkeypatch: pytest.MonkeyPatch) -> list[tuple[dict[str, Any], list[Any]]]:
+    """Every refine_batch call of the command run in this process: (its keywords, its results)."""
+    import importlib
+
+    refinement = importlib.import_module("graspqp.refinement")
+    original = refinement.refine_batch
+    calls: list[tuple[dict[str, Any], list[Any]]] = []
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        results = original(*args, **kwargs)
+        calls.append((kwargs, results))
+        return results
+
+    monkeypatch.setattr(refinement, "refine_batch", spy)
+    return calls
+
+
+def _tables(calls: list[tuple[dict[str, Any], list[Any]]]) -> list[float]:
+    """The heights of the TablePlanes among the limits every trial was refined under (the same for all)."""
+    from graspqp.limits import CollisionLimit, TablePlane
+
+    heights = [[o.height for limit in kwargs["limits"] if isinstance(limit, CollisionLimit)
+                for o in limit.obstacles if isinstance(o, TablePlane)] for kwargs, _ in calls]
+    assert all(h == heights[0] for h in heights)
+    return heights[0]
+
+
+def _lowest_body_point(calls: list[tuple[dict[str, Any], list[Any]]]) -> float:
+    """The lowest z any hand body (palm, links, fingertips) reached at any step of any trial."""
+    from graspqp.hands import TwoFingerGripper
+
+    hand = TwoFingerGripper(fingertip_radius=0.01)
+    return min(
+        float(body.lowest_point()[2])
+        for _, results in calls for result in results for q in result.configuration
+        for body in hand.bodies(q, include_fingertips=True)
+    )
+
+
+# The table's collision rows keep a fingertip d_safe = 1 mm above it (to first order); allow
+# a tenth of a millimetre for the linearization.
+TABLE_TOLERANCE = 1e-4
+
+
+@pytest.mark.parametrize("spec, base", [("towel_roll", 0.0), ("sphere:0.05", -0.05)])
+def test_the_gripper_has_a_table_at_the_objects_lowest_point_and_no_body_goes_below_it(
+    spec: str, base: float, refined: list[Any], tmp_path: Path,
+) -> None:
+    report_path = tmp_path / "r.json"
+    code, out, err = run_in_process(
+        ["refine", spec, "--hand", "gripper", "--trials", "2", "--max-steps", "150", "--json", str(report_path)]
+    )
+    assert code == 0, err
+    settings = json.loads(report_path.read_text())["settings"]
+    assert settings["table"] == "object_base" and settings["table_height"] == pytest.approx(base, abs=1e-12)
+    assert f"table at z = {base:.4g} m (the object's lowest point)" in out
+    assert _tables(refined) == [pytest.approx(base, abs=1e-12)]
+    assert _lowest_body_point(refined) >= base - TABLE_TOLERANCE
+
+
+def test_table_height_sets_the_table_and_the_hand_stays_above_it(refined: list[Any], tmp_path: Path) -> None:
+    report_path = tmp_path / "r.json"
+    code, out, err = run_in_process(["refine", "sphere:0.05", "--hand", "gripper", "--trials", "3", "--max-steps", "300",
+                                     "--table-height", "-0.03", "--json", str(report_path)])
+    assert code == 0, err
+    settings = json.loads(report_path.read_text())["settings"]
+    assert (settings["table"], settings["table_height"]) == ("given", -0.03)
+    assert _tables(refined) == [-0.03]
+    # The table binds here (the hand would go lower without it) and holds.
+    assert -0.03 - TABLE_TOLERANCE <= _lowest_body_point(refined) <= -0.03 + 0.002
+
+
+def test_no_table_drops_it_and_the_hand_may_go_below_the_object(refined: list[Any], tmp_path: Path) -> None:
+    report_path = tmp_path / "r.json"
+    code, out, err = run_in_process(["refine", "sphere:0.05", "--hand", "gripper", "--trials", "3", "--max-steps", "300",
+                                     "--no-table", "--json", str(report_path)])
+    assert code == 0, err
+    settings = json.loads(report_path.read_text())["settings"]
+    assert (settings["table"], settings["table_height"]) == ("none", None)
+    assert "no table (--no-table)" in out
+    assert _tables(refined) == []
+    assert _lowest_body_point(refined) < -0.05  # from every side: some palm below the sphere
+
+
+@pytest.mark.parametrize("option", [["--no-table"], ["--table-height", "0"]])
+def test_table_options_need_the_gripper(option: list[str]) -> None:
+    code, out, err = run_in_process(["refine", "sphere:0.05", *option])
+    assert code == EXIT_USAGE and out == ""
+    assert err.startswith(f"mesh-grasp: error: {option[0]} needs --hand gripper")
+
+
+def test_table_height_and_no_table_exclude_each_other() -> None:
+    code, _, err = run_in_process(["refine", "sphere:0.05", "--hand", "gripper", "--no-table", "--table-height", "0"])
+    assert code == EXIT_USAGE and "not allowed with argument" in err
+
+
+def test_a_table_above_the_object_leaves_no_start_and_exits_3() -> None:
+    code, out, err = run_in_process(["refine", "sphere:0.05", "--hand", "gripper", "--table-height", "0.2", "-q"])
+    assert code == EXIT_INPUT and out == ""
+    assert err.startswith("mesh-grasp: error: the table at z = 0.2 m leaves no room")
+
+
+# --------------------------------------------------------------------------- the best grasp
+
+
+def test_with_no_converged_trial_there_is_no_best_grasp_even_when_a_final_grasp_is_force_closure(tmp_path: Path) -> None:
+    report_path = tmp_path / "r.json"
+    code, out, err = run_in_process(["refine", "sphere:0.05", "--trials", "3", "--max-steps", "0", "--json", str(report_path)])
+    assert code == 0, err
+    summary = json.loads(report_path.read_text())["summary"]
+    assert summary["converged"] == 0 and summary["force_closure"] >= 1  # a start that is force closure, not converged
+    assert summary["best_trial"] is None and summary["best_epsilon"] is None
+    assert summary["converged_trials"] == {"trials": 0, "force_closure": 0, "median_steps": None, "median_epsilon": None}
+    assert summary["not_converged_trials"]["trials"] == 3
+    assert summary["not_converged_trials"]["force_closure"] == summary["force_closure"]
+    lines = out.splitlines()
+    summary_line = next(line for line in lines if line.startswith("0/3 converged"))
+    assert summary_line.split("  [")[0].endswith("; no best grasp: none of the 3 trials converged")
+    assert lines[lines.index(summary_line) + 1] == (
+        "no best grasp: none of the 3 trials converged (the report keeps every trial's final grasp)"
+    )
+    assert not any(line.startswith("best grasp") for line in lines)
