@@ -100,7 +100,7 @@ def test_validate_with_pose_noise_and_a_trial_subset(refined, tmp_path: Path) ->
     "changes, fragment",
     [
         ({"command": "check"}, "is a mesh-grasp 'check' report"),
-        ({"schema_version": 2}, "schema_version 2"),
+        ({"schema_version": 99}, "schema_version 99"),
         ({"summary": {}}, "does not match the refine report schema"),
     ],
     ids=["another command", "another schema version", "broken schema"],
