@@ -26,6 +26,8 @@ from .loop import (
     DEFAULT_MAX_MOVE,
     DEFAULT_MAX_STEPS,
     DEFAULT_STEP,
+    DEFAULT_ESCAPES,
+    DEFAULT_STEP_RULE,
     DEFAULT_TOL,
     LoopSettings,
     Stepper,
@@ -90,6 +92,8 @@ def refine_batch(
     step_settings: StepSettings | None = None,
     contact_tolerance: float | None = None,
     record_problems: bool = False,
+    step_rule: Any = DEFAULT_STEP_RULE,
+    escapes: int = DEFAULT_ESCAPES,
 ) -> list[RefineResult]:
     """Refine a batch of grasps on ``surface`` in one loop: free-floating contacts, or a hand under limits.
 
@@ -122,14 +126,20 @@ def refine_batch(
         contact_tolerance: with the step QP, a converged grasp whose fingertips end farther
             than this from the surface (m; default 0.01 L) is reported ``"off_surface"``.
         record_problems: keep every step's QPProblem in ``result.step_records.problems``.
+        step_rule: how far to go along the law's direction (:mod:`graspqp.refinement.step_rule`):
+            "trust" (default: the step shrinks when progress stops, stalls are detected, creases
+            of the offset surface treated, stalled free contacts escape) or "fixed" (the paper's
+            fixed step, graspqp's behaviour before 0.3).
+        escapes: escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
 
     Returns:
         One :class:`~graspqp.refinement.RefineResult` per grasp, in order, with
-        ``converged``, ``status`` ("converged", "max_steps"; with the step QP also
-        "off_surface" and "solver_failed"),
-        ``points``, ``normals``, ``steps``, ``history`` (per iteration ‖f‖ and ‖m‖/L),
-        ``closure`` (``is_force_closure``, ``margin``, ``rank``), ``quality`` (``epsilon``,
-        ``status``) and, with the step QP, ``step_records``
+        ``converged``, ``status`` (:data:`~graspqp.refinement.outcomes.STATUSES`),
+        ``points``, ``normals``, ``steps``, ``history`` (per iteration ‖f‖ and ‖m‖/L) of the
+        last iterate, ``final`` and ``best`` (the best feasible grasp and its step),
+        ``outcome`` (accepted steps, escapes, held_by, crease contacts),
+        ``closure`` (``is_force_closure``, ``margin``, ``rank``) and ``quality`` (``epsilon``,
+        ``status``) of the best grasp and, with the step QP, ``step_records``
         (:class:`~graspqp.refinement.StepRecords`: binding limits, slack and solver
         statistics per step).
 
@@ -138,7 +148,7 @@ def refine_batch(
             surface, non-positive settings.
         UnknownNameError: an unknown law or solver name.
     """
-    settings = LoopSettings(step, max_move, tol, max_steps)
+    settings = LoopSettings(step, max_move, tol, max_steps, step_rule, escapes)
     scale = surface.characteristic_length if length_scale is None else as_positive(length_scale, "length_scale")
     law_instance = get_law(law)
     stepper, state, what = _stepper(surface, initial, hand, limits, solver, step_settings, contact_tolerance,

@@ -38,10 +38,29 @@ def grasp_closure(
 
 
 def evaluate_closure(surface: Surface, results: Sequence[RefineResult], settings: ClosureSettings) -> None:
-    """Fill ``closure`` and ``quality`` of each result in place (:func:`grasp_closure` of their final grasps)."""
-    points = np.stack([result.contacts for result in results])
-    normals = np.stack([result.normals for result in results])
-    verdicts, qualities = grasp_closure(surface, points, normals, settings)
-    for index, result in enumerate(results):
-        result.closure = verdicts[index]
-        result.quality = qualities[index]
+    """Judge, in place, each result's best feasible grasp and its last iterate (one batched call each).
+
+    Closure is judged only at contacts the hand is making: the best feasible grasp is in contact
+    by definition, the last iterate only when every fingertip is within the contact tolerance
+    (``final.in_contact``). ``result.closure``/``result.quality`` are the best grasp's verdict;
+    a result with no feasible grasp gets None ("not in contact"), never a force-closure verdict
+    computed at projections of fingertips that hover off the object or sink into it.
+    """
+    grasps = []
+    for result in results:
+        if result.best is not None:
+            grasps.append(result.best)
+        final = result.final
+        if final is not None and final.in_contact and not (result.best is not None and result.best.step == final.step):
+            grasps.append(final)
+    if grasps:
+        verdicts, qualities = grasp_closure(surface, np.stack([g.contacts for g in grasps]),
+                                            np.stack([g.normals for g in grasps]), settings)
+        for index, grasp in enumerate(grasps):
+            grasp.closure, grasp.quality = verdicts[index], qualities[index]
+    for result in results:
+        best, final = result.best, result.final
+        if final is not None and best is not None and best.step == final.step and final.in_contact:
+            final.closure, final.quality = best.closure, best.quality
+        result.closure = None if best is None else best.closure
+        result.quality = None if best is None else best.quality

@@ -39,6 +39,8 @@ class FreeContactStepper(Stepper):
     surface (closest point), so no normal correction is needed.
     """
 
+    projects = True
+
     def __init__(self, contact_count: int) -> None:
         self.contact_count = contact_count
 

@@ -15,16 +15,12 @@ from ..optim import QPProblem
 from ..residuals import Residuals
 from ..step import StepOutcome, StepSettings, check_limits, take_step
 from ..surfaces.base import Surface
-from .loop import Stepper
+from .loop import CONTACT_TOLERANCE, Stepper
 from .result import RefineResult, StepRecords
 
 __all__ = ["CONTACT_TOLERANCE", "QPStepper"]
 
 Array = NDArray[np.float64]
-
-#: Default contact tolerance, as a fraction of L: a converged grasp whose fingertips end
-#: farther than this from the surface is "off_surface".
-CONTACT_TOLERANCE = 0.01
 
 
 class _GraspLog:
@@ -151,10 +147,16 @@ class QPStepper(Stepper):
     def halt_status(self, index: int) -> str:
         return self._log(index).status
 
+    def contact_tolerance_for(self, length_scale: float) -> float:
+        return CONTACT_TOLERANCE * length_scale if self.contact_tolerance is None else self.contact_tolerance
+
+    def binding(self, index: int) -> tuple[tuple[str, ...], ...]:
+        return tuple(self._log(index).binding)
+
     def finish(self, index: int, result: RefineResult, surface: Surface) -> RefineResult:
         """Attach grasp ``index``'s :class:`StepRecords`; a converged grasp whose fingertips end
         farther than the contact tolerance from ``surface`` becomes ``"off_surface"``."""
-        touch = CONTACT_TOLERANCE * result.length_scale if self.contact_tolerance is None else self.contact_tolerance
+        touch = self.contact_tolerance_for(result.length_scale)
         gaps = surface.signed_distance(self.hand.fingertips(result.configuration[-1]))
         if result.converged and float(np.max(np.abs(gaps))) > touch:
             # The residuals vanish at the projections, but the fingertips are not touching.

@@ -20,13 +20,30 @@ that every bundled object converges without tuning, see ``benchmarks/paper_exper
   h · L, so a grasp of a scaled copy of an object follows the scaled trajectory);
 * ``max_move`` = 0.05: each contact's move capped at 0.05 · L;
 * ``tol`` = 1e-4: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol;
-* ``max_steps`` = 2000.
+* ``max_steps`` = 2000;
+* ``step_rule`` = "trust" (:mod:`~graspqp.refinement.step_rule`): how far to go along the
+  law's direction, with up to ``escapes`` = 12 escapes per stalled free-contact grasp
+  (:mod:`~graspqp.refinement.escapes`); "fixed" is the paper's fixed step.
+
+With the step rule, one iteration is::
+
+    current iterate (its query and residuals kept from when it was accepted)
+      ──> law: u̇ (held crease contacts: sliding along the crease) ──> Δx* = τ · h · L · u̇
+      ──> stepper: trial configuration ──> Surface.query ──> trial residuals
+      ──> rule: accept (the trial becomes the iterate) or reject (stay; τ shrinks)
+      ──> stalled? escape (free contacts) or stop with an honest status
+
+Each iteration costs one surface query; with ``step_rule="fixed"`` every trial is accepted
+and the moves are those of the plain fixed-step loop. ``steps`` counts iterations (accepted
+and rejected trials); ``outcome.accepted_steps`` counts moves. Statuses and the best feasible
+grasp are those of :mod:`~graspqp.refinement.outcomes`.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,14 +52,22 @@ from .._linalg import norm
 from .._validate import as_positive
 from ..errors import InvalidInputError
 from ..laws import Law
-from ..residuals import Residuals, residuals_from_surface
+from ..residuals import Residuals
 from ..surfaces.base import Surface
+from ..surfaces.creases import crossed_crease
+from .crease_contacts import SheetMemory, Sliding
+from .escapes import escape_contacts
 from .result import RefineResult
+from .step_rule import StepRule, get_step_rule
+from .trace import Iterate, RunLog
 
 __all__ = [
+    "CONTACT_TOLERANCE",
+    "DEFAULT_ESCAPES",
     "DEFAULT_MAX_MOVE",
     "DEFAULT_MAX_STEPS",
     "DEFAULT_STEP",
+    "DEFAULT_STEP_RULE",
     "DEFAULT_TOL",
     "MAX_INITIAL_OFFSET",
     "LoopSettings",
@@ -57,6 +82,12 @@ DEFAULT_STEP = 0.05
 DEFAULT_MAX_MOVE = 0.05
 DEFAULT_TOL = 1e-4
 DEFAULT_MAX_STEPS = 2000
+DEFAULT_STEP_RULE = "trust"
+#: Escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
+DEFAULT_ESCAPES = 12
+#: Default contact tolerance, as a fraction of L: a fingertip farther than this from the surface
+#: is not in contact (a converged grasp becomes "off_surface"; no closure verdict there).
+CONTACT_TOLERANCE = 0.01
 #: Initial contacts farther than this (times L) from the surface are refused as "off the surface".
 MAX_INITIAL_OFFSET = 0.1
 
@@ -70,16 +101,23 @@ class LoopSettings:
         max_move: > 0, cap on each contact's move per iteration, as a fraction of L.
         tol: > 0; converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
         max_steps: iteration budget, an integer ≥ 0 (stored as int).
+        step_rule: "trust" (default), "fixed", or a :class:`~graspqp.refinement.step_rule.StepRule`.
+        escapes: escapes allowed per stalled free-contact grasp (an integer ≥ 0).
+        seed: seeds each grasp's escape generator (grasp i uses ``seed + i``).
 
     Raises:
-        InvalidInputError: a non-positive step, max_move or tol, or a max_steps that is not
-            a non-negative integer.
+        InvalidInputError: a non-positive step, max_move or tol, or a max_steps or escapes
+            that is not a non-negative integer.
+        UnknownNameError: an unknown step rule name.
     """
 
     step: float = DEFAULT_STEP
     max_move: float = DEFAULT_MAX_MOVE
     tol: float = DEFAULT_TOL
     max_steps: int = DEFAULT_MAX_STEPS
+    step_rule: Any = DEFAULT_STEP_RULE
+    escapes: int = DEFAULT_ESCAPES
+    seed: int = 0
 
     def __post_init__(self) -> None:
         as_positive(self.step, "step")
@@ -88,6 +126,10 @@ class LoopSettings:
         if int(self.max_steps) != self.max_steps or self.max_steps < 0:
             raise InvalidInputError(f"max_steps must be a non-negative integer, got {self.max_steps!r}", "max_steps")
         object.__setattr__(self, "max_steps", int(self.max_steps))
+        if int(self.escapes) != self.escapes or self.escapes < 0:
+            raise InvalidInputError(f"escapes must be a non-negative integer, got {self.escapes!r}", "escapes")
+        object.__setattr__(self, "escapes", int(self.escapes))
+        get_step_rule(self.step_rule)  # an unknown name fails here, not mid-run
 
 
 class Stepper(ABC):
@@ -98,6 +140,9 @@ class Stepper(ABC):
     """
 
     contact_count: int
+    #: True when the fingertips are the surface projections by construction (free contacts):
+    #: their distance from the surface is 0 whatever the state vector holds.
+    projects: bool = False
 
     @abstractmethod
     def initial_state(self, initial: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -134,6 +179,14 @@ class Stepper(ABC):
         """The status a halted grasp ends with (e.g. "solver_failed")."""
         return "halted"
 
+    def contact_tolerance_for(self, length_scale: float) -> float:
+        """Metres: a fingertip with |d| above it is not in contact (default CONTACT_TOLERANCE · L)."""
+        return CONTACT_TOLERANCE * length_scale
+
+    def binding(self, index: int) -> tuple[tuple[str, ...], ...]:
+        """Per step taken so far, the labels of the limits binding for grasp ``index`` (none by default)."""
+        return ()
+
     def finish(self, index: int, result: RefineResult, surface: Surface) -> RefineResult:
         """Complete grasp ``index``'s result with the stepper's own records and checks (none by default)."""
         return result
@@ -158,57 +211,6 @@ def check_near_surface(
         )
 
 
-class _Trace:
-    """Every grasp's iterations, filled as the loop runs: residuals, positions, final state."""
-
-    def __init__(self, batch: int, count: int, dof: int, max_steps: int) -> None:
-        self.history = np.full((batch, max_steps + 1, 2), np.nan)
-        self.trajectory = np.full((batch, max_steps + 1, count, 3), np.nan)
-        self.configurations = np.full((batch, max_steps + 1, dof), np.nan)
-        self.steps = np.full(batch, max_steps)
-        self.converged = np.zeros(batch, dtype=bool)
-        self.statuses = np.full(batch, "max_steps", dtype=object)
-        self.points = np.zeros((batch, count, 3))
-        self.contacts = np.zeros((batch, count, 3))
-        self.normals = np.zeros((batch, count, 3))
-        self.force = np.zeros((batch, 3))
-        self.moment = np.zeros((batch, 3))
-
-    def record(self, iteration: int, active: NDArray[np.int64], errors: tuple[Array, Array], residuals: Residuals,
-               current: Array) -> None:
-        self.history[active, iteration, 0] = errors[0]
-        self.history[active, iteration, 1] = errors[1]
-        self.trajectory[active, iteration] = residuals.points
-        self.configurations[active, iteration] = current
-
-    def finish(self, iteration: int, finished: NDArray[np.int64], rows: NDArray[np.bool_], residuals: Residuals,
-               contacts: Array) -> None:
-        """Freeze the grasps ``finished`` (rows ``rows`` of the active ones) at this iteration."""
-        self.steps[finished] = iteration
-        self.points[finished] = residuals.points[rows]
-        self.contacts[finished] = contacts[rows]
-        self.normals[finished] = residuals.normals[rows]
-        self.force[finished] = residuals.force[rows]
-        self.moment[finished] = residuals.moment[rows]
-
-    def result(self, index: int, law: Law, length_scale: float) -> RefineResult:
-        taken = int(self.steps[index])
-        return RefineResult(
-            converged=bool(self.converged[index]),
-            status=str(self.statuses[index]),
-            points=self.points[index],
-            contacts=self.contacts[index],
-            normals=self.normals[index],
-            steps=taken,
-            history=self.history[index, : taken + 1],
-            trajectory=self.trajectory[index, : taken + 1],
-            law=repr(law),
-            length_scale=length_scale,
-            force=self.force[index],
-            moment=self.moment[index],
-            configuration=self.configurations[index, : taken + 1],
-        )
-
 
 def run_refinement(
     surface: Surface,
@@ -218,55 +220,154 @@ def run_refinement(
     settings: LoopSettings | None = None,
     length_scale: float | None = None,
 ) -> list[RefineResult]:
-    """The loop shared by every stepper, for a (B, n) batch of validated configurations.
+    """The loop of the module docstring, shared by every stepper, for a (B, n) batch of validated configurations.
 
-    Grasps that converge (‖f‖ ≤ tol and ‖m‖/L ≤ tol) are frozen; so are grasps the stepper
-    halts (:meth:`Stepper.halted`); the rest go on until ``settings.max_steps``. Each result
-    is completed by :meth:`Stepper.finish`.
+    Grasps that converge are frozen; so are grasps the stepper halts (:meth:`Stepper.halted`)
+    and grasps the step rule stalls once their escapes are spent; the rest go on until
+    ``settings.max_steps``. Each result is completed by :meth:`Stepper.finish`.
 
     Args:
-        settings: h, max_move, tol, max_steps (default :class:`LoopSettings`).
+        settings: h, max_move, tol, max_steps, step rule, escapes (default :class:`LoopSettings`).
         length_scale: L in metres (default ``surface.characteristic_length``).
+
+    The function is long because it is the loop's single owner of the per-grasp bookkeeping
+    (which grasps are active, finishing, escaping); every decision is delegated to the rule,
+    the stepper, :mod:`~graspqp.refinement.crease_contacts` and :mod:`~graspqp.refinement.outcomes`.
     """
     settings = settings or LoopSettings()
     scale = surface.characteristic_length if length_scale is None else length_scale
-    trace = _Trace(state.shape[0], stepper.contact_count, state.shape[1], settings.max_steps)
-    count = stepper.contact_count
-    active = np.arange(state.shape[0])
-    current = state.copy()
-    hint: NDArray[np.int64] | None = None
+    batch, count, tol = state.shape[0], stepper.contact_count, settings.tol
+    rule = get_step_rule(settings.step_rule, hand=not stepper.projects, max_steps=settings.max_steps)
+    rule.start(batch, tol)
+    log = RunLog(batch, settings.max_steps, count, state.shape[1], stepper.contact_tolerance_for(scale))
+    sheets = SheetMemory(batch, count, surface, 2e-4 * scale) if rule.creases else None
+    can_escape = settings.escapes > 0 and stepper.projects
+    active = np.arange(batch)
+    now = Iterate.query(surface, stepper, state.copy(), scale)
     move_cap = settings.max_move * scale
     for iteration in range(settings.max_steps + 1):
-        query = surface.query(stepper.fingertips(current).reshape(-1, 3), hint=hint)
-        residuals = residuals_from_surface(query, active.size, scale)
-        force_error, moment_error = residuals.force_error, residuals.moment_error
-        trace.record(iteration, active, (force_error, moment_error), residuals, current)
-        contacts = query.contact.reshape(active.size, count, 3)
-        done = (force_error <= settings.tol) & (moment_error <= settings.tol)
-        finishing = done | (iteration == settings.max_steps)
-        if np.any(finishing):
-            trace.converged[active[done]] = True
-            trace.statuses[active[done]] = "converged"
-            trace.finish(iteration, active[finishing], finishing, residuals, contacts)
-        keep = ~finishing
+        log.record(iteration, active, now)
+        done = (now.residuals.force_error <= tol) & (now.residuals.moment_error <= tol)
+        now, sliding, at_crease = _creases(sheets, log, active, now, iteration, rule, done, tol, scale)
+        done |= at_crease
+        last = iteration == settings.max_steps
+        if np.any(done):
+            log.finish(active, done, iteration, now, ["converged"] * int(done.sum()))
+        if last:
+            _stop(log, stepper, active, ~done, iteration, now, "budget")
+        keep = ~done & (not last)
         if not np.any(keep):
             break
-        desired = settings.step * scale * law.displacement(residuals)
+        active, now = active[keep], now.take(keep)
+        raw = sliding.take(keep).displacement(law, now.residuals) if sliding is not None else law.displacement(
+            now.residuals)
+        desired = settings.step * scale * raw
         # Cap each contact's move: the law is built from local measurements only.
         lengths = norm(desired)
         desired *= np.minimum(1.0, move_cap / np.maximum(lengths, 1e-300))[..., None]
-        distance = query.distance.reshape(active.size, count)
-        advanced = stepper.advance(current, active, residuals, distance, desired)
+        rule.observe(active, np.max(np.minimum(lengths, move_cap), axis=1), now.residuals.points)
+        desired *= rule.scale[active][:, None, None]
+        trial_state = stepper.advance(now.state, active, now.residuals, now.distance, desired)
         # A stepper may stop a grasp it cannot move (e.g. no QP backend solved its step):
         # it ends here, where it is, with the stepper's status.
-        halted = stepper.halted(active) & keep
+        halted = stepper.halted(active)
         if np.any(halted):
-            trace.statuses[active[halted]] = [stepper.halt_status(int(index)) for index in active[halted]]
-            trace.finish(iteration, active[halted], halted, residuals, contacts)
-            keep &= ~halted
-            if not np.any(keep):
+            log.finish(active, halted, iteration, now, [stepper.halt_status(int(i)) for i in active[halted]])
+            active, now, trial_state = active[~halted], now.take(~halted), trial_state[~halted]
+            if not active.size:
                 break
-        active = active[keep]
-        current = advanced[keep]
-        hint = query.feature.reshape(-1, count)[keep].reshape(-1)
-    return [stepper.finish(index, trace.result(index, law, scale), surface) for index in range(state.shape[0])]
+        trial = Iterate.query(surface, stepper, trial_state, scale, hint=now.feature.reshape(-1))
+        accept = _decide(rule, stepper, active, now, trial)
+        log.accepted[active[accept]] += 1
+        if sheets is not None:
+            crossed = crossed_crease(now.residuals.points, trial.residuals.points, now.residuals.normals,
+                                     trial.residuals.normals, sheets.radius) & accept[:, None]
+            sheets.remember(active, crossed, iteration + 1)
+        now = trial if bool(np.all(accept)) else now.merge(accept, trial)
+        stalled = rule.stalled(active)
+        if not np.any(stalled):
+            continue
+        used = np.array([log.escapes(int(i)) for i in active])
+        escaping = stalled & can_escape & (used < settings.escapes)
+        if np.any(escaping):
+            now = _escape(surface, stepper, rule, log, active, now, escaping, iteration + 1, scale, settings.seed)
+        stopping = stalled & ~escaping
+        if np.any(stopping):
+            log.record(iteration + 1, active[stopping], now.take(stopping))
+            _stop(log, stepper, active, stopping, iteration + 1, now, "stalled")
+            active, now = active[~stopping], now.take(~stopping)
+            if not active.size:
+                break
+    return [stepper.finish(index, result, surface) for index, result in enumerate(log.results(law, scale, rule.name))]
+
+
+def _decide(rule: StepRule, stepper: Stepper, active: NDArray[np.int64], now: Iterate,
+            trial: Iterate) -> NDArray[np.bool_]:
+    """The rule's verdict on each trial, from (‖f‖, ‖m‖/L) and (hands) the deepest penetration."""
+    current = np.stack([now.residuals.force_error, now.residuals.moment_error], axis=1)
+    trial_pair = np.stack([trial.residuals.force_error, trial.residuals.moment_error], axis=1)
+    if stepper.projects:
+        return rule.decide(active, current, trial_pair)
+    depth = np.maximum(-now.distance, 0.0).max(axis=1)
+    trial_depth = np.maximum(-trial.distance, 0.0).max(axis=1)
+    return rule.decide(active, current, trial_pair, depth, trial_depth)
+
+
+def _creases(sheets: SheetMemory | None, log: RunLog, active: NDArray[np.int64], now: Iterate, iteration: int,
+             rule: StepRule, done: NDArray[np.bool_], tol: float,
+             scale: float) -> tuple[Iterate, Sliding | None, NDArray[np.bool_]]:
+    """(the iterate, the sliding motion of held contacts or None, which grasps are in crease equilibrium)."""
+    at_crease = np.zeros(active.shape[0], dtype=bool)
+    if sheets is None:
+        return now, None, at_crease
+    held = {key: cone for key, cone in sheets.held(active, now, iteration, rule.since_mark).items()
+            if not done[key[0]]}
+    if not held:
+        return now, None, at_crease
+    now, at_crease, sliding, creased = sheets.equilibrium(now, held, tol, scale, log.touching(now))
+    if np.any(at_crease):
+        # The generalized residuals are this iterate's: what its history ends with, and its best.
+        log.record(iteration, active[at_crease], now.take(at_crease))
+        for row, contacts in creased.items():
+            log.crease_contacts[int(active[row])] = contacts
+    return now, sliding, at_crease
+
+
+def _stop(log: RunLog, stepper: Stepper, active: NDArray[np.int64], rows: NDArray[np.bool_], iteration: int,
+          now: Iterate, reason: str) -> None:
+    """End grasps ``rows`` that stalled or spent the budget, with their honest status.
+
+    A hand with a limit other than the step bound binding on its last 6 steps is
+    ``held_by_limit`` (naming the limits); otherwise a stall is ``stalled`` and a budget end
+    :func:`~graspqp.refinement.outcomes.classify_budget_end`'s verdict.
+    """
+    if not np.any(rows):
+        return
+    statuses = []
+    for index in active[rows].tolist():
+        recent = stepper.binding(index)[-6:]
+        labels = tuple(sorted({label for step in recent for label in step if not label.startswith("step")}))
+        if labels:
+            log.held_by[index] = labels
+            statuses.append("held_by_limit")
+        elif reason == "stalled":
+            statuses.append("stalled")
+        else:
+            statuses.append(log.budget_status(index, iteration))
+    log.finish(active, rows, iteration, now, statuses)
+
+
+def _escape(surface: Surface, stepper: Stepper, rule: StepRule, log: RunLog, active: NDArray[np.int64],
+            now: Iterate, rows: NDArray[np.bool_], iteration: int, scale: float, seed: int) -> Iterate:
+    """Move the stalled free-contact grasps ``rows`` by their next escape and re-query them."""
+    moved = now.state.copy()
+    for row in np.flatnonzero(rows).tolist():
+        index = int(active[row])
+        attempt = log.escapes(index)
+        rng = np.random.default_rng(seed + index + 7919 * attempt)
+        points = escape_contacts(surface, now.residuals.points[row], now.residuals.normals[row],
+                                 now.residuals.tangents[row], attempt, scale, rng)
+        moved[row] = points.reshape(-1)
+        log.escape_steps[index].append(iteration)
+        rule.restart(index)
+    return now.merge(rows, Iterate.query(surface, stepper, moved, scale))

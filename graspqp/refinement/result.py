@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..optim import QPProblem
+from .outcomes import Grasp, Outcome
 
 __all__ = ["RefineResult", "StepRecords"]
 
@@ -101,24 +102,37 @@ class StepRecords:
 class RefineResult:
     """The outcome of refining one grasp.
 
+    ``points``, ``contacts``, ``normals``, ``force``, ``moment`` and ``history`` describe the
+    *last* iterate (as ``final``); ``closure`` and ``quality`` are the verdict on the *best
+    feasible* grasp visited (``best``: lowest Φ = max(‖f‖, ‖m‖/L) with every fingertip within
+    the contact tolerance), the grasp one would execute. For a converged trial the two are the
+    same iterate. No feasible grasp visited: ``best`` is None and so are ``closure`` and
+    ``quality`` ("not in contact", never a force-closure verdict).
+
     Attributes:
-        converged: ‖f‖ ≤ tol and ‖m‖/L ≤ tol were reached within ``max_steps`` (with a
-            hand, also the fingertips touching the surface).
-        status: "converged", "max_steps", or a stepper's own ("solver_failed", "off_surface").
+        converged: ``status == "converged"``.
+        status: one of :data:`~graspqp.refinement.outcomes.STATUSES` ("converged", "stalled",
+            "held_by_limit", "oscillating", "diverging", "max_steps", "solver_failed",
+            "off_surface"; see :mod:`graspqp.refinement.outcomes`).
         points: (k, 3) final fingertip centres (on the surface the centres move on).
         contacts: (k, 3) final physical contact points on the object.
         normals: (k, 3) final outward normals.
-        steps: iterations taken (the number of moves made).
+        steps: iterations taken (accepted and rejected trials, one per escape move).
         history: (steps + 1, 2) per iteration (‖f‖, ‖m‖/L), row 0 the initial grasp.
         trajectory: (steps + 1, k, 3) fingertip centres at every iteration.
         law: the law's repr.
         length_scale: L used for the moment error, metres.
         force: (3,) final f; moment: (3,) final m (metres).
         configuration: (steps + 1, n) the stepper's configuration (hand joints) per iteration.
-        closure, quality: the final grasp's :class:`~graspqp.closure.ForceClosureResult` and
-            :class:`~graspqp.closure.QualityResult` (None when evaluated with ``closure=None``).
+        closure, quality: ``best``'s :class:`~graspqp.closure.ForceClosureResult` and
+            :class:`~graspqp.closure.QualityResult` (None with ``closure=None`` or no ``best``).
         step_records: :class:`StepRecords` when every step was a QP (a hand, limits or a
             solver given); None for free-floating contacts.
+        final: the last iterate as a :class:`~graspqp.refinement.outcomes.Grasp` (its own
+            closure verdict only when it is in contact).
+        best: the best feasible grasp visited, with its ``step`` (None if none was feasible).
+        outcome: :class:`~graspqp.refinement.outcomes.Outcome`: step rule, accepted steps,
+            escapes, the limits a ``held_by_limit`` trial was held by, crease contacts.
     """
 
     converged: bool
@@ -137,6 +151,14 @@ class RefineResult:
     closure: Any = None
     quality: Any = None
     step_records: StepRecords | None = None
+    final: Grasp | None = None
+    best: Grasp | None = None
+    outcome: Outcome = field(default_factory=Outcome)
+
+    @property
+    def in_contact(self) -> bool:
+        """Every fingertip of the last iterate within the contact tolerance of the surface."""
+        return True if self.final is None else self.final.in_contact
 
     @property
     def force_error(self) -> float:

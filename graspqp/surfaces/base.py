@@ -132,6 +132,17 @@ class Surface(ABC):
     def _query(self, points: NDArray[np.float64], hint: NDArray[np.int64] | None) -> SurfacePoint:
         """Answer :meth:`query` for validated (N, 3) points."""
 
+    def touching(self, point: ArrayLike, tolerance: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """What a fingertip centred at ``point`` touches: ((m, 3) contact points, (m, 3) normals).
+
+        Every part of the object within ρ + ``tolerance`` of the centre, one row per distinct
+        normal (x − p)/‖x − p‖. A smooth surface touches at one point: the default returns the
+        query's contact and normal. Offset surfaces of meshes override it (a fingertip in a
+        groove of the offset surface touches two faces, in a pocket more).
+        """
+        query = self.query(np.asarray(point, dtype=np.float64).reshape(1, 3))
+        return query.contact.copy(), query.normal.copy()
+
     def signed_distance(self, points: ArrayLike) -> NDArray[np.float64]:
         """(N,) signed distance from this surface: > 0 outside, < 0 inside."""
         return self.query(points).distance

@@ -352,6 +352,13 @@ class OffsetSurface(Surface):
 
     # ------------------------------------------------------------------ geometry
 
+    def touching(self, point: Any, tolerance: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Every mesh triangle within ρ + ``tolerance`` of ``point`` (:func:`~graspqp.surfaces.creases.offset_touching`)."""
+        from .creases import offset_touching
+
+        found = offset_touching(self, point, tolerance)
+        return super().touching(point, tolerance) if found is None else found
+
     @property
     def centroid(self) -> NDArray[np.float64]:
         """Volume centroid for a closed mesh; area centroid of the triangles otherwise."""

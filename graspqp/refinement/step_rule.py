@@ -1,0 +1,213 @@
+"""How far to go along the law's direction: the trust factor τ of each grasp.
+
+The control laws (:mod:`graspqp.laws`) give a *direction* u̇ built from local measurements;
+the refinement loop (:mod:`graspqp.refinement.loop`) turns it into the trial displacement
+
+    Δx* = τ · h · L · u̇        (each contact capped at max_move · L before τ is applied)
+
+and asks the rule whether to accept the queried trial. :class:`FixedStep` keeps τ = 1 and
+accepts everything (the paper's rule, graspqp's default before issue 9; ``step_rule="fixed"``).
+:class:`ProgressTrust` (``step_rule="trust"``, the default) is the rule below.
+
+Why not backtracking on a merit function: on the ellipsoid of Experiment 1 the laws'
+V = ½‖f‖² + ½‖m/L‖² rises in 32 / 82 / 175 of ~21,000 steps (exact / approximate /
+switching, up to +57 % in one step), and a Pareto filter on (‖f‖, ‖m‖/L) stalls almost every
+scan trial within 40 steps (the laws' direction often climbs both on a non-convex scan). The
+laws need their climbs; what chatters on scans is the fixed step's amplitude, so τ is cut
+only when the grasp stops making progress.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validate import as_positive
+from ..errors import InvalidInputError, UnknownNameError
+
+__all__ = ["STEP_RULES", "FixedStep", "ProgressTrust", "StepRule", "get_step_rule"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class StepRule:
+    """Base of the step rules: per grasp a trust factor τ (``scale``) and the decision on each trial.
+
+    ``start(batch, tol)`` must be called before a run. ``creases`` says whether the loop
+    treats creases of the offset surface (:mod:`graspqp.refinement.crease_contacts`).
+    """
+
+    name: str = field(default="", init=False)
+    creases: bool = field(default=False, init=False)
+
+    def start(self, batch: int, tol: float) -> None:
+        """Reset the per-grasp state for a run of ``batch`` grasps with tolerance ``tol``."""
+        self.scale = np.ones(batch)
+        self.since_mark = np.zeros(batch, dtype=np.int64)
+
+    def observe(self, indices: NDArray[np.int64], lengths: Array, points: Array) -> None:
+        """Tell the rule the (b,) largest desired contact move and the (b, k, 3) current contacts."""
+
+    def decide(self, indices: NDArray[np.int64], current: Array, trial: Array,
+               penetration: Array | None = None, trial_penetration: Array | None = None) -> NDArray[np.bool_]:
+        """(b,) which trials to accept; updates τ of those grasps.
+
+        Args:
+            indices: (b,) the grasps' positions in the batch.
+            current, trial: (b, 2) (‖f‖, ‖m‖/L) at the current iterate and at the trial.
+            penetration, trial_penetration: (b,) depth of the deepest fingertip inside the
+                object (m, ≥ 0), now and at the trial (None for free contacts).
+        """
+        return np.ones(indices.shape[0], dtype=bool)
+
+    def stalled(self, indices: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """(b,) grasps from which no step along the law is worth taking (none by default)."""
+        return np.zeros(indices.shape[0], dtype=bool)
+
+    def restart(self, index: int) -> None:
+        """Start grasp ``index`` afresh (after an escape moved it)."""
+        self.scale[index] = 1.0
+
+
+@dataclass
+class FixedStep(StepRule):
+    """τ = 1 always and every trial accepted: the paper's fixed step (``step_rule="fixed"``)."""
+
+    def __post_init__(self) -> None:
+        self.name = "fixed"
+
+
+@dataclass
+class ProgressTrust(StepRule):
+    """Accept every trial (hands: unless it sinks a fingertip); shrink τ when progress stops.
+
+    Progress is measured on Φ = max(‖f‖, ‖m‖/L), floored at ``floor`` · tol. A *mark* is set at
+    the start and moved to Φ whenever Φ < (1 − ``improvement``) · mark. After ``window``
+    iterations without a new mark, τ_progress ← ``shrink`` · τ_progress, so a grasp chattering
+    across a crease of the offset surface (amplitude ∝ τ) is damped geometrically;
+    τ_progress < ``min_scale`` (two shrinks: 200 iterations without Φ halving) is *stalled*.
+    A law displacement ≤ ``stationary`` (m) while not converged — a stationary point of the
+    law, e.g. both contacts on one face: f = 2n̂, Ĵ_fᵀf = 0, m = 0 — stalls at once, and so
+    does a grasp that has gone ``oscillation_window`` iterations without a new mark while some
+    contact travelled more than ``oscillation_ratio`` × its net displacement over them.
+
+    Feasibility (hands): a trial leaving a fingertip deeper than ``max_penetration`` inside
+    the object, and deeper than it was, is rejected; τ_feasible halves and doubles back (≤ 1)
+    with every accepted trial. τ = τ_progress · τ_feasible; only τ_progress counts for stalling.
+
+    With the defaults no Experiment 1 run loses a mark before converging (Φ halves at least
+    every 80 iterations on the ellipsoid, checked in the tests), so τ ≡ 1 there and the
+    analytic runs are bit-identical to :class:`FixedStep`.
+    """
+
+    window: int = 100
+    oscillation_window: int = 80
+    oscillation_ratio: float = 10.0
+    improvement: float = 0.5
+    shrink: float = 0.5
+    floor: float = 0.1
+    min_scale: float = 0.3
+    stationary: float = 1e-12
+    max_penetration: float = 5e-4
+
+    def __post_init__(self) -> None:
+        self.name = "trust"
+        self.creases = True
+        for name in ("window", "oscillation_window"):
+            value = getattr(self, name)
+            if int(value) != value or value < 1:
+                raise InvalidInputError(f"{name} must be a positive integer, got {value!r}", name)
+        for name in ("improvement", "shrink"):
+            if not 0.0 < getattr(self, name) < 1.0:
+                raise InvalidInputError(f"{name} must be in (0, 1), got {getattr(self, name)!r}", name)
+        as_positive(self.floor, "floor", allow_zero=True)
+        as_positive(self.max_penetration, "max_penetration")
+
+    @classmethod
+    def for_hand(cls, max_steps: int) -> "ProgressTrust":
+        """The rule for a hand: feasibility backtracking only, never stalled for lack of progress.
+
+        A hand cannot escape, so stalling it early only loses trials a limit holds for a while
+        (measured on the research branch: 1–3 of the 58 towel-roll trials).
+        """
+        return cls(window=max_steps + 1, oscillation_window=max_steps + 1)
+
+    def start(self, batch: int, tol: float) -> None:
+        super().start(batch, tol)
+        self.mark = np.full(batch, np.inf)
+        self.since = np.zeros(batch, dtype=np.int64)
+        self.still = np.zeros(batch, dtype=bool)
+        self.progress = np.ones(batch)
+        self.feasible = np.ones(batch)
+        self.shaking = np.zeros(batch, dtype=bool)
+        self.stale = np.zeros(batch, dtype=np.int64)
+        self.track: Array | None = None
+        self.phi_floor = self.floor * tol
+
+    def observe(self, indices: NDArray[np.int64], lengths: Array, points: Array) -> None:
+        self.still[indices] = lengths <= self.stationary
+        span = self.oscillation_window + 1
+        if self.track is None:
+            self.track = np.full((self.scale.shape[0], span) + points.shape[1:], np.nan)
+        self.track[indices, self.stale[indices] % span] = points
+        self.stale[indices] += 1
+        self.shaking[indices] = False
+        rows = indices[(self.stale[indices] >= span) & (self.since_mark[indices] >= self.oscillation_window)]
+        if not rows.size:
+            return
+        order = (np.arange(span)[None, :] + (self.stale[rows] % span)[:, None]) % span
+        ring = self.track[rows[:, None], order]  # (r, span, k, 3), oldest first
+        path = np.linalg.norm(np.diff(ring, axis=1), axis=-1).sum(axis=1)
+        net = np.linalg.norm(ring[:, -1] - ring[:, 0], axis=-1)
+        self.shaking[rows] = np.max(path / np.maximum(net, 1e-15), axis=1) > self.oscillation_ratio
+
+    def decide(self, indices, current, trial, penetration=None, trial_penetration=None):
+        accept = np.ones(indices.shape[0], dtype=bool)
+        if trial_penetration is not None and penetration is not None:
+            accept = (trial_penetration <= self.max_penetration) | (trial_penetration <= penetration)
+            # Backtrack on a sinking trial (its own factor, restored as trials pass again).
+            self.feasible[indices] = np.where(accept, np.minimum(1.0, 2.0 * self.feasible[indices]),
+                                              self.shrink * self.feasible[indices])
+        phi = np.maximum(np.where(accept, np.max(trial, axis=1), np.max(current, axis=1)), self.phi_floor)
+        improved = phi < (1.0 - self.improvement) * self.mark[indices]
+        self.mark[indices] = np.where(improved, phi, self.mark[indices])
+        self.since[indices] = np.where(improved, 0, self.since[indices] + 1)
+        self.since_mark[indices] = np.where(improved, 0, self.since_mark[indices] + 1)
+        tired = self.since[indices] >= self.window
+        self.progress[indices] = np.where(tired, self.shrink * self.progress[indices], self.progress[indices])
+        self.since[indices] = np.where(tired, 0, self.since[indices])
+        self.scale[indices] = self.progress[indices] * self.feasible[indices]
+        return accept
+
+    def stalled(self, indices):
+        return (self.progress[indices] < self.min_scale) | self.still[indices] | self.shaking[indices]
+
+    def restart(self, index: int) -> None:
+        super().restart(index)
+        self.progress[index] = self.feasible[index] = 1.0
+        self.mark[index] = np.inf
+        self.since[index] = self.since_mark[index] = self.stale[index] = 0
+        self.still[index] = self.shaking[index] = False
+
+
+STEP_RULES = {"fixed": FixedStep, "trust": ProgressTrust}
+
+
+def get_step_rule(rule: StepRule | str, *, hand: bool = False, max_steps: int = 0) -> StepRule:
+    """A fresh rule from a name ("fixed", "trust"; for a hand "trust" is
+    :meth:`ProgressTrust.for_hand`) or the instance itself.
+
+    Raises:
+        UnknownNameError: another name.
+    """
+    if isinstance(rule, StepRule):
+        return rule
+    key = str(rule).lower()
+    if key not in STEP_RULES:
+        raise UnknownNameError("step rule", str(rule), STEP_RULES)
+    if key == "trust" and hand:
+        return ProgressTrust.for_hand(max_steps)
+    return STEP_RULES[key]()
