@@ -187,6 +187,10 @@ class Stepper(ABC):
         """Per step taken so far, the labels of the limits binding for grasp ``index`` (none by default)."""
         return ()
 
+    def relaxing(self, indices: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """(b,) whose last step relaxed a violated limit row (its motion restores a limit; none by default)."""
+        return np.zeros(indices.shape[0], dtype=bool)
+
     def finish(self, index: int, result: RefineResult, surface: Surface) -> RefineResult:
         """Complete grasp ``index``'s result with the stepper's own records and checks (none by default)."""
         return result
@@ -254,7 +258,7 @@ def run_refinement(
         if np.any(done):
             log.finish(active, done, iteration, now, ["converged"] * int(done.sum()))
         if last:
-            _stop(log, stepper, active, ~done, iteration, now, "budget")
+            _stop(log, stepper, active, ~done, iteration, now, "budget" if rule.classifies else "max_steps")
         keep = ~done & (not last)
         if not np.any(keep):
             break
@@ -309,7 +313,9 @@ def _decide(rule: StepRule, stepper: Stepper, active: NDArray[np.int64], now: It
     if stepper.projects:
         return rule.decide(active, current, trial_pair)
     depth = np.maximum(-now.distance, 0.0).max(axis=1)
-    trial_depth = np.maximum(-trial.distance, 0.0).max(axis=1)
+    # A step that restores a violated limit moves the hand whatever Δx* is: it is not judged
+    # by how deep it leaves a fingertip (shrinking τ would not change it).
+    trial_depth = np.where(stepper.relaxing(active), 0.0, np.maximum(-trial.distance, 0.0).max(axis=1))
     return rule.decide(active, current, trial_pair, depth, trial_depth)
 
 
@@ -339,9 +345,13 @@ def _stop(log: RunLog, stepper: Stepper, active: NDArray[np.int64], rows: NDArra
 
     A hand with a limit other than the step bound binding on its last 6 steps is
     ``held_by_limit`` (naming the limits); otherwise a stall is ``stalled`` and a budget end
-    :func:`~graspqp.refinement.outcomes.classify_budget_end`'s verdict.
+    :func:`~graspqp.refinement.outcomes.classify_budget_end`'s verdict. ``reason`` "max_steps"
+    (the fixed rule) reports every budget end as "max_steps".
     """
     if not np.any(rows):
+        return
+    if reason == "max_steps":
+        log.finish(active, rows, iteration, now, ["max_steps"] * int(rows.sum()))
         return
     statuses = []
     for index in active[rows].tolist():

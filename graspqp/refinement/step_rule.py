@@ -37,11 +37,14 @@ class StepRule:
     """Base of the step rules: per grasp a trust factor τ (``scale``) and the decision on each trial.
 
     ``start(batch, tol)`` must be called before a run. ``creases`` says whether the loop
-    treats creases of the offset surface (:mod:`graspqp.refinement.crease_contacts`).
+    treats creases of the offset surface (:mod:`graspqp.refinement.crease_contacts`);
+    ``classifies`` whether a budget end is classified (oscillating, diverging, held_by_limit)
+    rather than reported "max_steps" as before issue 9.
     """
 
     name: str = field(default="", init=False)
     creases: bool = field(default=False, init=False)
+    classifies: bool = field(default=False, init=False)
 
     def start(self, batch: int, tol: float) -> None:
         """Reset the per-grasp state for a run of ``batch`` grasps with tolerance ``tol``."""
@@ -74,7 +77,11 @@ class StepRule:
 
 @dataclass
 class FixedStep(StepRule):
-    """τ = 1 always and every trial accepted: the paper's fixed step (``step_rule="fixed"``)."""
+    """τ = 1 always and every trial accepted: the paper's fixed step (``step_rule="fixed"``).
+
+    Exactly graspqp's loop before issue 9: no crease treatment, no escapes, and a spent budget
+    is reported "max_steps" (statuses converged, max_steps, solver_failed, off_surface only).
+    """
 
     def __post_init__(self) -> None:
         self.name = "fixed"
@@ -115,7 +122,7 @@ class ProgressTrust(StepRule):
 
     def __post_init__(self) -> None:
         self.name = "trust"
-        self.creases = True
+        self.creases = self.classifies = True
         for name in ("window", "oscillation_window"):
             value = getattr(self, name)
             if int(value) != value or value < 1:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import graspqp as gq
 from graspqp.hands import FreeContacts, TwoFingerGripper
@@ -59,23 +60,33 @@ def test_collision_limit_is_what_keeps_the_palm_clear(roll):
     assert worst(limited) > 0
 
 
-def test_aperture_smaller_than_the_object():
-    """The fingertips cannot span the sphere: the aperture holds, the grasp reports it and stops converging."""
+@pytest.mark.parametrize("rule", ["fixed", "trust"])
+def test_aperture_smaller_than_the_object(rule):
+    """The fingertips cannot span the sphere: the aperture holds, the grasp reports it and stops converging.
+
+    The fixed rule (the behaviour before issue 9) reports the budget end as "max_steps"; the
+    trust rule (the default) says which limit held it."""
     sphere = gq.Sphere(0.05)
     hand = FreeContacts(2, aperture_range=(0.0, 0.06))
     start = sphere.project(np.array([[0.04, 0.03, 0.0], [0.04, 0.0, 0.03]]))  # 4.2 cm apart
     assert np.linalg.norm(start[0] - start[1]) < 0.06
     result = gq.refine(sphere, start.ravel(), "exact", hand=hand, limits=default_limits(hand, sphere), max_steps=300,
-                       closure=None)
-    assert not result.converged and result.status in ("max_steps", "off_surface")
+                       closure=None, step_rule=rule)
+    if rule == "fixed":
+        assert not result.converged and result.status in ("max_steps", "off_surface")
+    else:
+        assert result.status == "held_by_limit" and "aperture:max" in result.outcome.held_by
     apertures = [hand.aperture(c) for c in result.configuration]
     assert max(apertures) <= 0.06 + 1e-9
     assert "aperture:max" in result.step_records.binding[-1]
     assert result.step_records.max_slack == 0.0
 
 
-def test_palm_pushed_into_the_table(roll):
-    """A palm that starts below the table: no solver exception; slack reported; it rises step by step."""
+@pytest.mark.parametrize("rule", ["fixed", "trust"])
+def test_palm_pushed_into_the_table(roll, rule):
+    """A palm that starts below the table: no solver exception; slack reported; it rises step by step.
+
+    Under the trust rule (the default) a budget end with the table binding says so."""
     gripper = TwoFingerGripper()
     radius = roll.radius + roll.fingertip_radius
     # Grasp low from below: the palm is under the table top.
@@ -85,8 +96,14 @@ def test_palm_pushed_into_the_table(roll):
     limit = CollisionLimit([table])
     assert limit.clearances(gripper, q)["palm/table"] < -0.1
     result = gq.refine(roll, q, "approximate", hand=gripper,
-                       limits=[JointLimit(), StepLimit(length=0.01, angle=0.1), limit], max_steps=60, closure=None)
-    assert result.status in ("converged", "max_steps", "off_surface")
+                       limits=[JointLimit(), StepLimit(length=0.01, angle=0.1), limit], max_steps=60, closure=None,
+                       step_rule=rule)
+    if rule == "fixed":
+        assert result.status in ("converged", "max_steps", "off_surface")
+    else:
+        assert result.status in ("converged", "held_by_limit", "max_steps", "off_surface")
+        if result.status == "held_by_limit":
+            assert any(label.startswith("collision:palm/table") for label in result.outcome.held_by)
     records = result.step_records
     assert records.stepper_status == "running"
     assert records.slack_steps > 0
