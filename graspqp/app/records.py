@@ -51,21 +51,41 @@ def grasp_record(
     points: np.ndarray, contacts: np.ndarray, normals: np.ndarray, force_error: float, moment_error: float,
     closure: Any, quality: Any,
 ) -> dict[str, Any]:
-    """One grasp: fingertip centres, contacts, normals, residuals, closure verdict and ε."""
+    """One grasp: fingertip centres, contacts, normals, residuals, closure verdict and ε
+    (null verdicts for a grasp not in contact)."""
     return {
         "points": points,
         "contacts": contacts,
         "normals": normals,
         "force_error": float(force_error),
         "moment_error": float(moment_error),
-        "closure": {
+        "closure": None if closure is None else {
             "is_force_closure": bool(closure.is_force_closure),
             "margin": float(closure.margin),
             "rank": int(closure.rank),
             "status": closure.status,
             "solver": closure.solver,
         },
-        "quality": {"epsilon": float(quality.epsilon), "status": quality.status},
+        "quality": None if quality is None else {"epsilon": float(quality.epsilon), "status": quality.status},
+    }
+
+
+def best_record(best: Any) -> dict[str, Any] | None:
+    """The best feasible grasp of a trial, with its step (None when none was feasible)."""
+    if best is None:
+        return None
+    return {"step": int(best.step), **grasp_record(best.points, best.contacts, best.normals, best.force_error,
+                                                   best.moment_error, best.closure, best.quality)}
+
+
+def outcome_record(result: Any) -> dict[str, Any]:
+    """How a trial ran under its step rule (:class:`graspqp.refinement.outcomes.Outcome`)."""
+    outcome = result.outcome
+    return {
+        "step_rule": outcome.step_rule, "accepted_steps": int(outcome.accepted_steps),
+        "escapes": int(outcome.escapes), "escape_steps": list(outcome.escape_steps),
+        "held_by": list(outcome.held_by), "crease_contacts": list(outcome.crease_contacts),
+        "in_contact": bool(result.in_contact), "contact_tolerance": float(outcome.contact_tolerance),
     }
 
 
@@ -137,7 +157,9 @@ def trial_record(index: int, result: Any, initial: tuple[Any, Any], start_query:
             *initial,
         ),
         "final": grasp_record(result.points, result.contacts, result.normals, result.force_error, result.moment_error,
-                              result.closure, result.quality),
+                              *_final_verdict(result)),
+        "best": best_record(result.best),
+        "outcome": outcome_record(result),
         "history": {"force_error": result.history[:, 0], "moment_error": result.history[:, 1]},
         "limits": limits_record(result.step_records),
         "solver": solver_record(result.step_records),
@@ -145,15 +167,25 @@ def trial_record(index: int, result: Any, initial: tuple[Any, Any], start_query:
     }
 
 
+def _final_verdict(result: Any) -> tuple[Any, Any]:
+    """The last iterate's (closure, quality): its own verdict, None when it is not in contact."""
+    final = getattr(result, "final", None)
+    return (result.closure, result.quality) if final is None else (final.closure, final.quality)
+
+
+def _closed(grasp: dict[str, Any]) -> bool:
+    return grasp["closure"] is not None and grasp["closure"]["is_force_closure"]
+
+
 def summary_record(records: list[dict[str, Any]], wall_time: float) -> dict[str, Any]:
     """Totals over the trial records: converged, force closure, medians, the best trial."""
-    epsilons = [record["final"]["quality"]["epsilon"] for record in records]
-    closed = [record for record in records if record["final"]["closure"]["is_force_closure"]]
+    epsilons = [record["final"]["quality"]["epsilon"] for record in records if record["final"]["quality"] is not None]
+    closed = [record for record in records if _closed(record["final"])]
     best = max(closed, key=lambda record: record["final"]["quality"]["epsilon"]) if closed else None
     return {
         "trials": len(records),
         "converged": sum(record["converged"] for record in records),
-        "force_closure_initial": sum(record["initial"]["closure"]["is_force_closure"] for record in records),
+        "force_closure_initial": sum(_closed(record["initial"]) for record in records),
         "force_closure": len(closed),
         "median_steps": median([record["steps"] for record in records]),
         "median_epsilon": median(epsilons),

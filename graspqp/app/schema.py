@@ -27,7 +27,7 @@ from .schema_nodes import vector3_node as _vector3
 
 __all__ = ["SCHEMA_VERSION", "STABILITY", "SCHEMAS", "REFINE_SCHEMA", "CHECK_SCHEMA", "SOLVERS_SCHEMA", "BENCH_SCHEMA"]
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 """Incremented whenever a field is removed, renamed or changes meaning (never for additions)."""
 
 STABILITY = (
@@ -88,7 +88,8 @@ _CLOSURE_SETTINGS = {
 
 _CLOSURE = _object(
     "Force-closure verdict (graspqp.closure.force_closure) at the physical contacts, torques about the object "
-    "centroid over L.",
+    "centroid over L; null when the grasp is not in contact (a fingertip farther than the contact tolerance "
+    "from the surface): no verdict is computed at projections.",
     {
         "is_force_closure": _boolean("rank W = 6 and the LP margin t* > 0."),
         "margin": _number("LP margin t* (null when no equilibrium exists, i.e. t* = -inf).", nullable=True),
@@ -96,6 +97,7 @@ _CLOSURE = _object(
         "status": _string("force_closure, rank_deficient, margin_not_positive or lp_infeasible."),
         "solver": _string("LP backend whose answer passed graspqp's re-check (null when no LP was needed).", nullable=True),
     },
+    nullable=True,
 )
 
 _QUALITY = _object(
@@ -104,13 +106,27 @@ _QUALITY = _object(
         "epsilon": _number("Distance from the origin to the boundary of conv W (0 when not force closure); dimensionless.", minimum=0),
         "status": _string("ok, not_force_closure or degenerate_hull."),
     },
+    nullable=True,
 )
 
+#: The statuses of a trial (graspqp.refinement.outcomes), as the schema documents them.
+STATUS_DESCRIPTION = (
+    "How the run ended (schema 2): \"converged\" (equilibrium within tol, every fingertip on the surface); "
+    "\"stalled\" (no step along the law's direction is worth taking and the escapes are spent, e.g. both contacts "
+    "on one face); \"held_by_limit\" (a hand stalled or spent its budget with a limit binding: outcome.held_by "
+    "names it); \"oscillating\" / \"diverging\" (the budget ran out while the grasp went back and forth / its "
+    "residual rose); \"max_steps\" (the budget ran out while still making progress); \"solver_failed\" (no backend "
+    "solved a step; see details.message); \"off_surface\" (residuals vanish but a fingertip is off the surface)."
+)
+STATUSES = ["converged", "stalled", "held_by_limit", "oscillating", "diverging", "max_steps", "solver_failed",
+            "off_surface"]
 
-def _grasp(description: str) -> dict[str, Any]:
+
+def _grasp(description: str, nullable: bool = False, extra: dict[str, Any] | None = None) -> dict[str, Any]:
     return _object(
         description,
         {
+            **(extra or {}),
             "points": _points("Fingertip centres (on the offset surface), metres."),
             "contacts": _points("Physical contact points on the object, metres."),
             "normals": _points("Outward unit normals at the contacts."),
@@ -119,6 +135,7 @@ def _grasp(description: str) -> dict[str, Any]:
             "closure": _CLOSURE,
             "quality": _QUALITY,
         },
+        nullable=nullable,
     )
 
 
@@ -127,14 +144,32 @@ _TRIAL = _object(
     {
         "index": _integer("Trial number, from 0.", minimum=0),
         "converged": _boolean("‖f‖ <= tol and ‖m‖/L <= tol were reached within max_steps."),
-        "status": _string(
-            'How the run ended: "converged", "max_steps"; with a hand also "off_surface" (residuals vanish '
-            'but a limit keeps a fingertip off the surface) or "solver_failed" (no backend solved a step; '
-            "the run stopped there, see details.message)."
-        ),
-        "steps": _integer("Iterations taken.", minimum=0),
+        "status": _string(STATUS_DESCRIPTION, enum=STATUSES),
+        "steps": _integer("Iterations taken (accepted and rejected trial steps).", minimum=0),
         "initial": _grasp("The grasp at the random start."),
-        "final": _grasp("The grasp at the end of the run."),
+        "final": _grasp("The grasp at the end of the run (the last iterate); closure and quality null when it is "
+                        "not in contact."),
+        "best": _grasp(
+            "The best feasible grasp visited: lowest max(‖f‖, ‖m‖/L) with every fingertip within "
+            "outcome.contact_tolerance of the surface (null when none was); closure judged here.",
+            nullable=True, extra={"step": _integer("Iteration at which it was visited.", minimum=0)}),
+        "outcome": _object(
+            "How the run went under its step rule.",
+            {
+                "step_rule": _string("trust (default) or fixed (the paper's fixed step).", enum=["trust", "fixed"]),
+                "accepted_steps": _integer("Trial steps accepted (moves made).", minimum=0),
+                "escapes": _integer("Escapes used (a stalled free-contact grasp moved by the documented perturbation).",
+                                    minimum=0),
+                "escape_steps": _array("Iterations at which an escape moved the grasp.",
+                                       {"type": "integer", "description": "iteration"}),
+                "held_by": _array("With status held_by_limit: the binding limit rows.",
+                                  {"type": "string", "description": "row label"}),
+                "crease_contacts": _array("Contacts held in a crease or pocket of the offset surface at convergence.",
+                                          {"type": "integer", "description": "contact index"}),
+                "in_contact": _boolean("Every final fingertip within the contact tolerance of the surface."),
+                "contact_tolerance": _number("Metres.", minimum=0),
+            },
+        ),
         "history": _object(
             "Residuals per iteration, entry 0 the start (length steps + 1).",
             {
@@ -188,7 +223,7 @@ _SUMMARY = _object(
         "trials": _integer("Number of trials.", minimum=0),
         "converged": _integer("Trials that converged.", minimum=0),
         "force_closure_initial": _integer("Trials whose random start was already force closure.", minimum=0),
-        "force_closure": _integer("Trials whose final grasp is force closure.", minimum=0),
+        "force_closure": _integer("Trials whose final grasp is in contact and force closure.", minimum=0),
         "median_steps": _number("Median steps over all trials (null with no trials).", nullable=True),
         "median_epsilon": _number("Median final epsilon over all trials (null with no trials).", nullable=True),
         "best_trial": _integer("Trial with the largest final epsilon (null when no final grasp is force closure).", nullable=True),

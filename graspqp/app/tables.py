@@ -62,10 +62,12 @@ def print_trial_table(records: list[dict[str, Any]], hand: Any, out: TextIO) -> 
     print(header, file=out)
     for record in records:
         final = record["final"]
-        closure = "yes" if final["closure"]["is_force_closure"] else "no"
+        # A last iterate not in contact has no verdict ("n/c"), never a force-closure one.
+        closure = "n/c" if final["closure"] is None else ("yes" if final["closure"]["is_force_closure"] else "no")
+        epsilon = "-" if final["quality"] is None else format_epsilon(final["quality"]["epsilon"])
         line = (
             f"{record['index']:>5}  {'yes' if record['converged'] else 'no':<9} {record['steps']:>6} "
-            f"{final['force_error']:9.2e} {final['moment_error']:9.2e}  {closure:<7} {format_epsilon(final['quality']['epsilon']):>8}"
+            f"{final['force_error']:9.2e} {final['moment_error']:9.2e}  {closure:<7} {epsilon:>8}"
         )
         if limits:
             binding = (record["limits"] or {}).get("binding") or []
