@@ -1,0 +1,113 @@
+"""Step rules (graspqp.refinement.step_rule) and the loop under them on analytic and mesh surfaces."""
+
+import numpy as np
+import pytest
+import trimesh
+
+import graspqp as gq
+from graspqp.errors import InvalidInputError, UnknownNameError
+from graspqp.refinement.step_rule import FixedStep, ProgressTrust, get_step_rule
+
+
+def test_get_step_rule_names():
+    assert isinstance(get_step_rule("trust"), ProgressTrust)
+    assert isinstance(get_step_rule("fixed"), FixedStep)
+    hand_rule = get_step_rule("trust", hand=True, max_steps=50)
+    assert hand_rule.window == 51 and hand_rule.oscillation_window == 51
+    with pytest.raises(UnknownNameError):
+        get_step_rule("nope")
+    with pytest.raises(InvalidInputError):
+        ProgressTrust(improvement=1.5)
+    with pytest.raises(UnknownNameError):
+        gq.refine_batch(gq.Sphere(1.0), [[1.0, 0, 0], [-1.0, 0, 0]], step_rule="filter")
+    with pytest.raises(InvalidInputError):
+        gq.refine_batch(gq.Sphere(1.0), [[1.0, 0, 0], [-1.0, 0, 0]], escapes=-1)
+
+
+def test_progress_trust_shrinks_without_progress_and_stalls():
+    rule = ProgressTrust(window=3, min_scale=0.3)
+    rule.start(1, 1e-4)
+    index = np.array([0])
+    pair = np.array([[0.5, 0.5]])
+    scales = []
+    for _ in range(7):
+        rule.decide(index, pair, pair)
+        scales.append(float(rule.scale[0]))
+    # The first call sets the mark; three more without a halving of Φ shrink τ.
+    assert scales[2] == 1.0 and scales[3] == 0.5 and scales[6] == 0.25
+    assert rule.stalled(index)[0]
+    rule.restart(0)
+    assert rule.scale[0] == 1.0 and not rule.stalled(index)[0]
+
+
+def test_progress_trust_rejects_sinking_trials_and_recovers():
+    rule = ProgressTrust()
+    rule.start(1, 1e-4)
+    index, pair = np.array([0]), np.array([[0.5, 0.5]])
+    assert not rule.decide(index, pair, pair, np.array([0.0]), np.array([1e-3]))[0]
+    assert rule.scale[0] == 0.5
+    assert rule.decide(index, pair, pair, np.array([0.0]), np.array([1e-4]))[0]
+    assert rule.scale[0] == 1.0
+
+
+@pytest.mark.parametrize("law", ["exact", "approximate", "switching"])
+def test_trust_rule_leaves_experiment1_runs_unchanged(law):
+    """On the ellipsoid Φ halves at least every 80 iterations: τ stays 1, the runs are bit-identical."""
+    surface = gq.Ellipsoid((1.0, 2.0, 3.0))
+    starts = surface.sample(20, rng=0).reshape(10, 2, 3)
+    plain = gq.refine_batch(surface, starts, law, closure=None, step_rule="fixed")
+    trusted = gq.refine_batch(surface, starts, law, closure=None)
+    for a, b in zip(plain, trusted):
+        assert b.status == "converged" and a.steps == b.steps
+        np.testing.assert_array_equal(a.history, b.history)
+        np.testing.assert_array_equal(a.points, b.points)
+        assert b.outcome.step_rule == "trust" and a.outcome.step_rule == "fixed"
+        assert b.outcome.accepted_steps == b.steps and b.outcome.escapes == 0
+        assert b.best is not None and b.best.step == b.steps
+
+
+def _box():
+    return gq.load_surface(trimesh.creation.box((0.1, 0.06, 0.04)), fingertip_radius=0.01)
+
+
+def test_two_contacts_on_one_facet_stall_then_escape():
+    """A recorded degenerate start: u̇ = 0 exactly (f = 2n̂). Fixed: 300 steps of nothing; trust: stalled at once, or escaped."""
+    surface = _box()
+    top = 0.02 + 0.01
+    start = np.array([[[0.01, 0.0, top], [-0.02, 0.01, top]]])
+    plain = gq.refine_batch(surface, start, "exact", closure=None, max_steps=300, step_rule="fixed")[0]
+    assert plain.status == "max_steps" and plain.force_error == pytest.approx(2.0)
+    stalled = gq.refine_batch(surface, start, "exact", closure=None, max_steps=300, escapes=0)[0]
+    assert stalled.status == "stalled" and stalled.steps <= 2
+    escaped = gq.refine_batch(surface, start, "exact", max_steps=600)[0]
+    assert escaped.outcome.escapes >= 1 and escaped.outcome.escape_steps[0] <= 2
+    assert escaped.status == "converged" and escaped.force_error <= 1e-4
+    assert escaped.closure.is_force_closure
+
+
+def test_best_grasp_is_the_lowest_merit_visited():
+    surface = gq.load_surface("mug", fingertip_radius=0.01)
+    starts = surface.sample(8, rng=3).reshape(4, 2, 3)
+    for result in gq.refine_batch(surface, starts, "approximate", max_steps=300):
+        merit = np.max(result.history, axis=1)
+        assert result.best.merit == pytest.approx(float(merit.min()), rel=1e-12)
+        assert merit[result.best.step] == pytest.approx(result.best.merit)
+        assert result.final.step == result.steps and result.final.merit == pytest.approx(float(merit[-1]))
+        # closure is the best grasp's verdict
+        assert result.closure is result.best.closure
+        if result.converged:
+            assert result.best.step == result.steps
+
+
+def test_best_merit_never_rises_and_every_end_is_a_known_status():
+    """On a scan the best grasp's merit (the running minimum of Φ) is monotone, free contacts
+    accept every trial, and each trial ends with one of the documented statuses."""
+    surface = gq.load_surface("mustard_bottle", fingertip_radius=0.01)
+    starts = surface.sample(8, rng=1).reshape(4, 2, 3)
+    for result in gq.refine_batch(surface, starts, "exact", closure=None, max_steps=400, escapes=0):
+        merit = np.max(result.history, axis=1)
+        best_so_far = np.minimum.accumulate(merit)
+        assert np.all(np.diff(best_so_far) <= 0.0)
+        assert result.best.merit == pytest.approx(float(best_so_far[-1]))
+        assert result.outcome.accepted_steps == result.steps
+        assert result.status in ("converged", "stalled", "max_steps", "oscillating", "diverging")
