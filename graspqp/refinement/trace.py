@@ -139,7 +139,9 @@ class RunLog:
 
     def budget_status(self, index: int, iteration: int) -> str:
         """What a grasp that spent its budget at ``iteration`` ended as (:func:`~graspqp.refinement.outcomes.classify_budget_end`)."""
-        return classify_budget_end(self.history[index, : iteration + 1], self.trajectory[index, : iteration + 1])
+        # Judge the current attempt only: an escape's jump is not a divergence.
+        begin = min(self.escape_steps[index][-1] if self.escape_steps[index] else 0, iteration)
+        return classify_budget_end(self.history[index, begin: iteration + 1], self.trajectory[index, begin: iteration + 1])
 
     def results(self, law: Law, length_scale: float, rule_name: str) -> list[RefineResult]:
         results = []

@@ -18,10 +18,14 @@ cylinder of radius ρ about a convex edge, a sphere about a vertex), so along a 
 length s the normal turns by at most s/ρ. A turn larger than ``1.5 s/ρ + 1e-6`` rad between
 consecutive iterates is a crease between them (:func:`crossed_crease`).
 
-The fixed step chatters across such creases (measured on the tuning scans: 7–13 % of the
+The fixed step chatters across such creases (measured on the tuning scans: 4–13 % of the
 last 200 steps of the non-converged runs cross one, against 0–5 % in converged runs): the law
 drives the contact into the groove from both sides, and no point of either sheet is an
-equilibrium. :func:`crease_equilibrium` evaluates the generalized residual instead.
+equilibrium. A fingertip may also touch three or more faces (a pocket): its force directions
+are then the cone of their normals. :func:`pocket_equilibrium` evaluates the generalized
+residuals over those cones (:func:`cone_direction`), :func:`crease_frames` gives the frame in
+which a contact held in a crease slides along it; what a fingertip touches comes from
+:meth:`graspqp.surfaces.Surface.touching` (:func:`offset_touching` on meshes).
 """
 
 from __future__ import annotations
@@ -37,8 +41,7 @@ from ..geometry.triangles import closest_on_triangle
 if TYPE_CHECKING:
     from .offset import OffsetSurface
 
-__all__ = ["arc_point_nearest", "cone_direction", "crease_equilibrium", "crease_frames", "crossed_crease",
-           "offset_touching", "pocket_equilibrium"]
+__all__ = ["cone_direction", "crease_frames", "crossed_crease", "offset_touching", "pocket_equilibrium"]
 
 Array = NDArray[np.float64]
 
@@ -52,51 +55,6 @@ def crossed_crease(before: Array, after: Array, normals_before: Array, normals_a
     cosine = np.clip(np.sum(normals_before * normals_after, axis=-1), -1.0, 1.0)
     moved = np.linalg.norm(after - before, axis=-1)
     return np.arccos(cosine) > 1.5 * moved / radius + 1e-6
-
-
-def arc_point_nearest(start: Array, end: Array, target: Array) -> Array:
-    """(…, 3) the point of the arc (C1) from ``start`` to ``end`` nearest the direction ``target``."""
-    a = start
-    cosine = np.clip(np.sum(start * end, axis=-1), -1.0, 1.0)
-    span = np.arccos(cosine)
-    orth = end - cosine[..., None] * a
-    length = np.linalg.norm(orth, axis=-1)
-    safe = length > 1e-12
-    b = np.where(safe[..., None], orth / np.where(safe, length, 1.0)[..., None], 0.0)
-    theta = np.arctan2(np.sum(target * b, axis=-1), np.sum(target * a, axis=-1))
-    theta = np.where(safe, np.clip(theta, 0.0, span), 0.0)
-    return np.cos(theta)[..., None] * a + np.sin(theta)[..., None] * b
-
-
-def crease_equilibrium(points: Array, normals: Array, others: Array, creased: NDArray[np.bool_], length_scale: float,
-                       rounds: int = 4) -> tuple[Array, Array, Array]:
-    """The generalized residuals of grasps whose fingertips may sit on creases.
-
-    Each creased contact's normal is chosen on its arc (C1) from ``normals`` to ``others``, in
-    ``rounds`` of block-coordinate descent on ‖f‖: contact i takes the arc point nearest
-    −Σ_{j≠i} n̂ⱼ (exact for two contacts with one crease); uncreased contacts keep their normal.
-
-    Args:
-        points: (B, k, 3) fingertip centres; normals: (B, k, 3) their current normals;
-        others: (B, k, 3) the other sheet's normal where ``creased`` (ignored elsewhere);
-        creased: (B, k) which contacts are at a crease.
-
-    Returns:
-        ((B,) ‖f‖, (B,) ‖m‖/L, (B, k, 3) the chosen normals).
-    """
-    chosen = normals.copy()
-    count = points.shape[1]
-    for _ in range(rounds):
-        for i in range(count):
-            rows = creased[:, i]
-            if not np.any(rows):
-                continue
-            rest = np.sum(chosen[rows], axis=1) - chosen[rows, i]
-            chosen[rows, i] = arc_point_nearest(normals[rows, i], others[rows, i], -rest)
-    positions = points - points.mean(axis=1, keepdims=True)
-    force = np.linalg.norm(chosen.sum(axis=1), axis=1)
-    moment = np.linalg.norm(np.cross(positions, chosen).sum(axis=1), axis=1) / length_scale
-    return force, moment, chosen
 
 
 def crease_frames(normals: Array, sheet_a: Array, sheet_b: Array) -> tuple[Array, Array, NDArray[np.bool_]]:
