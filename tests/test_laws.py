@@ -28,8 +28,13 @@ def _assert_lyapunov_non_increasing(surface: gq.Surface, law: str) -> None:
     first, last = [], []
     for result in results:
         lyapunov = 0.5 * result.history[:, 0] ** 2
-        # second-order effects of a finite step stay tiny relative to V
-        assert np.all(np.diff(lyapunov) <= 1e-6 * (lyapunov[:-1] + 1e-6)), np.diff(lyapunov).max()
+        # second-order effects of a finite step stay tiny relative to V; under the default step
+        # rule a stalled grasp escapes (a jump, not a step of the law): V is monotone within
+        # each attempt.
+        rises = np.diff(lyapunov) > 1e-6 * (lyapunov[:-1] + 1e-6)
+        jumps = np.array(result.outcome.escape_steps, dtype=int) - 1
+        rises[jumps[jumps >= 0]] = False
+        assert not np.any(rises), np.diff(lyapunov).max()
         first.append(lyapunov[0])
         last.append(lyapunov[-1])
     # Not vacuous: V really goes down (same-face starts on a box may stay put, Thm 1).
