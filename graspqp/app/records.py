@@ -53,21 +53,41 @@ def grasp_record(
     points: np.ndarray, contacts: np.ndarray, normals: np.ndarray, force_error: float, moment_error: float,
     closure: Any, quality: Any,
 ) -> dict[str, Any]:
-    """One grasp: fingertip centres, contacts, normals, residuals, closure verdict and ε."""
+    """One grasp: fingertip centres, contacts, normals, residuals, closure verdict and ε
+    (null verdicts for a grasp not in contact)."""
     return {
         "points": points,
         "contacts": contacts,
         "normals": normals,
         "force_error": float(force_error),
         "moment_error": float(moment_error),
-        "closure": {
+        "closure": None if closure is None else {
             "is_force_closure": bool(closure.is_force_closure),
             "margin": float(closure.margin),
             "rank": int(closure.rank),
             "status": closure.status,
             "solver": closure.solver,
         },
-        "quality": {"epsilon": float(quality.epsilon), "status": quality.status},
+        "quality": None if quality is None else {"epsilon": float(quality.epsilon), "status": quality.status},
+    }
+
+
+def best_record(best: Any) -> dict[str, Any] | None:
+    """The best feasible grasp of a trial, with its step (None when none was feasible)."""
+    if best is None:
+        return None
+    return {"step": int(best.step), **grasp_record(best.points, best.contacts, best.normals, best.force_error,
+                                                   best.moment_error, best.closure, best.quality)}
+
+
+def outcome_record(result: Any) -> dict[str, Any]:
+    """How a trial ran under its step rule (:class:`graspqp.refinement.outcomes.Outcome`)."""
+    outcome = result.outcome
+    return {
+        "step_rule": outcome.step_rule, "accepted_steps": int(outcome.accepted_steps),
+        "escapes": int(outcome.escapes), "escape_steps": list(outcome.escape_steps),
+        "held_by": list(outcome.held_by), "crease_contacts": list(outcome.crease_contacts),
+        "in_contact": bool(result.in_contact), "contact_tolerance": float(outcome.contact_tolerance),
     }
 
 
@@ -139,7 +159,9 @@ def trial_record(index: int, result: Any, initial: tuple[Any, Any], start_query:
             *initial,
         ),
         "final": grasp_record(result.points, result.contacts, result.normals, result.force_error, result.moment_error,
-                              result.closure, result.quality),
+                              *_final_verdict(result)),
+        "best": best_record(result.best),
+        "outcome": outcome_record(result),
         "history": {"force_error": result.history[:, 0], "moment_error": result.history[:, 1]},
         "limits": limits_record(result.step_records),
         "solver": solver_record(result.step_records),
@@ -153,7 +175,7 @@ def best_trial(records: list[dict[str, Any]]) -> dict[str, Any] | None:
     """The grasp to use: the converged, force-closure trial of largest final ε (the first on ties);
     None when no converged trial is force closure. A trial that did not converge never counts:
     its final fingertips need not touch the object."""
-    candidates = [record for record in records if record["converged"] and record["final"]["closure"]["is_force_closure"]]
+    candidates = [record for record in records if record["converged"] and _closed(record["final"])]
     return max(candidates, key=lambda record: record["final"]["quality"]["epsilon"]) if candidates else None
 
 
@@ -161,22 +183,42 @@ def group_record(records: list[dict[str, Any]]) -> dict[str, Any]:
     """Totals over one group of trials (the converged ones, or the others): count, force closure, medians."""
     return {
         "trials": len(records),
-        "force_closure": sum(record["final"]["closure"]["is_force_closure"] for record in records),
+        "force_closure": sum(_closed(record["final"]) for record in records),
         "median_steps": median([record["steps"] for record in records]),
-        "median_epsilon": median([record["final"]["quality"]["epsilon"] for record in records]),
+        "median_epsilon": median(_epsilons(records)),
     }
 
 
+def _final_verdict(result: Any) -> tuple[Any, Any]:
+    """The last iterate's (closure, quality): its own verdict, None when it is not in contact."""
+    final = getattr(result, "final", None)
+    return (result.closure, result.quality) if final is None else (final.closure, final.quality)
+
+
+def _closed(grasp: dict[str, Any]) -> bool:
+    """Force closure of a grasp record (False when it has no verdict: not in contact)."""
+    return grasp["closure"] is not None and grasp["closure"]["is_force_closure"]
+
+
+def _epsilons(records: list[dict[str, Any]]) -> list[float]:
+    """The final grasps' ε, of the trials that have one (in contact)."""
+    return [record["final"]["quality"]["epsilon"] for record in records if record["final"]["quality"] is not None]
+
+
 def summary_record(records: list[dict[str, Any]], wall_time: float) -> dict[str, Any]:
-    """Totals over the trial records (all, then converged and not converged apart) and the best trial."""
+    """Totals over the trial records (all, then converged and not converged apart) and the best trial.
+
+    A grasp not in contact has no closure verdict (null): it counts as not force closure and
+    adds no ε to the medians.
+    """
     best = best_trial(records)
     return {
         "trials": len(records),
         "converged": sum(record["converged"] for record in records),
-        "force_closure_initial": sum(record["initial"]["closure"]["is_force_closure"] for record in records),
-        "force_closure": sum(record["final"]["closure"]["is_force_closure"] for record in records),
+        "force_closure_initial": sum(_closed(record["initial"]) for record in records),
+        "force_closure": sum(_closed(record["final"]) for record in records),
         "median_steps": median([record["steps"] for record in records]),
-        "median_epsilon": median([record["final"]["quality"]["epsilon"] for record in records]),
+        "median_epsilon": median(_epsilons(records)),
         "converged_trials": group_record([record for record in records if record["converged"]]),
         "not_converged_trials": group_record([record for record in records if not record["converged"]]),
         "best_trial": None if best is None else best["index"],
