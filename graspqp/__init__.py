@@ -22,20 +22,21 @@ from .errors import (
     SolverNotAvailable,
     UnknownNameError,
 )
-from .laws import LAWS, ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching, get_law
-from .closure.settings import ClosureSettings
-from .optim import QPCheck, QPDuals, QPProblem, QPSolution, SlackMap, Tolerance, soften
-from .refinement import RefineResult, StepRecords, refine, refine_batch
-from .residuals import Residuals, compute_residuals, force_residual, moment_residual
-from .solvers import QPSolver, available_solvers, default_solver, make_solver, solve_qp
-from .surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere, Surface, SurfacePoint
 
 __version__ = "0.1.0"
 
-# Loaded on first use so that `import graspqp` (and the CLI) start fast: the limits pull in
-# FCL and trimesh, the hands and objects more. (The closure package itself is light: its
-# qhull and LP solvers load when a function first needs them.)
+# Everything but the errors is loaded on first use, so that `import graspqp` (and with it
+# `mesh-grasp --help`, whose package is graspqp.app) starts fast: the limits pull in FCL and
+# trimesh, the closure qhull and LP solvers, the laws and surfaces numpy's linear algebra.
 _LAZY = {
+    **{name: "laws" for name in ("LAWS", "ApproximateNullSpace", "ExactNullSpace", "ForceResidual", "Law",
+                                 "MomentResidual", "Switching", "get_law")},
+    **{name: "closure.settings" for name in ("ClosureSettings",)},
+    **{name: "optim" for name in ("QPCheck", "QPDuals", "QPProblem", "QPSolution", "SlackMap", "Tolerance", "soften")},
+    **{name: "refinement" for name in ("RefineResult", "StepRecords", "refine", "refine_batch")},
+    **{name: "residuals" for name in ("Residuals", "compute_residuals", "force_residual", "moment_residual")},
+    **{name: "solvers" for name in ("QPSolver", "available_solvers", "default_solver", "make_solver", "solve_qp")},
+    **{name: "surfaces" for name in ("Box", "Cylinder", "Ellipsoid", "OffsetSurface", "Sphere", "Surface", "SurfacePoint")},
     **{
         name: "closure"
         for name in (

@@ -14,22 +14,59 @@ rank test, the LP of W), ``force_closure``, ``quality`` (ε), ``results``. The L
 arrays and its re-check are :mod:`graspqp.optim`; its solvers :mod:`graspqp.solvers`.
 """
 
-from ..optim.lp import LPProblem
-from ..optim.solution import LPResiduals
-from ..optim.tolerance import MARGIN_TOL, RECHECK_TOL
-from ..solvers.registry import closure_backends, default_closure_backend
-from .contacts import CONTACT_MODELS, ContactModel, HardFinger, SoftFinger
-from .force_closure import (
-    force_closure,
-    force_closure_batch,
-    force_closure_from_wrench,
-    force_closure_from_wrenches,
-)
-from .lp import RANK_RTOL, ClosureLP, build_closure_lp, wrench_rank
-from .quality import ferrari_canny, ferrari_canny_batch, ferrari_canny_from_wrench, ferrari_canny_from_wrenches
-from .results import ForceClosureBatch, ForceClosureResult, QualityBatch, QualityResult
-from .settings import DEFAULT_CLOSURE, ClosureSettings, contact_model
-from .wrench import primitive_wrench_matrix, primitive_wrench_matrix_batch
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+# Loaded on first use: ``ClosureSettings`` (the command line's defaults) must not pull in
+# the LP, qhull and the solver registry.
+_LAZY = {
+    "CONTACT_MODELS": ".contacts",
+    "ClosureLP": ".lp",
+    "ClosureSettings": ".settings",
+    "ContactModel": ".contacts",
+    "DEFAULT_CLOSURE": ".settings",
+    "ForceClosureBatch": ".results",
+    "ForceClosureResult": ".results",
+    "HardFinger": ".contacts",
+    "LPProblem": "..optim.lp",
+    "LPResiduals": "..optim.solution",
+    "MARGIN_TOL": "..optim.tolerance",
+    "QualityBatch": ".results",
+    "QualityResult": ".results",
+    "RANK_RTOL": ".lp",
+    "RECHECK_TOL": "..optim.tolerance",
+    "SoftFinger": ".contacts",
+    "build_closure_lp": ".lp",
+    "closure_backends": "..solvers.registry",
+    "contact_model": ".settings",
+    "default_closure_backend": "..solvers.registry",
+    "ferrari_canny": ".quality",
+    "ferrari_canny_batch": ".quality",
+    "ferrari_canny_from_wrench": ".quality",
+    "ferrari_canny_from_wrenches": ".quality",
+    "force_closure": ".force_closure",
+    "force_closure_batch": ".force_closure",
+    "force_closure_from_wrench": ".force_closure",
+    "force_closure_from_wrenches": ".force_closure",
+    "primitive_wrench_matrix": ".wrench",
+    "primitive_wrench_matrix_batch": ".wrench",
+    "wrench_rank": ".lp",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'graspqp.closure' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "CONTACT_MODELS",
