@@ -29,6 +29,8 @@ the gripper on the towel roll and the bottles: :mod:`~graspqp.bench.scenes`
 plain loop), :mod:`~graspqp.bench.offset_speed` (offset-surface queries), :mod:`~graspqp.bench.solver_speed`
 (QP backends on step-sized problems), :mod:`~graspqp.bench.step_speed` (the gripper's whole step),
 :mod:`~graspqp.bench.closure_speed` (force closure and ε); :func:`median_time`.
+**Real objects**: :mod:`~graspqp.bench.scans` (free contacts, all laws, and the gripper on the bundled
+meshes and YCB scans), :mod:`~graspqp.bench.scans_report` (its Markdown).
 """
 
 from __future__ import annotations
@@ -113,6 +115,18 @@ from .scenes import (
     penetration_watcher,
     towel_roll_surface,
 )
+from .scans import (
+    FREE_LAWS,
+    HELD_OUT_SCANS,
+    SCAN_OBJECTS,
+    free_row,
+    gripper_row,
+    run_scans,
+    scan_names,
+    scan_summary,
+    scan_surface,
+)
+from .scans_report import scans_markdown
 from .settings import (
     ACCURACIES,
     DEFAULT_LEVEL_OPTIONS,
@@ -127,6 +141,16 @@ from .synthetic import drifting_problems, random_grasp_arrays, random_grasps, ra
 from .timing import median_time
 
 __all__ = [
+    "scans_markdown",
+    "scan_surface",
+    "scan_summary",
+    "scan_names",
+    "run_scans",
+    "gripper_row",
+    "free_row",
+    "SCAN_OBJECTS",
+    "HELD_OUT_SCANS",
+    "FREE_LAWS",
     "ACCURACIES",
     "AXIS_NAMES",
     "BOTTLES",
