@@ -1,0 +1,47 @@
+"""The scans benchmark's runner on one bundled mesh: row fields, summaries, held-out objects refused."""
+
+from __future__ import annotations
+
+import pytest
+
+from graspqp.bench import HELD_OUT_SCANS, run_scans, scan_surface, scans_markdown
+from graspqp.errors import InvalidInputError
+
+ROW_FIELDS = {"trials", "statuses", "converged", "converged_fraction", "steps_median_converged", "best_force_median",
+              "best_moment_median", "in_contact", "force_closure_fraction", "epsilon_median", "seconds_per_trial"}
+GRIPPER_FIELDS = ROW_FIELDS | {"table_height", "penetrations", "penetrations_object", "penetrations_table",
+                               "offenders", "deepest_fingertip", "held_by"}
+
+
+@pytest.fixture(scope="module")
+def towel_roll_run():
+    written = []
+    data = run_scans(["towel_roll"], trials=2, gripper_trials=2, max_steps=30, on_object=written.append)
+    return data, written
+
+
+def test_rows_have_every_field(towel_roll_run):
+    data, written = towel_roll_run
+    entry = data["objects"]["towel_roll"]
+    assert set(entry["free"]) == {"exact", "approximate", "switching"}
+    for row in entry["free"].values():
+        assert ROW_FIELDS <= set(row)
+        assert row["trials"] == 2 and sum(row["statuses"].values()) == 2
+    assert GRIPPER_FIELDS <= set(entry["gripper"])
+    assert entry["gripper"]["deepest_fingertip"] >= 0.0
+    assert len(written) == 1  # on_object once per object
+    assert {"exact", "approximate", "switching", "gripper"} <= set(data["summary"])
+    assert data["summary"]["gripper"]["trials"] == 2
+
+
+def test_markdown_states_targets(towel_roll_run):
+    text = scans_markdown(towel_roll_run[0])
+    assert "## Against the issue's targets" in text and "towel_roll" in text
+
+
+@pytest.mark.parametrize("name", sorted(HELD_OUT_SCANS))
+def test_held_out_objects_are_refused(name):
+    with pytest.raises(InvalidInputError):
+        scan_surface(name, 0.01)
+    with pytest.raises(InvalidInputError):
+        run_scans([name], trials=1, gripper_trials=0, max_steps=1)
