@@ -22,6 +22,14 @@ def _statuses(row: dict[str, Any]) -> str:
     return ", ".join(f"{name} {count}" for name, count in row["statuses"].items() if name != "converged") or "-"
 
 
+def _run_cells(row: dict[str, Any]) -> str:
+    """converged | not converged | median steps | best ‖f‖ | best ‖m‖/L | FC of in-contact | median ε."""
+    return (f"{row['converged']}/{row['trials']} | {_statuses(row)} | {_number(row['steps_median_converged'])} | "
+            f"{_number(row['best_force_median'], '{:.1e}')} | {_number(row['best_moment_median'], '{:.1e}')} | "
+            f"{_number(row['force_closure_fraction'], '{:.0%}')} of {row['in_contact']} | "
+            f"{_number(row['epsilon_median'], '{:.3f}')}")
+
+
 def _free_table(data: dict[str, Any]) -> list[str]:
     laws = data["settings"]["laws"]
     lines = ["| object | law | converged | not converged | median steps | best ‖f‖ | best ‖m‖/L | FC (in contact) | median ε | s/trial |",
@@ -29,12 +37,7 @@ def _free_table(data: dict[str, Any]) -> list[str]:
     for name, entry in data["objects"].items():
         for law in laws:
             row = entry["free"][law]
-            closure = _number(row["force_closure_fraction"], "{:.0%}")
-            lines.append(
-                f"| {name} | {law} | {row['converged']}/{row['trials']} | {_statuses(row)} | "
-                f"{_number(row['steps_median_converged'])} | {_number(row['best_force_median'], '{:.1e}')} | "
-                f"{_number(row['best_moment_median'], '{:.1e}')} | {closure} of {row['in_contact']} | "
-                f"{_number(row['epsilon_median'], '{:.3f}')} | {row['seconds_per_trial']:.2f} |")
+            lines.append(f"| {name} | {law} | {_run_cells(row)} | {row['seconds_per_trial']:.2f} |")
     return lines
 
 
@@ -50,9 +53,7 @@ def _gripper_table(data: dict[str, Any]) -> list[str]:
             lines.append(f"| {name} | no starts: {row['no_starts']} |" + " |" * 10)
             continue
         lines.append(
-            f"| {name} | {row['converged']}/{row['trials']} | {_statuses(row)} | {_number(row['steps_median_converged'])} | "
-            f"{_number(row['best_force_median'], '{:.1e}')} | {_number(row['best_moment_median'], '{:.1e}')} | "
-            f"{_number(row['force_closure_fraction'], '{:.0%}')} of {row['in_contact']} | {_number(row['epsilon_median'], '{:.3f}')} | "
+            f"| {name} | {_run_cells(row)} | "
             f"{row['penetrations_object']} / {row['penetrations_table']} | {row['deepest_fingertip'] * 1e3:.2f} | "
             f"{', '.join(row['held_by']) or '-'} | {row['seconds_per_trial']:.2f} |")
     return lines
