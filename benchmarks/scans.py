@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from graspqp.bench import RESULTS_DIRECTORY, run_scans, scan_names, scans_markdown, write_results
-from graspqp.refinement.loop import DEFAULT_MAX_STEPS
+from graspqp.refinement import DEFAULT_MAX_STEPS
 
 
 def plot_converged(data: dict[str, Any], path: Path) -> None:
