@@ -9,7 +9,7 @@ this script writes ``benchmarks/results/scans.md/.json`` (after every object, so
 leaves its partial results) and ``scans.png``.
 
 Run: ``python benchmarks/scans.py`` (defaults: 10 free trials per law, 4 gripper trials, the
-default budget; about 20 minutes on 2 shared cores).
+default budget; about 8 minutes on 2 shared cores).
 """
 
 from __future__ import annotations
