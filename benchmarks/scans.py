@@ -47,8 +47,8 @@ def plot_converged(data: dict[str, Any], path: Path) -> None:
     axis.set_xticks(np.arange(len(names)))
     axis.set_xticklabels(names, rotation=70, ha="right", fontsize=7)
     axis.set_ylabel("converged fraction")
-    axis.set_ylim(0, 1.05)
-    axis.legend(fontsize=7, ncol=3, loc="lower left")
+    axis.set_ylim(0, 1.25)  # room for the legend above the bars
+    axis.legend(fontsize=7, ncol=6, loc="upper center")
     axis.set_title("Converged fraction per object: free contacts per law, and the gripper")
     figure.tight_layout()
     figure.savefig(path, dpi=120)
