@@ -65,9 +65,10 @@ closure: soft contacts, μ = 0.5).
 {chr(10).join(rows)}
 
 The theorems need convex, smooth objects. The towel roll is a convex 64-gon, and the scans are
-not convex (the mug's handle, the bottles' waists, scan noise everywhere). On the scans the fixed
-step also chatters between facets of the offset surface, so some runs stall at low but not
-converged error. This is where the default step rule is weakest.
+not convex (the mug's handle, the bottles' waists, scan noise everywhere). With the paper's fixed
+step (`step_rule="fixed"`, the default before issue 9) the scans converged on 20–90 % of these
+starts: the step chattered across the creases of the offset surface. The default trust rule
+(smaller steps when progress stops, crease equilibria, escapes from stalls) converges on 95–100 %.
 """
 
 
