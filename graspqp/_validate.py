@@ -18,10 +18,7 @@ def as_points(value: ArrayLike, name: str = "points", *, min_count: int = 1) -> 
     Raises:
         InvalidInputError: wrong shape, fewer than ``min_count`` rows, or non-finite entries.
     """
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as error:
-        raise InvalidInputError(f"{name} must be numeric, got {type(value).__name__}: {error}", name) from None
+    array = as_float_array(value, name)
     if array.ndim == 1 and array.shape[0] == 3:
         array = array[None, :]
     if array.ndim != 2 or array.shape[1] != 3:
@@ -43,9 +40,11 @@ def check_finite(array: NDArray[np.float64], name: str) -> None:
 
 def as_positive(value: float, name: str, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a float that is > 0 (or >= 0 with ``allow_zero``)."""
+    if isinstance(value, (bool, np.bool_, str, bytes, complex, np.complexfloating)) or value is None:
+        raise InvalidInputError(f"{name} must be a real number, got {value!r}", name)
     try:
         number = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InvalidInputError(f"{name} must be a number, got {value!r}", name) from None
     if not np.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
@@ -55,12 +54,93 @@ def as_positive(value: float, name: str, *, allow_zero: bool = False) -> float:
 
 def as_vector(value: ArrayLike, name: str, length: int | None = None) -> NDArray[np.float64]:
     """Return ``value`` as a finite 1-D float array (of ``length`` entries if given)."""
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} must be numeric, got {value!r}", name) from None
+    array = as_float_array(value, name)
     if array.ndim != 1 or (length is not None and array.shape[0] != length):
         expected = f"({length},)" if length is not None else "(N,)"
         raise InvalidInputError(f"{name} must have shape {expected}, got {array.shape}", name)
     check_finite(array, name)
     return array
+
+
+# Documented valid ranges (README "Valid ranges"); values outside are refused at the boundary.
+LENGTH_MIN = 1e-6
+"""Smallest length accepted (metres): characteristic lengths, torsion > 0, shape dimensions."""
+LENGTH_MAX = 1e3
+"""Largest length or coordinate magnitude accepted (metres)."""
+MU_MAX = 1e3
+"""Largest friction coefficient μ accepted."""
+MAX_EDGES = 64
+"""Most friction-cone edges m accepted (W has m (+2) columns per contact)."""
+MAX_CONTACTS = 128
+"""Most contacts k per grasp accepted by the closure functions (the LP grows as k²)."""
+MAX_BATCH = 100_000
+"""Most grasps per closure call."""
+MAX_TOTAL_CONTACTS = 1_000_000
+"""Most contacts B·k over all the grasps of one closure call (W is (B, 6, k·g))."""
+MAX_SAMPLES = 10_000_000
+"""Most points one ``Surface.sample`` call returns."""
+
+
+def as_float_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """``value`` as a float64 array; complex, string, object and empty-None input refused.
+
+    numpy would drop an imaginary part silently (with a ComplexWarning) or parse strings
+    ("1.5") as numbers; both hide a caller's mistake, so they are errors here.
+    """
+    if value is None or isinstance(value, (str, bytes)):
+        raise InvalidInputError(f"{name} must be a numeric array, got {type(value).__name__}", name)
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as error:
+        raise InvalidInputError(f"{name} must be a numeric array: {error}", name) from None
+    if raw.dtype.kind not in "biuf":
+        raise InvalidInputError(f"{name} must be a real numeric array, got dtype {raw.dtype}", name)
+    return raw.astype(np.float64, copy=False)
+
+
+def as_number(value: object, name: str, *, low: float, high: float, unit: str = "") -> float:
+    """``value`` as a finite real float with low <= value <= high (bool, complex, str refused)."""
+    if isinstance(value, (bool, np.bool_, str, bytes, complex, np.complexfloating)) or value is None:
+        raise InvalidInputError(f"{name} must be a real number, got {value!r}", name)
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidInputError(f"{name} must be a real number, got {value!r}", name) from None
+    if not (np.isfinite(number) and low <= number <= high):
+        suffix = f" {unit}" if unit else ""
+        raise InvalidInputError(f"{name} must be within [{low:g}, {high:g}]{suffix}, got {value!r}", name)
+    return number
+
+
+def as_count(value: object, name: str, *, low: int = 0, high: int = MAX_BATCH) -> int:
+    """``value`` as an int with low <= value <= high (bool, float with a fraction, str refused)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer, float, np.floating)):
+        raise InvalidInputError(f"{name} must be an integer, got {value!r}", name)
+    if isinstance(value, (float, np.floating)) and not (np.isfinite(value) and float(value).is_integer()):
+        raise InvalidInputError(f"{name} must be an integer, got {value!r}", name)
+    number = int(value)
+    if not low <= number <= high:
+        raise InvalidInputError(f"{name} must be an integer within [{low}, {high}], got {value!r}", name)
+    return number
+
+
+def as_rng(rng: object, name: str = "rng") -> np.random.Generator:
+    """A numpy Generator from a Generator, a non-negative int seed, or None (fresh entropy)."""
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if rng is None:
+        return np.random.default_rng()
+    return np.random.default_rng(as_count(rng, name, high=2**63 - 1))
+
+
+def as_length(value: object, name: str) -> float:
+    """A length in metres within [LENGTH_MIN, LENGTH_MAX] = [10⁻⁶, 10³]."""
+    return as_number(value, name, low=LENGTH_MIN, high=LENGTH_MAX, unit="m")
+
+
+def as_position(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """A finite (3,) position whose coordinates are within ±LENGTH_MAX metres."""
+    vector = as_vector(value, name, 3)
+    if np.abs(vector).max() > LENGTH_MAX:
+        raise InvalidInputError(f"{name} coordinates must be within ±{LENGTH_MAX:g} m, got {vector.tolist()}", name)
+    return vector

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._linalg import cross, dot, norm
-from .._validate import check_finite
+from .._validate import LENGTH_MAX, LENGTH_MIN, MAX_BATCH, MAX_CONTACTS, MAX_TOTAL_CONTACTS, as_float_array, check_finite
 from ..errors import InvalidInputError
 from ..surfaces.base import tangent_frame
 
@@ -40,11 +40,13 @@ class GraspArrays:
         return int(self.points.shape[0])
 
 
-def _as_float_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
-    try:
-        return np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as error:
-        raise InvalidInputError(f"{name} must be numeric, got {type(value).__name__}: {error}", name) from None
+def _check_coordinates(array: NDArray[np.float64], name: str) -> None:
+    """Finite coordinates with |x| <= LENGTH_MAX metres (larger ones lose the torques' precision)."""
+    check_finite(array, name)
+    if array.size and np.abs(array).max() > LENGTH_MAX:
+        raise InvalidInputError(
+            f"{name} coordinates must be within ±{LENGTH_MAX:g} m, got {np.abs(array).max():.3g}", name
+        )
 
 
 def default_characteristic_length(points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -73,8 +75,10 @@ def validate_grasps(
     ``characteristic_length`` to :func:`default_characteristic_length`.
 
     Raises:
-        InvalidInputError: wrong shapes, fewer than two contacts, NaN/inf, zero normals, a
-            tangent parallel to its normal, or a characteristic length that is not > 0.
+        InvalidInputError: wrong shapes or dtypes (complex, strings), fewer than two or more
+            than MAX_CONTACTS = 128 contacts, more than MAX_BATCH grasps, NaN/inf, coordinates
+            of points or center beyond ±10³ m, zero normals, a tangent parallel to its normal,
+            or a characteristic length outside [10⁻⁶, 10³] m.
     """
     p, n = _contacts(points, normals, batched)
     t1, t2 = _tangents(tangent1, n, batched)
@@ -87,8 +91,8 @@ def _contacts(points: ArrayLike, normals: ArrayLike, batched: bool) -> tuple[NDA
     """(B, k, 3) finite points and unit normals."""
     ndim = 3 if batched else 2
     expected = "(B, k, 3)" if batched else "(k, 3)"
-    p = _as_float_array(points, "points")
-    n = _as_float_array(normals, "normals")
+    p = as_float_array(points, "points")
+    n = as_float_array(normals, "normals")
     for name, array in (("points", p), ("normals", n)):
         if array.ndim != ndim or array.shape[-1] != 3:
             raise InvalidInputError(f"{name} must have shape {expected}, got {array.shape}", name)
@@ -100,9 +104,20 @@ def _contacts(points: ArrayLike, normals: ArrayLike, batched: bool) -> tuple[NDA
         raise InvalidInputError(
             f"a grasp needs at least two contacts, got {p.shape[-2]}", "points"
         )
+    if p.shape[-2] > MAX_CONTACTS:
+        raise InvalidInputError(
+            f"a grasp may have at most {MAX_CONTACTS} contacts (MAX_CONTACTS), got {p.shape[-2]}", "points"
+        )
+    if batched and p.shape[0] > MAX_BATCH:
+        raise InvalidInputError(f"at most {MAX_BATCH} grasps per call (MAX_BATCH), got {p.shape[0]}", "points")
+    if batched and p.shape[0] * p.shape[1] > MAX_TOTAL_CONTACTS:
+        raise InvalidInputError(
+            f"at most {MAX_TOTAL_CONTACTS} contacts over a batch (MAX_TOTAL_CONTACTS), got {p.shape[0] * p.shape[1]}",
+            "points",
+        )
     if not batched:
         p, n = p[None], n[None]
-    check_finite(p, "points")
+    _check_coordinates(p, "points")
     check_finite(n, "normals")
     length_n = norm(n)
     if np.any(length_n < _MIN_DIRECTION):
@@ -122,7 +137,7 @@ def _tangents(
     """(t₁, t₂) for (B, k, 3) unit normals: the default frame, or t₁ projected and normalised."""
     if tangent1 is None:
         return tangent_frame(n)
-    t = _as_float_array(tangent1, "tangent1")
+    t = as_float_array(tangent1, "tangent1")
     if not batched:
         t = t[None]
     if t.shape != n.shape:
@@ -148,13 +163,13 @@ def _center(center: ArrayLike | None, p: NDArray[np.float64], batched: bool) -> 
     count = p.shape[0]
     if center is None:
         return p.mean(axis=1)
-    c = _as_float_array(center, "center")
+    c = as_float_array(center, "center")
     if c.shape == (3,):
         c = np.broadcast_to(c, (count, 3))
     if c.shape != (count, 3):
         shape = f"(3,) or ({count}, 3)" if batched else "(3,)"
         raise InvalidInputError(f"center must have shape {shape}, got {c.shape}", "center")
-    check_finite(c, "center")
+    _check_coordinates(c, "center")
     return c
 
 
@@ -172,7 +187,7 @@ def _length(characteristic_length: ArrayLike | None, p: NDArray[np.float64]) -> 
                 "characteristic_length",
             )
         return length
-    length = _as_float_array(characteristic_length, "characteristic_length")
+    length = as_float_array(characteristic_length, "characteristic_length")
     if length.ndim == 0:
         length = np.full(count, float(length))
     if length.shape != (count,):
@@ -180,9 +195,9 @@ def _length(characteristic_length: ArrayLike | None, p: NDArray[np.float64]) -> 
             f"characteristic_length must be a number or shape ({count},), got {length.shape}",
             "characteristic_length",
         )
-    if not np.all(np.isfinite(length)) or np.any(length <= 0):
+    if not np.all(np.isfinite(length)) or np.any(length < LENGTH_MIN) or np.any(length > LENGTH_MAX):
         raise InvalidInputError(
-            f"characteristic_length must be finite and > 0 (metres), got {characteristic_length!r}",
+            f"characteristic_length must be within [{LENGTH_MIN:g}, {LENGTH_MAX:g}] m, got {characteristic_length!r}",
             "characteristic_length",
         )
     return length

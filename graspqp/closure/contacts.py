@@ -49,7 +49,7 @@ from typing import ClassVar, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validate import as_positive
+from .._validate import LENGTH_MAX, MAX_EDGES, MU_MAX, as_count, as_number
 from ..errors import InvalidInputError
 
 __all__ = [
@@ -75,27 +75,22 @@ ContactName = Literal["hard", "soft"]
 
 
 def cone_angles(edges: int, phase: float = 0.0) -> NDArray[np.float64]:
-    """(m,) edge angles θ_j = phase + 2π j / m of the linearised friction cone."""
-    return phase + (2.0 * math.pi / edges) * np.arange(edges, dtype=np.float64)
+    """(m,) edge angles θ_j = phase + 2π j / m of the linearised friction cone.
+
+    ``phase`` is first reduced modulo 2π (exact in floating point), so a huge phase does
+    not swallow the 2π j / m offsets and collapse the cone onto one edge.
+    """
+    return math.fmod(phase, 2.0 * math.pi) + (2.0 * math.pi / edges) * np.arange(edges, dtype=np.float64)
 
 
 def _as_edges(edges: int) -> int:
-    if isinstance(edges, bool) or int(edges) != edges or edges < 3:
-        raise InvalidInputError(
-            f"edges must be an integer >= 3 (edges of the linearised friction cone), got {edges!r}",
-            "edges",
-        )
-    return int(edges)
+    """m as an int, 3 <= m <= MAX_EDGES (the edges of the linearised friction cone)."""
+    return as_count(edges, "edges", low=3, high=MAX_EDGES)
 
 
 def _as_phase(phase: float) -> float:
-    try:
-        value = float(phase)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"phase must be a number (radians), got {phase!r}", "phase") from None
-    if not math.isfinite(value):
-        raise InvalidInputError(f"phase must be finite, got {phase!r}", "phase")
-    return value
+    """Any finite phase in radians (reduced modulo 2π where used, :func:`cone_angles`)."""
+    return as_number(phase, "phase", low=-math.inf, high=math.inf, unit="radians")
 
 
 @dataclass(frozen=True)
@@ -103,9 +98,9 @@ class ContactModel(ABC):
     """Base class of contact models: the generators of the wrenches one contact can apply.
 
     Attributes:
-        mu: Coulomb friction coefficient μ >= 0 (dimensionless).
-        edges: number m >= 3 of friction-cone edges.
-        phase: angle (radians) of the first edge from t₁, about n̂.
+        mu: Coulomb friction coefficient, 0 <= μ <= MU_MAX = 10³ (dimensionless).
+        edges: number of friction-cone edges, 3 <= m <= MAX_EDGES = 64.
+        phase: angle (radians, any finite value) of the first edge from t₁, about n̂.
     """
 
     mu: float
@@ -113,7 +108,7 @@ class ContactModel(ABC):
     phase: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "mu", as_positive(self.mu, "mu", allow_zero=True))
+        object.__setattr__(self, "mu", as_number(self.mu, "mu", low=0.0, high=MU_MAX))
         object.__setattr__(self, "edges", _as_edges(self.edges))
         object.__setattr__(self, "phase", _as_phase(self.phase))
 
@@ -166,7 +161,7 @@ class SoftFinger(ContactModel):
     """Hard finger plus torsional friction |τ| <= γ f_n about n̂ (g = m + 2).
 
     Attributes:
-        torsion: γ in metres, or None for the default γ = 0.1 μ L (L the characteristic
+        torsion: γ in metres (0 <= γ <= LENGTH_MAX = 10³), or None for the default γ = 0.1 μ L (L the characteristic
             length used for W; see the module docstring for why).
     """
 
@@ -176,7 +171,9 @@ class SoftFinger(ContactModel):
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.torsion is not None:
-            object.__setattr__(self, "torsion", as_positive(self.torsion, "torsion", allow_zero=True))
+            object.__setattr__(
+                self, "torsion", as_number(self.torsion, "torsion", low=0.0, high=LENGTH_MAX, unit="m")
+            )
 
     @property
     def generators_per_contact(self) -> int:

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._validate import as_float_array
 from ..errors import InvalidInputError, NoSolutionFound
 from ..optim.solution import RESIDUAL_NAMES, Attempt, LPSolution
 from ..optim.tolerance import DEFAULT_LP_TOLERANCE, MARGIN_TOL, RECHECK_TOL, LPTolerance
@@ -37,10 +38,7 @@ __all__ = [
 
 def as_wrench_stack(wrenches: ArrayLike, name: str = "wrench") -> NDArray[np.float64]:
     """Validate a (d, M) matrix or a (B, d, M) stack of wrench matrices; return (B, d, M)."""
-    try:
-        w = np.asarray(wrenches, dtype=np.float64)
-    except (TypeError, ValueError) as error:
-        raise InvalidInputError(f"{name} must be numeric: {error}", name) from None
+    w = as_float_array(wrenches, name)
     if w.ndim == 2:
         w = w[None]
     if w.ndim != 3 or w.shape[1] < 1 or w.shape[2] < 1:

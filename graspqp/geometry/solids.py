@@ -35,7 +35,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_positive, as_vector
+from .._validate import LENGTH_MAX, LENGTH_MIN, as_length, as_position, as_vector
 from ..errors import InvalidInputError
 
 __all__ = [
@@ -72,10 +72,12 @@ ON_SURFACE = 1e-12
 
 
 def _positive_triple(value: ArrayLike, name: str) -> Array:
-    """Three finite lengths > 0 (m), or InvalidInputError naming ``name``."""
+    """Three lengths within [10⁻⁶, 10³] m, or InvalidInputError naming ``name``."""
     triple = as_vector(value, name, 3)
-    if np.any(triple <= 0):
-        raise InvalidInputError(f"{name} must all be > 0, got {triple.tolist()}", name)
+    if np.any(triple < LENGTH_MIN) or np.any(triple > LENGTH_MAX):
+        raise InvalidInputError(
+            f"{name} must all be within [{LENGTH_MIN:g}, {LENGTH_MAX:g}] m, got {triple.tolist()}", name
+        )
     return triple
 
 
@@ -142,8 +144,8 @@ class SphereSolid(Solid):
     H = (I − n̂n̂ᵀ)/(d + R) (at the centre itself n̂ = ẑ)."""
 
     def __init__(self, radius: float, center: ArrayLike = (0.0, 0.0, 0.0)) -> None:
-        self.radius = as_positive(radius, "radius")
-        self.center = as_vector(center, "center", 3)
+        self.radius = as_length(radius, "radius")
+        self.center = as_position(center, "center")
         self._c = tuple(self.center.tolist())
 
     def nearest(self, x: Vec) -> tuple[float, Vec, Vec]:
@@ -181,7 +183,7 @@ class BoxSolid(Solid):
     def __init__(self, extents: ArrayLike, center: ArrayLike = (0.0, 0.0, 0.0)) -> None:
         sides = _positive_triple(extents, "extents")
         self.extents = sides
-        self.center = as_vector(center, "center", 3)
+        self.center = as_position(center, "center")
         self._half = sides / 2.0
         self._c = tuple(self.center.tolist())
         self._h = tuple(self._half.tolist())
@@ -239,9 +241,9 @@ class CylinderSolid(Solid):
     """
 
     def __init__(self, radius: float, height: float, center: ArrayLike = (0.0, 0.0, 0.0)) -> None:
-        self.radius = as_positive(radius, "radius")
-        self.height = as_positive(height, "height")
-        self.center = as_vector(center, "center", 3)
+        self.radius = as_length(radius, "radius")
+        self.height = as_length(height, "height")
+        self.center = as_position(center, "center")
         self.half_height = self.height / 2.0
         self._c = tuple(self.center.tolist())
         self._tiny = ON_SURFACE * max(self.radius, self.half_height)
@@ -313,7 +315,7 @@ class EllipsoidSolid(Solid):
 
     def __init__(self, semi_axes: ArrayLike, center: ArrayLike = (0.0, 0.0, 0.0)) -> None:
         self.semi_axes = _positive_triple(semi_axes, "semi_axes")
-        self.center = as_vector(center, "center", 3)
+        self.center = as_position(center, "center")
 
     @property
     def half_extents(self) -> Array:

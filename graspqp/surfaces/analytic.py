@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_positive
+from .._validate import LENGTH_MAX, MAX_SAMPLES, as_count, as_number, as_positive, as_rng
 from ..errors import InvalidInputError
 from ..geometry.solids import BoxSolid, CylinderSolid, EllipsoidSolid, Solid, SphereSolid
 from .base import Surface, SurfacePoint, tangent_frame
@@ -33,13 +33,12 @@ __all__ = ["AnalyticSurface", "Box", "Cylinder", "Ellipsoid", "Sphere"]
 
 
 def _as_rng(rng: np.random.Generator | int | None) -> np.random.Generator:
-    return rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    return as_rng(rng)
 
 
 def _as_count(count: int) -> int:
-    if int(count) != count or count < 0:
-        raise InvalidInputError(f"count must be a non-negative integer, got {count!r}", "count")
-    return int(count)
+    """0 <= count <= MAX_SAMPLES sample points."""
+    return as_count(count, "count", low=0, high=MAX_SAMPLES)
 
 
 def _random_directions(rng: np.random.Generator, count: int) -> NDArray[np.float64]:
@@ -94,7 +93,7 @@ class Sphere(AnalyticSurface):
     def __init__(self, radius: float, center: ArrayLike = (0.0, 0.0, 0.0), fingertip_radius: float = 0.0) -> None:
         self.solid = SphereSolid(radius, center)
         self.radius, self.center = self.solid.radius, self.solid.center
-        self.fingertip_radius = as_positive(fingertip_radius, "fingertip_radius", allow_zero=True)
+        self.fingertip_radius = as_number(fingertip_radius, "fingertip_radius", low=0.0, high=LENGTH_MAX, unit="m")
 
     @property
     def characteristic_length(self) -> float:

@@ -74,7 +74,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._linalg import cross, dot, norm
-from .._validate import as_positive
+from .._validate import MAX_SAMPLES, as_count, as_positive, as_rng
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
 from ..geometry.triangles import FACE_REGION, closest_on_triangle, snap_region
 from .base import Surface, SurfacePoint
@@ -386,10 +386,8 @@ class OffsetSurface(Surface):
         rejected and redrawn, so every returned point satisfies |query(x).distance| ≈ 0.
         The cylindrical and spherical strips over edges and vertices are not sampled.
         """
-        if int(count) != count or count < 0:
-            raise InvalidInputError(f"count must be a non-negative integer, got {count!r}", "count")
-        count = int(count)
-        generator = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        count = as_count(count, "count", low=0, high=MAX_SAMPLES)
+        generator = as_rng(rng)
         table = self._face_table
         areas = norm(cross(table[:, 3:6], table[:, 6:9]))
         probability = areas / areas.sum()
