@@ -71,6 +71,18 @@ def _check_mesh_file(file: Path) -> str:
     return suffix
 
 
+def _refuse_non_finite(mesh: Any, where: str) -> None:
+    """MeshError naming the first vertex with a NaN or infinite coordinate."""
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    bad = np.flatnonzero(~np.all(np.isfinite(vertices), axis=1))
+    if bad.size:
+        raise MeshError(
+            f"{where} has {bad.size} vertices with NaN or infinite coordinates (first: vertex {int(bad[0])}, "
+            f"{vertices[bad[0]].tolist()}); the file is corrupt: re-export it",
+            where,
+        )
+
+
 def load_mesh(path: str | os.PathLike[str]) -> Any:
     """Read a triangle mesh file (STL, OBJ, PLY, GLB) as one ``trimesh.Trimesh``.
 
@@ -89,7 +101,9 @@ def load_mesh(path: str | os.PathLike[str]) -> Any:
     where = str(file)
     suffix = _check_mesh_file(file)
     try:
-        loaded = trimesh.load(where, force=None)
+        # process=False: trimesh's processing drops NaN/inf vertices (and their faces), so a
+        # corrupt file would turn into another object; check the raw vertices first.
+        loaded = trimesh.load(where, force=None, process=False)
     except Exception as error:  # trimesh raises many types on bad files
         raise MeshError(
             f"could not parse {where} as a {suffix[1:].upper()} mesh ({type(error).__name__}: {error}); "
@@ -98,7 +112,13 @@ def load_mesh(path: str | os.PathLike[str]) -> Any:
         ) from None
     if isinstance(loaded, trimesh.Scene):
         meshes = [geometry for geometry in loaded.dump() if isinstance(geometry, trimesh.Trimesh)]
+        for mesh in meshes:
+            _refuse_non_finite(mesh, where)
+            mesh.process()
         loaded = trimesh.util.concatenate(meshes) if meshes else None
+    elif isinstance(loaded, trimesh.Trimesh):
+        _refuse_non_finite(loaded, where)
+        loaded.process()
     if not isinstance(loaded, trimesh.Trimesh):
         kind = "nothing" if loaded is None else type(loaded).__name__
         raise MeshError(f"{where} holds {kind}, not a triangle mesh", where)

@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_positive
+from .._validate import as_length
 from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..laws import LawLike, get_law
@@ -118,8 +118,8 @@ def refine_batch(
         step: h, dimensionless; each iteration moves contacts by h · L · u̇.
         max_move: cap on each contact's move per iteration, as a fraction of L.
         tol: converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
-        max_steps: iteration budget.
-        length_scale: L in metres (default: ``surface.characteristic_length``).
+        max_steps: iteration budget, 0 … 10⁷ (histories grow with the steps taken).
+        length_scale: L in metres within [10⁻⁶, 10³] (default: ``surface.characteristic_length``).
         closure: friction model for the final grasp's force-closure verdict and ε
             (default μ = 0.5, soft contacts, 8 edges); None skips it.
         step_settings: the step QP's weights (:class:`~graspqp.step.StepSettings`).
@@ -148,8 +148,10 @@ def refine_batch(
             surface, non-positive settings.
         UnknownNameError: an unknown law or solver name.
     """
+    if not isinstance(surface, Surface):
+        raise InvalidInputError(f"surface must be a graspqp Surface, got {type(surface).__name__}", "surface")
     settings = LoopSettings(step, max_move, tol, max_steps, step_rule, escapes)
-    scale = surface.characteristic_length if length_scale is None else as_positive(length_scale, "length_scale")
+    scale = surface.characteristic_length if length_scale is None else as_length(length_scale, "length_scale")
     law_instance = get_law(law)
     stepper, state, what = _stepper(surface, initial, hand, limits, solver, step_settings, contact_tolerance,
                                     record_problems)

@@ -49,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._linalg import norm
-from .._validate import as_positive
+from .._validate import as_count, as_positive
 from ..errors import InvalidInputError
 from ..laws import Law
 from ..residuals import Residuals
@@ -82,6 +82,10 @@ DEFAULT_STEP = 0.05
 DEFAULT_MAX_MOVE = 0.05
 DEFAULT_TOL = 1e-4
 DEFAULT_MAX_STEPS = 2000
+MAX_STEPS = 10_000_000
+"""Largest step budget ``max_steps`` accepted."""
+MAX_ESCAPES = 1000
+"""Most escapes per stalled grasp accepted."""
 DEFAULT_STEP_RULE = "trust"
 #: Escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
 DEFAULT_ESCAPES = 12
@@ -100,14 +104,15 @@ class LoopSettings:
         step: h > 0, dimensionless; each iteration moves contacts by h · L · u̇.
         max_move: > 0, cap on each contact's move per iteration, as a fraction of L.
         tol: > 0; converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
-        max_steps: iteration budget, an integer ≥ 0 (stored as int).
+        max_steps: iteration budget, an integer 0 ≤ max_steps ≤ MAX_STEPS = 10⁷ (histories
+            grow with the steps taken, so a large budget costs nothing until it is used).
         step_rule: "trust" (default), "fixed", or a :class:`~graspqp.refinement.step_rule.StepRule`.
-        escapes: escapes allowed per stalled free-contact grasp (an integer ≥ 0).
-        seed: seeds each grasp's escape generator (grasp i uses ``seed + i``).
+        escapes: escapes allowed per stalled free-contact grasp (an integer 0 … MAX_ESCAPES = 10³).
+        seed: seeds each grasp's escape generator (grasp i uses ``seed + i``), an integer 0 … 2⁶².
 
     Raises:
         InvalidInputError: a non-positive step, max_move or tol, or a max_steps or escapes
-            that is not a non-negative integer.
+            or seed that is not an integer within its range.
         UnknownNameError: an unknown step rule name.
     """
 
@@ -123,12 +128,9 @@ class LoopSettings:
         as_positive(self.step, "step")
         as_positive(self.max_move, "max_move")
         as_positive(self.tol, "tol")
-        if int(self.max_steps) != self.max_steps or self.max_steps < 0:
-            raise InvalidInputError(f"max_steps must be a non-negative integer, got {self.max_steps!r}", "max_steps")
-        object.__setattr__(self, "max_steps", int(self.max_steps))
-        if int(self.escapes) != self.escapes or self.escapes < 0:
-            raise InvalidInputError(f"escapes must be a non-negative integer, got {self.escapes!r}", "escapes")
-        object.__setattr__(self, "escapes", int(self.escapes))
+        object.__setattr__(self, "max_steps", as_count(self.max_steps, "max_steps", high=MAX_STEPS))
+        object.__setattr__(self, "escapes", as_count(self.escapes, "escapes", high=MAX_ESCAPES))
+        object.__setattr__(self, "seed", as_count(self.seed, "seed", high=2**62))
         get_step_rule(self.step_rule)  # an unknown name fails here, not mid-run
 
 

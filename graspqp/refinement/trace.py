@@ -93,10 +93,16 @@ class Iterate:
 class RunLog:
     """Per-grasp records of a run: histories, final iterates, statuses, best grasps, counters."""
 
+    # Rows held at first; the histories double as the steps taken need them, so memory
+    # follows the work done, not the step budget (max_steps may be 10⁷).
+    INITIAL_ROWS = 64
+
     def __init__(self, batch: int, max_steps: int, count: int, dof: int, touch: float) -> None:
-        self.history = np.full((batch, max_steps + 1, 2), np.nan)
-        self.trajectory = np.full((batch, max_steps + 1, count, 3), np.nan)
-        self.configurations = np.full((batch, max_steps + 1, dof), np.nan)
+        rows = min(max_steps + 1, self.INITIAL_ROWS)
+        self.max_rows = max_steps + 1
+        self.history = np.full((batch, rows, 2), np.nan)
+        self.trajectory = np.full((batch, rows, count, 3), np.nan)
+        self.configurations = np.full((batch, rows, dof), np.nan)
         self.steps = np.full(batch, max_steps)
         self.status = np.full(batch, "max_steps", dtype=object)
         self.final: list[Grasp | None] = [None] * batch
@@ -114,6 +120,8 @@ class RunLog:
 
     def record(self, iteration: int, active: NDArray[np.int64], now: Iterate) -> None:
         """Record the current iterates at ``iteration`` (and offer them as best grasps)."""
+        if iteration >= self.history.shape[1]:
+            self._grow(iteration + 1)
         r = now.residuals
         self.history[active, iteration, 0] = r.force_error
         self.history[active, iteration, 1] = r.moment_error
@@ -121,6 +129,21 @@ class RunLog:
         self.configurations[active, iteration] = now.state
         self.best.offer(iteration, active, r.force_error, r.moment_error, r.points, now.contacts, r.normals,
                         now.distance, now.state)
+
+    def _grow(self, needed: int) -> None:
+        """Double the history rows (NaN-padded) until ``needed`` fit, never past max_steps + 1."""
+        rows = self.history.shape[1]
+        while rows < needed:
+            rows *= 2
+        rows = min(rows, self.max_rows)
+
+        def grown(array: NDArray[np.float64]) -> NDArray[np.float64]:
+            out = np.full((array.shape[0], rows) + array.shape[2:], np.nan)
+            out[:, : array.shape[1]] = array
+            return out
+
+        self.history, self.trajectory = grown(self.history), grown(self.trajectory)
+        self.configurations = grown(self.configurations)
 
     def touching(self, now: Iterate) -> NDArray[np.bool_]:
         """(b,) every fingertip within the contact tolerance."""

@@ -37,18 +37,26 @@ def parse_spec(text: str, fingertip_radius: float = 0.0) -> Surface:
     -> offset :class:`Cylinder`. All are centred at the origin. Box and cylinder need
     ``fingertip_radius > 0`` (their edges are sharp).
 
+    Spelling: the kind is case-insensitive (``Sphere:0.05``) and must be followed directly
+    by the colon (``sphere :0.05`` is refused); spaces around the whole spec and around the
+    numbers are ignored. Every number is a length within [10⁻⁶, 10³] m.
+
     Raises:
         UnknownNameError: unknown kind.
         InvalidInputError: not ``kind:numbers``, wrong count of numbers, a number that does
-            not parse or is not > 0.
+            not parse or is outside [10⁻⁶, 10³] m, a kind with spaces before the colon.
     """
     if not isinstance(text, str):
         raise InvalidInputError(f"an object spec must be a string, got {type(text).__name__}", "spec")
     examples = ", ".join(f"{kind}:{numbers}" for kind, (numbers, _) in SPEC_KINDS.items())
-    kind, separator, body = text.strip().partition(":")
-    kind = kind.strip().lower()
-    if not separator:
-        raise InvalidInputError(f"object spec {text!r} must look like kind:numbers, one of {examples}", "spec")
+    written, separator, body = text.strip().partition(":")
+    if not separator or not _KIND_PATTERN.fullmatch(written):
+        raise InvalidInputError(
+            f"object spec {text!r} must look like kind:numbers (the kind written right before the colon), "
+            f"one of {examples}",
+            "spec",
+        )
+    kind = written.lower()
     if kind not in SPEC_KINDS:
         raise UnknownNameError("object spec kind", kind, tuple(SPEC_KINDS))
     numbers_text, meaning = SPEC_KINDS[kind]
@@ -78,6 +86,7 @@ def parse_spec(text: str, fingertip_radius: float = 0.0) -> Surface:
     return Cylinder(values[0], values[1], fingertip_radius)
 
 
+_KIND_PATTERN = re.compile(r"[A-Za-z_]+")
 _SPEC_PATTERN = re.compile(r"^\s*([A-Za-z_]+)\s*:")
 
 
