@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_float_array
+from .._validate import as_float_array, as_number
 from ..errors import InvalidInputError, NoSolutionFound
 from ..optim.solution import RESIDUAL_NAMES, Attempt, LPSolution
 from ..optim.tolerance import DEFAULT_LP_TOLERANCE, MARGIN_TOL, RECHECK_TOL, LPTolerance
@@ -79,6 +79,8 @@ def force_closure_from_wrenches(
         NoSolutionFound: no backend produced an answer that passed the re-check.
     """
     w = as_wrench_stack(wrenches)
+    as_number(rank_rtol, "rank_rtol", low=1e-15, high=0.5)
+    as_number(margin_tol, "margin_tol", low=0.0, high=1.0)
     tolerance = DEFAULT_LP_TOLERANCE if margin_tol == MARGIN_TOL else LPTolerance(margin=margin_tol)
     solver = LPSolver.make(backend, fallback=fallback, tolerance=tolerance)
     count, dimension, _ = w.shape

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
 from ..optim.tolerance import MARGIN_TOL
+from .._validate import as_number
 from .force_closure import as_wrench_stack
 from .lp import RANK_RTOL, wrench_ranks
 from .results import QUALITY_STATUSES, QualityBatch, QualityResult
@@ -80,6 +81,7 @@ def _hull_epsilon(points: NDArray[np.float64]) -> tuple[float, str, int, str]:
 def ferrari_canny_from_wrenches(wrenches: ArrayLike, *, rank_rtol: float = RANK_RTOL) -> QualityBatch:
     """ε for a (B, d, M) stack (or one (d, M)) of wrench matrices (M >= d + 1 for a hull)."""
     w = as_wrench_stack(wrenches)
+    as_number(rank_rtol, "rank_rtol", low=1e-15, high=0.5)
     count, dimension, _ = w.shape
     rank = wrench_ranks(w, rank_rtol)
     epsilon = np.zeros(count)

@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_length
+from .._validate import as_float_array, as_length
 from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..laws import LawLike, get_law
@@ -166,8 +166,8 @@ def refine_batch(
 def _one_grasp(initial: ArrayLike, hand: Any) -> Any:
     """``initial`` as a batch of one grasp; InvalidInputError for a batch (refine_batch's job)."""
     try:
-        array = np.asarray(initial, dtype=np.float64)
-    except (TypeError, ValueError):
+        array = as_float_array(initial, "initial")
+    except InvalidInputError:
         return initial  # refine_batch says what is wrong with it
     if hand is None:
         if array.ndim == 3 and array.shape[0] != 1:
