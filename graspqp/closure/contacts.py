@@ -50,7 +50,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validate import LENGTH_MAX, MAX_EDGES, MU_MAX, as_count, as_number
-from ..errors import InvalidInputError
 
 __all__ = [
     "CONTACT_MODELS",
