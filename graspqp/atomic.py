@@ -3,16 +3,28 @@
 Used by every writer in graspqp (the command's reports and figures, dataset partitions and
 manifests), so a failed or interrupted run never leaves a half-written file where a
 complete one was expected.
+
+What is never replaced: a symlink is followed (the temporary goes beside the link's
+resolved target, which is replaced; the link stays), and a special file (``/dev/null``,
+``/dev/stdout``, a FIFO, a character device) is written through, in place — ``os.replace``
+only ever renames over a regular file or onto a new name, so no device node or link is
+turned into a regular file.
 """
 
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["AtomicOutputs", "atomic_write"]
+__all__ = ["AtomicOutputs", "atomic_write", "NAME_MAX", "resolved_destination", "is_special_file"]
+
+#: The longest file name (bytes) a POSIX file system takes; longer names are refused up front.
+NAME_MAX = 255
+#: How much of the target's name the temporary's name repeats (so it stays under NAME_MAX).
+_TEMPORARY_NAME_PART = 100
 
 
 def _default_file_mode() -> int:
@@ -21,8 +33,32 @@ def _default_file_mode() -> int:
     return 0o666 & ~umask
 
 
+def resolved_destination(path: str | os.PathLike[str]) -> Path:
+    """``path`` with symlinks resolved (the file a write really lands in).
+
+    Raises:
+        OSError: ENAMETOOLONG when a component is longer than :data:`NAME_MAX` bytes.
+    """
+    destination = Path(os.path.realpath(os.fspath(path)))
+    if any(len(os.fsencode(part)) > NAME_MAX for part in destination.parts):
+        import errno
+
+        raise OSError(errno.ENAMETOOLONG, f"file name longer than {NAME_MAX} bytes", os.fspath(path))
+    return destination
+
+
+def is_special_file(path: Path) -> bool:
+    """Whether ``path`` exists and is not a regular file or directory (a device, FIFO, socket)."""
+    try:
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
+
+
 def _temporary_beside(path: Path) -> Path:
-    handle, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    prefix = f".{path.name[:_TEMPORARY_NAME_PART]}."
+    handle, name = tempfile.mkstemp(prefix=prefix, suffix=".tmp", dir=path.parent)
     os.close(handle)
     return Path(name)
 
@@ -30,17 +66,21 @@ def _temporary_beside(path: Path) -> Path:
 class AtomicOutputs:
     """Output files that appear together, complete, or not at all.
 
-    ``reserve(path)`` returns a temporary path in the same directory (so the final
-    ``os.replace`` is atomic on one file system); write there. ``commit()`` moves every
-    temporary file to its destination; leaving the ``with`` block without committing (an
-    error, Ctrl-C) deletes them, so a failed run leaves no partial output behind.
+    ``reserve(path)`` returns a temporary path in the same directory as the (symlink-
+    resolved) target, so the final ``os.replace`` is atomic on one file system; write there.
+    A special file target (``/dev/null``, a FIFO) is returned as it is and written through.
+    ``commit()`` moves every temporary file to its destination; leaving the ``with`` block
+    without committing (an error, Ctrl-C, SIGTERM) deletes them, so a failed run leaves no
+    partial output behind.
     """
 
     def __init__(self) -> None:
         self._pending: list[tuple[Path, Path]] = []
 
     def reserve(self, path: str | os.PathLike[str]) -> Path:
-        destination = Path(path)
+        if is_special_file(Path(path)):  # stat follows links: /dev/stdout -> a pipe or terminal
+            return Path(path)  # written through: renaming over it would replace the device node
+        destination = resolved_destination(path)
         temporary = _temporary_beside(destination)
         self._pending.append((temporary, destination))
         return temporary
@@ -73,4 +113,3 @@ def atomic_write(path: str | os.PathLike[str], text: str) -> None:
         temporary = outputs.reserve(path)
         temporary.write_text(text, encoding="utf-8")
         outputs.commit()
-

@@ -16,6 +16,9 @@ __all__ = [
     "EXIT_SOLVER",
     "EXIT_OUTPUT",
     "EXIT_INTERRUPTED",
+    "EXIT_TERMINATED",
+    "EXIT_BROKEN_PIPE",
+    "Terminated",
     "EXIT_CODES",
     "CommandError",
     "exit_for",
@@ -28,6 +31,8 @@ EXIT_INPUT = 3
 EXIT_SOLVER = 4
 EXIT_OUTPUT = 5
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+EXIT_BROKEN_PIPE = 141
 
 EXIT_CODES: dict[int, str] = {
     EXIT_OK: "success (also when some trials did not converge: the report says which)",
@@ -42,9 +47,15 @@ EXIT_CODES: dict[int, str] = {
         "unsolved step QP still writes its complete report, trial status solver_failed), or a backend is not installed"
     ),
     EXIT_OUTPUT: "an output file (--json, --plot) cannot be written",
-    EXIT_INTERRUPTED: "interrupted (Ctrl-C)",
+    EXIT_INTERRUPTED: "interrupted (Ctrl-C, SIGINT): temporaries removed, no output written",
+    EXIT_BROKEN_PIPE: "stdout closed early (mesh-grasp ... | head): ended quietly, as a tool killed by SIGPIPE",
+    EXIT_TERMINATED: "terminated (SIGTERM): temporaries removed, no output written",
 }
 """Every exit code of ``mesh-grasp`` and what it means (also listed by ``--help``)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised by ``mesh-grasp``'s handler: a KeyboardInterrupt, so Ctrl-C's cleanup runs for it too."""
 
 
 class CommandError(Exception):
@@ -63,7 +74,8 @@ def exit_for(error: BaseException) -> tuple[str, int]:
     names ``pip install graspqp[physics]``) is :data:`EXIT_USAGE`, as the dataset command
     answers a missing pyarrow; a solver that found no answer, or is not installed, is
     :data:`EXIT_SOLVER`; any other graspqp error (a bad mesh, spec or argument) is
-    :data:`EXIT_INPUT`; Ctrl-C is :data:`EXIT_INTERRUPTED`; anything else is a bug,
+    :data:`EXIT_INPUT`; Ctrl-C is :data:`EXIT_INTERRUPTED`, SIGTERM
+    (:class:`Terminated`) :data:`EXIT_TERMINATED`; anything else is a bug,
     :data:`EXIT_INTERNAL`.
     """
     if isinstance(error, CommandError):
@@ -78,6 +90,8 @@ def exit_for(error: BaseException) -> tuple[str, int]:
         return f"solver failure: {error}", EXIT_SOLVER
     if isinstance(error, GraspQPError):  # MeshError, InvalidInputError, ...
         return str(error), EXIT_INPUT
+    if isinstance(error, Terminated):
+        return "terminated", EXIT_TERMINATED
     if isinstance(error, KeyboardInterrupt):
         return "interrupted", EXIT_INTERRUPTED
     message = f"internal error: {type(error).__name__}: {error} (a bug; MESH_GRASP_TRACEBACK=1 shows where)"

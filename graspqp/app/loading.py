@@ -7,6 +7,7 @@ shown once as a ``mesh-grasp: warning:`` line and kept for the report's ``object
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 import warnings
 from dataclasses import dataclass, field
@@ -72,7 +73,7 @@ def load_object(text: str, finger_radius: float, stream: TextIO = sys.stderr) ->
         raise CommandError(str(error), EXIT_INPUT) from None
     bundled = bundled_meshes()
     is_mesh = hasattr(surface, "mesh") or type(surface).__name__ == "OffsetSurface"
-    if Path(text).exists():
+    if os.path.exists(text):  # os.path: a spec too long for a file name is not a file
         source, path = "mesh", str(Path(text))
     elif text in bundled:
         source, path = "bundled", str(bundled[text])

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 from typing import Any
 
@@ -63,7 +64,7 @@ def cone_edges(text: str) -> int:
 def output_path(text: str) -> Path:
     """An output file name (not an existing directory)."""
     path = Path(text)
-    if path.is_dir():
+    if os.path.isdir(path):  # os.path: a name too long is not a directory (checked later, exit 5)
         raise argparse.ArgumentTypeError(f"{text!r} is a directory; give a file name")
     return path
 

@@ -77,7 +77,8 @@ def test_errors_end_to_end_exit_with_one_line_and_no_output(bad_meshes: Path, tm
 
 
 def test_every_exit_code_is_its_own_and_documented() -> None:
-    codes = [exits.EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_INPUT, EXIT_SOLVER, exits.EXIT_OUTPUT, EXIT_INTERRUPTED]
+    codes = [exits.EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_INPUT, EXIT_SOLVER, exits.EXIT_OUTPUT, EXIT_INTERRUPTED,
+             exits.EXIT_BROKEN_PIPE, exits.EXIT_TERMINATED]
     assert list(EXIT_CODES) == codes and len(set(codes)) == len(codes)
     assert all(EXIT_CODES[code] for code in codes)
     assert CommandError("bad", EXIT_USAGE).code == EXIT_USAGE and str(CommandError("bad", EXIT_USAGE)) == "bad"

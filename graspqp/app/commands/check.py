@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 from typing import Any, Callable, Sequence, TextIO
 
@@ -20,10 +21,14 @@ from ..outputs import check_output_paths, print_written, write_outputs
 from ..records import closure_settings, grasp_record, report_header
 from ..tables import closure_line, format_epsilon, object_line, print_projection_table
 
-__all__ = ["FAR_FROM_SURFACE", "parse_point", "points_from_json", "given_points", "run"]
+__all__ = ["FAR_FROM_SURFACE", "MAX_POINTS_JSON_BYTES", "MAX_POINTS_JSON_DEPTH", "parse_point", "read_points_json", "points_from_json", "given_points", "run"]
 
 #: check warns about given points farther than this (times L) from the surface.
 FAR_FROM_SURFACE = 0.1
+#: The largest --points-json file read (bytes): a refine report of thousands of trials fits.
+MAX_POINTS_JSON_BYTES = 64 << 20
+#: The deepest JSON nesting --points-json accepts (a refine report is about 6 deep).
+MAX_POINTS_JSON_DEPTH = 32
 
 
 def parse_point(text: str, index: int) -> list[float]:
@@ -40,26 +45,68 @@ def parse_point(text: str, index: int) -> list[float]:
     return values
 
 
-def points_from_json(path: Path, trial: int | None) -> list[Any]:
-    """Points from a JSON list, an object with "points" or "contacts", or a refine report."""
+def read_points_json(path: Path) -> Any:
+    """The parsed JSON of ``--points-json``: a regular file of at most MAX_POINTS_JSON_BYTES.
+
+    A device or FIFO (``/dev/zero`` would be read until memory runs out), a larger file,
+    or JSON nested deeper than MAX_POINTS_JSON_DEPTH is refused (EXIT_INPUT).
+    """
     import json
+    import stat
 
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        mode = os.stat(path).st_mode
+        if not stat.S_ISREG(mode):
+            raise CommandError(f"--points-json: {path} is not a regular file", EXIT_INPUT)
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_POINTS_JSON_BYTES + 1)
     except FileNotFoundError:
         raise CommandError(f"--points-json: file not found: {path}", EXIT_INPUT) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+    except OSError as error:
+        raise CommandError(f"--points-json: cannot read {path}: {error.strerror or error}", EXIT_INPUT) from None
+    if len(data) > MAX_POINTS_JSON_BYTES:
+        raise CommandError(f"--points-json: {path} is larger than {MAX_POINTS_JSON_BYTES >> 20} MiB", EXIT_INPUT)
+    if _nesting_depth(data) > MAX_POINTS_JSON_DEPTH:
+        raise CommandError(f"--points-json: {path} is nested deeper than {MAX_POINTS_JSON_DEPTH} levels", EXIT_INPUT)
+    try:
+        return json.loads(data.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
         raise CommandError(f"--points-json: cannot read {path} as JSON: {error}", EXIT_INPUT) from None
-    if isinstance(data, dict) and data.get("command") == "refine" and isinstance(data.get("trials"), list):
-        trials = data["trials"]
-        if not trials:
-            raise CommandError(f"--points-json: the report {path} has no trials", EXIT_INPUT)
-        if trial is None:
-            best = (data.get("summary") or {}).get("best_trial")
-            trial = 0 if best is None else int(best)
-        if not 0 <= trial < len(trials):
-            raise CommandError(f"--trial {trial} is out of range: {path} has trials 0-{len(trials) - 1}", EXIT_INPUT)
-        return trials[trial]["final"]["contacts"]
+
+
+def _nesting_depth(data: bytes) -> int:
+    """The deepest bracket nesting of JSON text (brackets inside strings counted too: an upper bound)."""
+    text = np.frombuffer(data, dtype=np.uint8)
+    step = np.isin(text, (ord("["), ord("{"))).astype(np.int64) - np.isin(text, (ord("]"), ord("}")))
+    opened = np.cumsum(step)
+    return int(opened.max()) if opened.size else 0
+
+
+def _report_contacts(path: Path, data: dict[str, Any], trial: int | None) -> Any:
+    """The final contacts of trial ``trial`` (default: the best) of a refine report, its shape checked."""
+    trials = data["trials"]
+    if not trials:
+        raise CommandError(f"--points-json: the report {path} has no trials", EXIT_INPUT)
+    if trial is None:
+        best = (data.get("summary") or {}).get("best_trial") if isinstance(data.get("summary"), dict) else None
+        trial = best if isinstance(best, int) and not isinstance(best, bool) else 0
+    if not 0 <= trial < len(trials):
+        raise CommandError(f"--trial {trial} is out of range: {path} has trials 0-{len(trials) - 1}", EXIT_INPUT)
+    record = trials[trial]
+    final = record.get("final") if isinstance(record, dict) else None
+    if not isinstance(final, dict) or "contacts" not in final:
+        raise CommandError(f"--points-json: trial {trial} of {path} has no final contacts (trials[{trial}].final.contacts)",
+                           EXIT_INPUT)
+    return final["contacts"]
+
+
+def points_from_json(path: Path, trial: int | None) -> list[Any]:
+    """Points from a JSON list, an object with "points" or "contacts", or a refine report."""
+    data = read_points_json(path)
+    if isinstance(data, dict) and data.get("command") == "refine":
+        if not isinstance(data.get("trials"), list):
+            raise CommandError(f"--points-json: the report {path} has no list of trials", EXIT_INPUT)
+        return _report_contacts(path, data, trial)
     if isinstance(data, dict):
         for key in ("contacts", "points"):
             if key in data:
@@ -72,6 +119,8 @@ def given_points(args: argparse.Namespace) -> np.ndarray:
     """The (k, 3) points of ``--points`` or ``--points-json``, at least two, all finite."""
     if (args.points is None) == (args.points_json is None):
         raise CommandError("check needs exactly one of --points x,y,z ... or --points-json FILE", EXIT_USAGE)
+    if args.trial is not None and args.points_json is None:
+        raise CommandError("--trial picks a trial of a --points-json report; it cannot go with --points", EXIT_USAGE)
     if args.points is not None:
         rows = [parse_point(text, index) for index, text in enumerate(args.points)]
     else:
@@ -119,7 +168,7 @@ def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO)
     from ...residuals import residuals_from_surface
 
     given = given_points(args)
-    check_output_paths(args.json, args.plot)
+    check_output_paths(args.json, args.plot, inputs=(args.object, args.points_json))
     loaded = load_object(args.object, args.finger_radius, err)
     surface = loaded.surface
     query = surface.query(given)

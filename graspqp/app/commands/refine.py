@@ -221,7 +221,7 @@ def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO)
     check_table_options(args)
     hand = make_hand(args)
     solver = check_solver(args, hand, err)
-    check_output_paths(args.json, args.plot)
+    check_output_paths(args.json, args.plot, inputs=(args.object,))
     if args.validate:
         from ..validation import check_physics_available
 

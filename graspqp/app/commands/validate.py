@@ -114,7 +114,7 @@ def _trial_record(trial: dict[str, Any], validation: dict[str, Any]) -> dict[str
 
 def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO) -> int:
     """``mesh-grasp validate``: see the module docstring."""
-    check_output_paths(args.out)
+    check_output_paths(args.out, inputs=(args.report,))
     source = read_refine_report(args.report)
     options = validation_options(args)
     check_physics_available()
