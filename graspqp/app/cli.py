@@ -35,14 +35,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
-import signal
 import sys
-import threading
 from pathlib import Path
 from typing import Any, Callable, Sequence, TextIO
 
 from ..closure.settings import DEFAULT_CLOSURE
-from .exits import EXIT_BROKEN_PIPE, EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, Terminated, exit_for
+from .exits import EXIT_BROKEN_PIPE, EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
+from .interrupts import handle_signals, raise_if_signalled
 from .loading import DEFAULT_OBJECT
 from .options import (
     cone_edges, finite_float, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int, trial_indices,
@@ -301,10 +300,6 @@ def attach_point_values(argv: Sequence[str]) -> list[str]:
     return rewritten
 
 
-def _raise_terminated(signum: int, frame: Any) -> None:
-    raise Terminated()
-
-
 def _quiet_broken_pipe(out: TextIO) -> int:
     """stdout was closed early (``| head``): point it at /dev/null so the exit flush is silent."""
     if out is sys.stdout:
@@ -321,7 +316,9 @@ def _run(argv: list[str], out: TextIO, err: TextIO) -> int:
             args = build_parser().parse_args(attach_point_values(argv))
         except SystemExit as exit_:  # argparse: --help (0) or a usage error (2, message already printed)
             return int(exit_.code or 0)
-        return command_runner(args.command)(args, argv, out, err)
+        code = command_runner(args.command)(args, argv, out, err)
+        raise_if_signalled()  # a signal swallowed by a third-party import still ends the run
+        return code
     except BrokenPipeError:
         return _quiet_broken_pipe(out)
     except (Exception, KeyboardInterrupt) as error:
@@ -336,24 +333,20 @@ def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None, err: T
     """Run ``mesh-grasp`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code.
 
     SIGTERM raises :class:`~graspqp.app.exits.Terminated` (a KeyboardInterrupt) for the
-    run, so SIGTERM and Ctrl-C take one path: output temporaries are removed, nothing is
+    run (:mod:`~graspqp.app.interrupts`), so SIGTERM and Ctrl-C take one path: output temporaries are removed, nothing is
     written, one line on stderr, exit 143 or 130. A closed stdout (``| head -1``) ends the
     command quietly with exit 141, as a Unix tool killed by SIGPIPE.
     """
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
     argv = list(sys.argv[1:] if argv is None else argv)
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _raise_terminated) if in_main_thread else None
     try:
-        return _run(argv, out, err)
+        with handle_signals():
+            return _run(argv, out, err)
     except KeyboardInterrupt as error:  # a signal between the handlers above and the return
         message, code = exit_for(error)
         print(f"mesh-grasp: error: {message}", file=err)
         return code
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

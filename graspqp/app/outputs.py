@@ -11,7 +11,8 @@ import os
 from pathlib import Path
 from typing import Any, Callable, Sequence, TextIO
 
-from .exits import EXIT_OUTPUT, CommandError
+from .exits import EXIT_OUTPUT, EXIT_USAGE, CommandError
+from .interrupts import raise_if_signalled
 
 __all__ = ["check_output_paths", "refuse_clashes", "write_outputs", "print_written"]
 
@@ -80,6 +81,7 @@ def write_outputs(json_path: Path | None, report: dict[str, Any] | None, plot_pa
                 draw(outputs.reserve(plot_path))
             if json_path is not None and report is not None:
                 outputs.reserve(json_path).write_text(dump_report(report), encoding="utf-8")
+            raise_if_signalled()  # Ctrl-C swallowed earlier (by a third-party import): write nothing
             outputs.commit()
     except OSError as error:
         reason = error.strerror or str(error)
