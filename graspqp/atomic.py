@@ -19,10 +19,12 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["AtomicOutputs", "atomic_write", "NAME_MAX", "resolved_destination", "is_special_file"]
+__all__ = ["AtomicOutputs", "atomic_write", "NAME_MAX", "PATH_MAX", "resolved_destination", "is_special_file"]
 
 #: The longest file name (bytes) a POSIX file system takes; longer names are refused up front.
 NAME_MAX = 255
+#: The longest path (bytes) Linux takes in one system call.
+PATH_MAX = 4096
 #: How much of the target's name the temporary's name repeats (so it stays under NAME_MAX).
 _TEMPORARY_NAME_PART = 100
 
@@ -37,13 +39,15 @@ def resolved_destination(path: str | os.PathLike[str]) -> Path:
     """``path`` with symlinks resolved (the file a write really lands in).
 
     Raises:
-        OSError: ENAMETOOLONG when a component is longer than :data:`NAME_MAX` bytes.
+        OSError: ENAMETOOLONG when a component is longer than :data:`NAME_MAX` bytes or the
+            whole path :data:`PATH_MAX` bytes or more.
     """
     destination = Path(os.path.realpath(os.fspath(path)))
-    if any(len(os.fsencode(part)) > NAME_MAX for part in destination.parts):
+    too_long = len(os.fsencode(destination)) >= PATH_MAX
+    if too_long or any(len(os.fsencode(part)) > NAME_MAX for part in destination.parts):
         import errno
 
-        raise OSError(errno.ENAMETOOLONG, f"file name longer than {NAME_MAX} bytes", os.fspath(path))
+        raise OSError(errno.ENAMETOOLONG, f"a name longer than {NAME_MAX} bytes or a path of {PATH_MAX}", os.fspath(path))
     return destination
 
 

@@ -16,6 +16,7 @@ from typing import Any, Iterator, TextIO
 
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
 from .exits import EXIT_INPUT, CommandError
+from .interrupts import raise_if_signalled
 
 __all__ = ["DEFAULT_OBJECT", "DEFAULT_ANALYTIC_OBJECT", "LoadedObject", "default_object", "load_object", "reported_warnings"]
 
@@ -71,6 +72,7 @@ def load_object(text: str, finger_radius: float, stream: TextIO = sys.stderr) ->
             surface = load_surface(text, finger_radius)
     except (MeshError, InvalidInputError) as error:
         raise CommandError(str(error), EXIT_INPUT) from None
+    raise_if_signalled()  # trimesh's import swallows a Ctrl-C raised inside it: stop now, not at the end
     bundled = bundled_meshes()
     is_mesh = hasattr(surface, "mesh") or type(surface).__name__ == "OffsetSurface"
     if os.path.exists(text):  # os.path: a spec too long for a file name is not a file

@@ -51,7 +51,9 @@ def bundled_meshes() -> dict[str, Path]:
 def _check_mesh_file(file: Path) -> str:
     """The file's lower-case suffix, after refusing a missing file, a directory or an unknown format."""
     where = str(file)
-    if not file.exists():
+    if any(len(os.fsencode(part)) > 255 for part in file.parts):  # would be OSError: File name too long
+        raise MeshError(f"mesh file name longer than 255 bytes: {where[:60]}...", where[:60])
+    if not os.path.exists(file):
         names = ", ".join(sorted(bundled_meshes())) or "none found"
         raise MeshError(
             f"mesh file not found: {where}; check the path (bundled meshes: {names}; analytic specs: "

@@ -110,7 +110,7 @@ def load_surface(obj: Any, fingertip_radius: float) -> Surface:
     text = str(obj).strip()
     bundled = bundled_meshes()
     match = _SPEC_PATTERN.match(text)
-    if match and not Path(text).exists():
+    if match and not os.path.exists(text):  # os.path: a spec too long for a file name is no file
         if match.group(1).lower() in SPEC_KINDS or len(match.group(1)) > 1:
             # One-letter prefixes are Windows drive letters: treat those as paths.
             return parse_spec(text, fingertip_radius)

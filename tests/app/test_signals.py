@@ -1,0 +1,94 @@
+"""SIGINT and SIGTERM at several moments, a closed stdout: exit 130/143/141, one line, nothing left behind."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from graspqp.app.exits import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, Terminated, exit_for
+from graspqp.app.interrupts import handle_signals, raise_if_signalled
+
+REPO = Path(__file__).resolve().parents[2]
+#: Long enough to be interrupted (towel roll, many trials); never run to the end.
+LONG_RUN = ["refine", "towel_roll", "--trials", "3000", "--json", "out.json", "--plot", "out.png", "-q"]
+EXPECTED = {signal.SIGINT: (EXIT_INTERRUPTED, "interrupted"), signal.SIGTERM: (EXIT_TERMINATED, "terminated")}
+
+
+def _start(directory: Path, argv: list[str]) -> subprocess.Popen[str]:
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    return subprocess.Popen([sys.executable, "-m", "graspqp.app.cli", *argv], cwd=directory, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_refinement(directory: Path) -> subprocess.Popen[str]:
+    """A long run, once it is refining (more than a second of CPU used)."""
+    process = _start(directory, LONG_RUN)
+    while process.poll() is None and not _refining(process):
+        time.sleep(0.05)
+    return process
+
+
+def _refining(process: subprocess.Popen[str]) -> bool:
+    # The refinement loop is running once the process has used a second of CPU (imports take less).
+    try:
+        fields = Path(f"/proc/{process.pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return False
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK") > 1.0
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc to see the run refining")
+@pytest.mark.parametrize("number", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("moment", ["right after start", "during refinement"])
+def test_a_signal_stops_the_run_with_one_line_and_no_files(tmp_path: Path, number: signal.Signals, moment: str) -> None:
+    process = _start(tmp_path, LONG_RUN) if moment == "right after start" else _wait_for_refinement(tmp_path)
+    if moment == "right after start":
+        time.sleep(0.3)  # past the interpreter's start-up: inside main's imports
+    process.send_signal(number)
+    try:
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        process.kill()  # never left running, whatever happened
+    code, word = EXPECTED[number]
+    assert process.returncode == code, stderr
+    assert stderr.strip().splitlines() == [f"mesh-grasp: error: {word}"]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_signal_swallowed_by_a_library_still_ends_the_run() -> None:
+    with handle_signals():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)  # the handler raises here
+        except KeyboardInterrupt:
+            pass  # as trimesh's optional imports swallow it
+        with pytest.raises(Terminated):
+            raise_if_signalled()
+    raise_if_signalled()  # outside the block: forgotten
+
+
+def test_terminated_is_a_keyboard_interrupt_with_its_own_code() -> None:
+    assert issubclass(Terminated, KeyboardInterrupt)
+    assert exit_for(Terminated()) == ("terminated", EXIT_TERMINATED)
+    assert exit_for(KeyboardInterrupt()) == ("interrupted", EXIT_INTERRUPTED)
+
+
+def test_a_closed_stdout_ends_quietly(tmp_path: Path) -> None:
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    command = [sys.executable, "-m", "graspqp.app.cli", "refine", "sphere:0.05", "--trials", "40", "--max-steps", "20"]
+    process = subprocess.Popen(command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert process.stdout is not None
+    process.stdout.readline()
+    process.stdout.close()  # as `| head -1` does
+    try:
+        stderr = process.stderr.read().decode() if process.stderr else ""
+        process.wait(timeout=60)
+    finally:
+        process.kill()
+    assert process.returncode in (0, EXIT_BROKEN_PIPE) and stderr == ""
