@@ -333,8 +333,8 @@ def main(argv: Sequence[str] | None = None, *, out: TextIO | None = None, err: T
     """Run ``mesh-grasp`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code.
 
     SIGTERM raises :class:`~graspqp.app.exits.Terminated` (a KeyboardInterrupt) for the
-    run (:mod:`~graspqp.app.interrupts`), so SIGTERM and Ctrl-C take one path: output temporaries are removed, nothing is
-    written, one line on stderr, exit 143 or 130. A closed stdout (``| head -1``) ends the
+    run (:mod:`~graspqp.app.interrupts`), so SIGTERM and Ctrl-C take one path: output
+    temporaries are removed, nothing is written, one line on stderr, exit 143 or 130. A closed stdout (``| head -1``) ends the
     command quietly with exit 141, as a Unix tool killed by SIGPIPE.
     """
     out = sys.stdout if out is None else out
