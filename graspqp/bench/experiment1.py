@@ -113,7 +113,9 @@ def _variants(surface: Ellipsoid, starts: Array, laws: dict[str, Any], length_sc
     three_starts = free_contact_starts(surface, trials, 3, seed + 1)
     three = {name: three_contact_report(refine_batch(surface, three_starts, law, length_scale=length_scale))
              for name, law in laws.items()}
-    force_only = refine_batch(surface, starts, "force", length_scale=length_scale)
+    # The force law alone, with the paper's fixed step: the law's own end (f = 0, m ≠ 0), which
+    # the trust rule would count as a stall and escape from.
+    force_only = refine_batch(surface, starts, "force", length_scale=length_scale, step_rule="fixed")
     force_only_summary = {
         "final_force_error_max": float(max(result.force_error for result in force_only)),
         "final_moment_error_median": float(np.median([result.moment_error for result in force_only])),

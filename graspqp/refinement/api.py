@@ -19,6 +19,7 @@ from ..laws import LawLike, get_law
 from ..limits.base import Limit
 from ..step import StepSettings
 from ..surfaces.base import Surface
+from ..surfaces.offset import OffsetSurface
 from .closure import ClosureSettings, evaluate_closure
 from .free import FreeContactStepper, initial_points
 from .hand import QPStepper
@@ -92,7 +93,7 @@ def refine_batch(
     step_settings: StepSettings | None = None,
     contact_tolerance: float | None = None,
     record_problems: bool = False,
-    step_rule: Any = DEFAULT_STEP_RULE,
+    step_rule: Any = None,
     escapes: int = DEFAULT_ESCAPES,
 ) -> list[RefineResult]:
     """Refine a batch of grasps on ``surface`` in one loop: free-floating contacts, or a hand under limits.
@@ -127,9 +128,14 @@ def refine_batch(
             than this from the surface (m; default 0.01 L) is reported ``"off_surface"``.
         record_problems: keep every step's QPProblem in ``result.step_records.problems``.
         step_rule: how far to go along the law's direction (:mod:`graspqp.refinement.step_rule`):
-            "trust" (default: the step shrinks when progress stops, stalls are detected, creases
-            of the offset surface treated, stalled free contacts escape) or "fixed" (the paper's
-            fixed step, graspqp's behaviour before 0.3).
+            "trust" (the step shrinks when progress stops, stalls are detected, creases of the
+            offset surface treated, stalled free contacts escape) or "fixed" (the paper's fixed
+            step). Default (None): "trust" on a mesh's offset surface (:class:`OffsetSurface`),
+            "fixed" on the analytic surfaces, which are smooth and convex as the theorems
+            require (there the trust rule cannot help, and on the slow linear tails of
+            three-contact ellipsoid runs its stall tests cost convergence: measured on
+            Experiment 1's three-contact starts, approximate 56/100 and switching 0/100 against
+            100/100 with the fixed step).
         escapes: escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
 
     Returns:
@@ -150,6 +156,8 @@ def refine_batch(
     """
     if not isinstance(surface, Surface):
         raise InvalidInputError(f"surface must be a graspqp Surface, got {type(surface).__name__}", "surface")
+    if step_rule is None:
+        step_rule = DEFAULT_STEP_RULE if isinstance(surface, OffsetSurface) else "fixed"
     settings = LoopSettings(step, max_move, tol, max_steps, step_rule, escapes)
     scale = surface.characteristic_length if length_scale is None else as_length(length_scale, "length_scale")
     law_instance = get_law(law)

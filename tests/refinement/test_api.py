@@ -45,7 +45,9 @@ def test_every_principal_axis_pair_is_an_equilibrium(law: str, axis: int) -> Non
 
 
 def test_force_law_alone_reaches_force_equilibrium_not_the_moment_one() -> None:
-    results = gq.refine_batch(ELLIPSOID, STARTS, "force", max_steps=1500)
+    # A property of the law (5) itself, so with the paper's fixed step: the trust rule would
+    # count the moment residual it never reduces as a stall and escape.
+    results = gq.refine_batch(ELLIPSOID, STARTS, "force", max_steps=1500, step_rule="fixed")
     force_errors = np.array([result.force_error for result in results])
     moment_errors = np.array([result.moment_error for result in results])
     assert np.all(force_errors < 1e-3)  # antipodal normals: f = 0

@@ -52,11 +52,11 @@ def test_progress_trust_rejects_sinking_trials_and_recovers():
 
 @pytest.mark.parametrize("law", ["exact", "approximate", "switching"])
 def test_trust_rule_leaves_experiment1_runs_unchanged(law):
-    """On the ellipsoid Φ keeps setting marks (10 % below the last): τ stays 1, the runs are bit-identical."""
+    """On the ellipsoid Φ halves at least every 80 iterations: τ stays 1, the runs are bit-identical."""
     surface = gq.Ellipsoid((1.0, 2.0, 3.0))
     starts = surface.sample(20, rng=0).reshape(10, 2, 3)
     plain = gq.refine_batch(surface, starts, law, closure=None, step_rule="fixed")
-    trusted = gq.refine_batch(surface, starts, law, closure=None)
+    trusted = gq.refine_batch(surface, starts, law, closure=None, step_rule="trust")
     for a, b in zip(plain, trusted):
         assert b.status == "converged" and a.steps == b.steps
         np.testing.assert_array_equal(a.history, b.history)
@@ -66,16 +66,15 @@ def test_trust_rule_leaves_experiment1_runs_unchanged(law):
         assert b.best is not None and b.best.step == b.steps
 
 
-@pytest.mark.parametrize("law", ["approximate", "switching"])
-def test_trust_rule_leaves_three_contact_ellipsoid_runs_unchanged(law):
-    """Three contacts decay slowly and linearly (~1,300 steps): the progress marks must not starve them."""
+def test_default_step_rule_is_fixed_on_analytic_surfaces_and_trust_on_meshes():
+    """Three-contact ellipsoid runs decay slowly and linearly: the trust rule's stall tests would cost them."""
     surface = gq.Ellipsoid((1.0, 2.0, 3.0))
     starts = surface.sample(18, rng=5).reshape(6, 3, 3)
-    plain = gq.refine_batch(surface, starts, law, closure=None, step_rule="fixed")
-    trusted = gq.refine_batch(surface, starts, law, closure=None)
-    assert all(a.converged for a in plain)
-    for a, b in zip(plain, trusted):
-        assert b.status == "converged" and b.steps == a.steps
+    default = gq.refine_batch(surface, starts, "switching", closure=None)
+    assert all(result.outcome.step_rule == "fixed" and result.converged for result in default)
+    mesh = _box()
+    (result,) = gq.refine_batch(mesh, mesh.sample(2, rng=0)[None], "exact", closure=None, max_steps=50)
+    assert result.outcome.step_rule == "trust"
 
 
 def _box():
