@@ -30,6 +30,7 @@ from ..geometry.meshes import convex_pieces
 from ..geometry.polish import polish_box_distance
 from ..geometry.solids import BoxSolid, CylinderSolid, EllipsoidSolid, Solid, SphereSolid
 from ..hands.base import Body
+from .piece_planes import PiecePlanes
 from .proximity import Obstacle, Proximity, check_watches
 
 __all__ = ["ObjectObstacle"]
@@ -96,7 +97,8 @@ class ObjectObstacle(Obstacle):
         self._mesh = mesh
         self._pieces, self._piece_bounds, self._piece_centres = [], [], []
         self._piece_planes: list[tuple[Array, Array]] = []
-        for vertices, faces in convex_pieces(mesh, int(pieces)):
+        convex_pieces_vertices = convex_pieces(mesh, int(pieces))
+        for vertices, faces in convex_pieces_vertices:
             corners = vertices[faces]
             normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
             normals /= np.linalg.norm(normals, axis=1, keepdims=True)
@@ -108,6 +110,7 @@ class ObjectObstacle(Obstacle):
             self._piece_centres.append(vertices.mean(axis=0))
         self.kind = "mesh"
         self._piece_limits = self._limits_of(self._piece_bounds)
+        self._planes = PiecePlanes(self._piece_planes, [piece[0] for piece in convex_pieces_vertices])
 
     @staticmethod
     def _limits_of(bounds: list[Array]) -> list[tuple[list[float], list[float]]]:
@@ -216,10 +219,7 @@ class ObjectObstacle(Obstacle):
         mesh piece the largest face-plane value, exact inside and a lower bound outside."""
         if self._solid is not None:
             return self._solid.nearest_points(corners)[:2]
-        normals, offsets = self._piece_planes[piece]
-        values = corners @ normals.T - offsets
-        best = np.argmax(values, axis=1)
-        return values[np.arange(corners.shape[0]), best], normals[best]
+        return self._planes.point_maxima(corners, piece)
 
     def proximities(self, body: Body, within: float) -> list[Proximity]:
         """The closest pair of each nearby piece, plus each box corner closer than ``within``.
@@ -241,15 +241,7 @@ class ObjectObstacle(Obstacle):
         for index, body in enumerate(bodies):
             rows: list[Proximity] = []
             found.append(rows)
-            centre, radius = body.translation.tolist(), body.radius
-            candidates = []
-            for piece, (low, high) in enumerate(self._piece_limits):
-                # Broad phase: the body's bounding sphere against the piece's bounding box,
-                # then a separating half-space of the (convex) piece.
-                outside = [c - min(max(c, lo), hi) for c, lo, hi in zip(centre, low, high)]
-                gap = math.sqrt(outside[0] * outside[0] + outside[1] * outside[1] + outside[2] * outside[2]) - radius
-                if gap < within and self._lower_bound(body, piece) < within:
-                    candidates.append(piece)
+            candidates = self._candidates(body, within)
             if not candidates:
                 continue
             body_object = self._body_object(body)
@@ -273,19 +265,45 @@ class ObjectObstacle(Obstacle):
                     values, normals = self._corner_distances(corners, piece)
                     rows.extend(self._corner_rows(corners, values, normals, within, body_point, label))
         if pending:
-            corners = np.concatenate([item[3] for item in pending])
-            witnesses = np.repeat(np.array([item[4] for item in pending]), 8, axis=0)
-            values, normals, _ = self._solid.nearest_points(corners)
-            rows_by_body: dict[int, list[Proximity]] = {}
-            for i in self._near_corners(corners, values, within, witnesses).tolist():
-                number, corner = divmod(i, 8)
-                rows_by_body.setdefault(number, []).append(
-                    Proximity(float(values[i]), corners[i], normals[i], f"{pending[number][2]}:c{corner}"))
-            # Later insertions first, so the earlier positions stay valid.
-            for number in sorted(rows_by_body, reverse=True):
-                index, position = pending[number][0], pending[number][1]
-                found[index][position:position] = rows_by_body[number]
+            self._insert_primitive_corners(found, pending, within)
         return found
+
+    def _candidates(self, body: Body, within: float) -> list[int]:
+        """The pieces that may be within ``within`` of ``body``.
+
+        Broad phase: the body's bounding sphere against the piece's bounding box, then a
+        separating half-space of the (convex) piece (:meth:`_lower_bound`); for a box near
+        a mesh both run in :meth:`PiecePlanes.box_lower_bounds`.
+        """
+        if self._mesh is not None and body.shape == "box":
+            bounds = self._planes.box_lower_bounds(body.translation, body.rotation, body.size / 2.0, body.radius,
+                                                   within)
+            return np.flatnonzero(bounds < within).tolist()
+        centre, radius = body.translation.tolist(), body.radius
+        candidates = []
+        for piece, (low, high) in enumerate(self._piece_limits):
+            outside = [c - min(max(c, lo), hi) for c, lo, hi in zip(centre, low, high)]
+            gap = math.sqrt(outside[0] * outside[0] + outside[1] * outside[1] + outside[2] * outside[2]) - radius
+            if gap < within and self._lower_bound(body, piece) < within:
+                candidates.append(piece)
+        return candidates
+
+    def _insert_primitive_corners(self, found: list[list[Proximity]], pending: list[tuple[int, int, str, Array, Array]],
+                                  within: float) -> None:
+        """Evaluate the pending corner rows on the primitive in one call and insert them after
+        their closest pair's row."""
+        corners = np.concatenate([item[3] for item in pending])
+        witnesses = np.repeat(np.array([item[4] for item in pending]), 8, axis=0)
+        values, normals, _ = self._solid.nearest_points(corners)
+        rows_by_body: dict[int, list[Proximity]] = {}
+        for i in self._near_corners(corners, values, within, witnesses).tolist():
+            number, corner = divmod(i, 8)
+            rows_by_body.setdefault(number, []).append(
+                Proximity(float(values[i]), corners[i], normals[i], f"{pending[number][2]}:c{corner}"))
+        # Later insertions first, so the earlier positions stay valid.
+        for number in sorted(rows_by_body, reverse=True):
+            index, position = pending[number][0], pending[number][1]
+            found[index][position:position] = rows_by_body[number]
 
     @staticmethod
     def _near_corners(corners: Array, values: Array, within: float, witnesses: Array) -> Array:

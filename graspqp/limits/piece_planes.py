@@ -1,0 +1,135 @@
+"""The face planes of a mesh obstacle's convex pieces, grouped by normal cones for pruned maxima.
+
+:class:`PiecePlanes` holds every piece's face planes (nᵢ·x ≤ bᵢ) and answers the two
+questions :class:`~graspqp.limits.ObjectObstacle` asks per step of a mesh: which pieces a
+box may be near (:meth:`PiecePlanes.box_lower_bounds`), and the largest face-plane value of
+points (:meth:`PiecePlanes.point_maxima`). With numba both run as the pruned kernels of
+:mod:`graspqp.limits.plane_kernels`; without it, as their numpy twins (same answers).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .jit import compiled
+from .plane_kernels import (
+    _cone_bounds,
+    box_lower_bounds_kernel,
+    box_lower_bounds_numpy,
+    point_maxima_kernel,
+    point_maxima_numpy,
+)
+
+__all__ = ["CONE_COUNT", "PiecePlanes"]
+
+Array = NDArray[np.float64]
+
+#: Directions (a Fibonacci sphere) the faces of a piece are grouped around.
+CONE_COUNT = 96
+
+
+def fibonacci_directions(count: int) -> Array:
+    """(count, 3) unit vectors spread evenly over the sphere."""
+    index = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * index / count
+    angle = np.pi * (1.0 + 5.0**0.5) * index
+    ring = np.sqrt(1.0 - z * z)
+    return np.column_stack([ring * np.cos(angle), ring * np.sin(angle), z])
+
+
+class PiecePlanes:
+    """Face planes of convex pieces, sorted by piece then by normal cone.
+
+    Args:
+        planes: per piece (normals (F, 3), offsets (F,)), the piece = {x : n·x ≤ b}.
+        vertices: per piece its vertices (the reference point inside is their mean).
+        compile: use the numba kernels when numba is available (else the numpy twins).
+    """
+
+    def __init__(self, planes: Sequence[tuple[Array, Array]], vertices: Sequence[Array], compile: bool = True) -> None:
+        self.planes = [(np.ascontiguousarray(n), np.ascontiguousarray(b)) for n, b in planes]
+        # Bitwise-equal planes (a flat cap split into triangles) give equal values; the
+        # first one wins ties, as in numpy's argmax, so only it is kept for the kernels.
+        distinct = [np.sort(np.unique(np.column_stack([n, b]), axis=0, return_index=True)[1]) for n, b in self.planes]
+        self.low = np.array([v.min(axis=0) for v in vertices])
+        self.high = np.array([v.max(axis=0) for v in vertices])
+        self.reference = np.array([v.mean(axis=0) for v in vertices])
+        directions = fibonacci_directions(CONE_COUNT)
+        normals, offsets, original, face_start, axes, cos_half, s_min = [], [], [], [0], [], [], []
+        references: list[Array] = []
+        first, last = [], []
+        for piece, (all_normals, all_offsets) in enumerate(self.planes):
+            kept = distinct[piece]
+            n, b = all_normals[kept], all_offsets[kept]
+            cone = np.argmax(n @ directions.T, axis=1)
+            first.append(len(axes))
+            for c in np.unique(cone).tolist():
+                members = np.flatnonzero(cone == c)
+                normals.append(n[members])
+                offsets.append(b[members])
+                original.append(kept[members])
+                face_start.append(face_start[-1] + members.size)
+                axes.append(directions[c])
+                cos_half.append(float(np.clip(np.min(n[members] @ directions[c]), -1.0, 1.0)))
+                # p_C: the mean of the cluster's planes' points nearest the piece centre (on the
+                # piece's boundary, near those faces), so |x − p_C| is small for faces facing x.
+                feet = self.reference[piece] - (n[members] @ self.reference[piece] - b[members])[:, None] * n[members]
+                centre = feet.mean(axis=0)
+                references.append(centre)
+                s_min.append(float(np.min(b[members] - n[members] @ centre)))
+            last.append(len(axes))
+        self.normals = np.ascontiguousarray(np.concatenate(normals))
+        self.offsets = np.concatenate(offsets)
+        self.original = np.concatenate(original).astype(np.int64)
+        self.face_start = np.array(face_start, dtype=np.int64)
+        self.axes = np.array(axes)
+        self.cos_half = np.array(cos_half)
+        self.sin_half = np.sqrt(np.maximum(0.0, 1.0 - self.cos_half**2))
+        self.s_min = np.array(s_min)
+        self.cluster_reference = np.array(references)
+        self.first = np.array(first, dtype=np.int64)
+        self.last = np.array(last, dtype=np.int64)
+        self._scratch = np.empty(len(axes))
+        self._bounds_kernel = compiled(box_lower_bounds_kernel, (_cone_bounds,)) if compile else None
+        self._maxima_kernel = compiled(point_maxima_kernel, (_cone_bounds,)) if compile else None
+
+    @property
+    def count(self) -> int:
+        """Number of pieces."""
+        return len(self.planes)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the numba kernels are in use."""
+        return self._bounds_kernel is not None
+
+    def box_lower_bounds(self, centre: Array, rotation: Array, half: Array, radius: float, within: float) -> Array:
+        """(P,) per piece a value < ``within`` iff the box may be within ``within`` of the piece.
+
+        The value is the bounding-sphere gap to the piece's bounding box when that is already
+        ≥ ``within``, else maxᵢ (nᵢ·c − bᵢ − Σ_j h_j |nᵢ·r_j|) (a lower bound of the distance;
+        the kernel stops at the first face value ≥ ``within``).
+        """
+        if self._bounds_kernel is None:
+            return box_lower_bounds_numpy(centre, rotation, half, radius, within, self.low, self.high, self.planes)
+        out = np.empty(self.count)
+        self._bounds_kernel(centre, rotation, half, radius, within, self.low, self.high, self.cluster_reference, self.first,
+                            self.last, self.face_start, self.axes, self.cos_half, self.sin_half, self.s_min,
+                            self.normals, self.offsets, self._scratch, out)
+        return out
+
+    def point_maxima(self, points: Array, piece: int) -> tuple[Array, Array]:
+        """(values (k,), normals (k, 3)): maxᵢ (nᵢ·x − bᵢ) over the faces of ``piece`` and its face normal."""
+        if self._maxima_kernel is None:
+            normals, offsets = self.planes[piece]
+            values, best = point_maxima_numpy(points, normals, offsets)
+            return values, normals[best]
+        values = np.empty(points.shape[0])
+        faces = np.empty(points.shape[0], dtype=np.int64)
+        self._maxima_kernel(points, piece, self.cluster_reference, self.first, self.last, self.face_start, self.axes,
+                            self.cos_half, self.sin_half, self.s_min, self.normals, self.offsets, self.original,
+                            self._scratch, values, faces)
+        return values, self.normals[faces]
