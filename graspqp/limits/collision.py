@@ -121,22 +121,30 @@ class CollisionLimit(Limit):
         return found
 
     def compute(self, hand, q: Array) -> Constraint:
-        found = self.proximities(hand, q)
-        if not found:
+        bodies = hand.bodies(q, include_fingertips=self._needs_fingertips)
+        per_obstacle = []
+        for obstacle in self.obstacles:
+            watched = [body for body in bodies if body.kind in obstacle.watches]
+            per_obstacle.append(dict(zip((body.name for body in watched),
+                                         obstacle.rows_of(watched, self.detection_distance))))
+        # Rows body by body, then obstacle by obstacle.
+        blocks, names, margins = [], [], []
+        for body in bodies:
+            for rows in per_obstacle:
+                block = rows.get(body.name)
+                if block is not None and len(block):
+                    blocks.append(block)
+                    names.extend([body.name] * len(block))
+                    margins.extend([self.safety_distance[body.kind]] * len(block))
+        if not blocks:
             return Constraint(np.zeros((0, hand.dof)), np.zeros(0), (), np.zeros(0, dtype=bool), {"distances": {}})
-        names, points, normals, distances, margins, labels = [], [], [], [], [], []
-        for body, proximity in found:
-            names.append(body.name)
-            points.append(proximity.point)
-            normals.append(proximity.normal)
-            distances.append(proximity.distance)
-            margins.append(self.safety_distance[body.kind])
-            labels.append(f"collision:{proximity.label}")
-        gradients = hand.point_gradients(q, names, np.array(points), np.array(normals))
-        distance = np.array(distances)
-        labels_tuple = tuple(labels)
-        return Constraint(-gradients, self.gain * (distance - np.array(margins)), labels_tuple,
-                          np.ones(len(found), dtype=bool), {"distances": dict(zip(labels_tuple, distances))})
+        distance = np.concatenate([block.distance for block in blocks])
+        points = np.concatenate([block.point for block in blocks])
+        normals = np.concatenate([block.normal for block in blocks])
+        labels = tuple(f"collision:{label}" for block in blocks for label in block.labels)
+        gradients = hand.point_gradients(q, names, points, normals)
+        return Constraint(-gradients, self.gain * (distance - np.array(margins)), labels,
+                          np.ones(len(labels), dtype=bool), {"distances": dict(zip(labels, distance.tolist()))})
 
     def clearances(self, hand, q: ArrayLike, exact: bool = True) -> dict[str, float]:
         """Signed distance of every watched (body, obstacle) pair at q, however far.

@@ -31,7 +31,7 @@ from ..geometry.polish import polish_box_distance
 from ..geometry.solids import BoxSolid, CylinderSolid, EllipsoidSolid, Solid, SphereSolid
 from ..hands.base import Body
 from .piece_planes import PiecePlanes
-from .proximity import Obstacle, Proximity, check_watches
+from .proximity import EMPTY_ROWS, Obstacle, Proximity, ProximityRows, check_watches
 
 __all__ = ["ObjectObstacle"]
 
@@ -77,6 +77,7 @@ class ObjectObstacle(Obstacle):
         self._body_objects: dict[tuple[str, str, tuple[float, ...]], Any] = {}
         self._mesh = None
         self._exact = None
+        self._labels: dict[tuple[str, int], tuple[str, ...]] = {}
         if self._solid is not None:
             geometry, centre, bounds = self._primitive(self._solid, fcl)
             self._pieces = [fcl.CollisionObject(geometry, fcl.Transform(np.eye(3), centre))]
@@ -207,7 +208,7 @@ class ObjectObstacle(Obstacle):
             e0, e1, e2 = body.size.tolist()
             return value - 0.5 * (e0 * abs(n0 * r00 + n1 * r10 + n2 * r20) + e1 * abs(n0 * r01 + n1 * r11 + n2 * r21)
                                   + e2 * abs(n0 * r02 + n1 * r12 + n2 * r22))
-        normals, offsets = self._piece_planes[piece]
+        normals, offsets = self._planes.planes[piece]
         if body.shape == "sphere":
             support = np.full(normals.shape[0], float(body.size[0]))
         else:
@@ -219,7 +220,8 @@ class ObjectObstacle(Obstacle):
         mesh piece the largest face-plane value, exact inside and a lower bound outside."""
         if self._solid is not None:
             return self._solid.nearest_points(corners)[:2]
-        return self._planes.point_maxima(corners, piece)
+        values, normals = self._planes.point_maxima(corners, np.array([piece]))
+        return values[0], normals[0]
 
     def proximities(self, body: Body, within: float) -> list[Proximity]:
         """The closest pair of each nearby piece, plus each box corner closer than ``within``.
@@ -304,6 +306,66 @@ class ObjectObstacle(Obstacle):
         for number in sorted(rows_by_body, reverse=True):
             index, position = pending[number][0], pending[number][1]
             found[index][position:position] = rows_by_body[number]
+
+    def rows_of(self, bodies: Sequence[Body], within: float) -> list[ProximityRows]:
+        """:meth:`proximities_of` as arrays; boxes near a mesh take the array path
+        (:meth:`_mesh_box_rows`), the rest are converted."""
+        if self._mesh is None:
+            return super().rows_of(bodies, within)
+        return [self._mesh_box_rows(body, within) if body.shape == "box" else ProximityRows.of(self.proximities(body, within))
+                for body in bodies]
+
+    def _mesh_box_rows(self, body: Body, within: float) -> ProximityRows:
+        """A box's rows near a mesh, as :meth:`proximities_of` gives them: per candidate
+        piece its closest pair (FCL), then each near corner (face-plane maxima of all the
+        candidates in one kernel call), gathered into arrays once."""
+        bounds = self._planes.box_lower_bounds(body.translation, body.rotation, body.size / 2.0, body.radius, within)
+        candidates = np.flatnonzero(bounds < within)
+        if not candidates.size:
+            return EMPTY_ROWS
+        body_object = self._body_object(body)
+        corners = body.vertices()
+        values, normals = self._planes.point_maxima(corners, candidates)
+        count = candidates.size
+        pair_distance = np.empty(count)
+        pair_point = np.empty((count, 3))
+        pair_normal = np.empty((count, 3))
+        kept, labels = [], []
+        for j, piece in enumerate(candidates.tolist()):
+            distance, body_point, obstacle_point = self._piece_distance(body_object, piece)
+            if distance >= within:
+                continue
+            pair_distance[j] = distance
+            pair_point[j] = body_point
+            pair_normal[j] = self._normal(body_point, obstacle_point, distance, piece)
+            kept.append(j)
+        if not kept:
+            return EMPTY_ROWS
+        offsets = corners[None, :, :] - pair_point[:, None, :]
+        near = (values < within) & (np.einsum("jki,jki->jk", offsets, offsets) >= 1e-18)
+        rows = []  # flat indices into the (count, 9) table: column 0 the pair, 1..8 the corners
+        for j in kept:
+            names = self._row_labels(body.name, int(candidates[j]))
+            corner_list = np.flatnonzero(near[j]).tolist()
+            rows.append(9 * j)
+            rows.extend(9 * j + 1 + i for i in corner_list)
+            labels.append(names[0])
+            labels.extend(names[1 + i] for i in corner_list)
+        index = np.array(rows)
+        table_distance = np.concatenate([pair_distance[:, None], values], axis=1).reshape(-1)
+        table_point = np.concatenate([pair_point[:, None, :], np.broadcast_to(corners, (count, 8, 3))], axis=1)
+        table_normal = np.concatenate([pair_normal[:, None, :], normals], axis=1)
+        return ProximityRows(table_distance[index], table_point.reshape(-1, 3)[index],
+                             table_normal.reshape(-1, 3)[index], tuple(labels))
+
+    def _row_labels(self, body_name: str, piece: int) -> tuple[str, ...]:
+        """(pair label, the 8 corner labels) of a body and a piece, made once."""
+        key = (body_name, piece)
+        labels = self._labels.get(key)
+        if labels is None:
+            pair = f"{body_name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
+            labels = self._labels[key] = (pair,) + tuple(f"{pair}:c{i}" for i in range(8))
+        return labels
 
     @staticmethod
     def _near_corners(corners: Array, values: Array, within: float, witnesses: Array) -> Array:

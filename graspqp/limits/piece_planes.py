@@ -121,15 +121,21 @@ class PiecePlanes:
                             self.normals, self.offsets, self._scratch, out)
         return out
 
-    def point_maxima(self, points: Array, piece: int) -> tuple[Array, Array]:
-        """(values (k,), normals (k, 3)): maxᵢ (nᵢ·x − bᵢ) over the faces of ``piece`` and its face normal."""
+    def point_maxima(self, points: Array, pieces: Array) -> tuple[Array, Array]:
+        """(values (c, k), normals (c, k, 3)): maxᵢ (nᵢ·x − bᵢ) over the faces of each of the
+        c ``pieces`` for each of the k points, and that face's normal."""
+        pieces = np.asarray(pieces, dtype=np.int64).reshape(-1)
         if self._maxima_kernel is None:
-            normals, offsets = self.planes[piece]
-            values, best = point_maxima_numpy(points, normals, offsets)
-            return values, normals[best]
-        values = np.empty(points.shape[0])
-        faces = np.empty(points.shape[0], dtype=np.int64)
-        self._maxima_kernel(points, piece, self.cluster_reference, self.first, self.last, self.face_start, self.axes,
+            values = np.empty((pieces.size, points.shape[0]))
+            normals = np.empty((pieces.size, points.shape[0], 3))
+            for j, piece in enumerate(pieces.tolist()):
+                plane_normals, offsets = self.planes[piece]
+                values[j], best = point_maxima_numpy(points, plane_normals, offsets)
+                normals[j] = plane_normals[best]
+            return values, normals
+        values = np.empty((pieces.size, points.shape[0]))
+        faces = np.empty((pieces.size, points.shape[0]), dtype=np.int64)
+        self._maxima_kernel(points, pieces, self.cluster_reference, self.first, self.last, self.face_start, self.axes,
                             self.cos_half, self.sin_half, self.s_min, self.normals, self.offsets, self.original,
                             self._scratch, values, faces)
         return values, self.normals[faces]

@@ -107,29 +107,31 @@ def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius:
         out[p] = best
 
 
-def point_maxima_kernel(points: Array, piece: int, reference: Array, first: Array, last: Array,
+def point_maxima_kernel(points: Array, pieces: Array, reference: Array, first: Array, last: Array,
                         face_start: Array, axes: Array, cos_half: Array, sin_half: Array, s_min: Array,
                         normals: Array, offsets: Array, original: Array, scratch: Array, values: Array,
                         faces: Array) -> None:
-    """values[k] = maxᵢ (nᵢ·x_k − bᵢ) over the faces of ``piece``, faces[k] the (sorted) face index."""
-    for k in range(points.shape[0]):
-        x0, x1, x2 = points[k, 0], points[k, 1], points[k, 2]
-        _cone_bounds(x0, x1, x2, piece, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
-        best, face = -np.inf, -1
-        while True:
-            cluster, bound = -1, -np.inf
-            for c in range(first[piece], last[piece]):
-                if scratch[c] > bound:
-                    cluster, bound = c, scratch[c]
-            if cluster < 0 or bound < best:
-                break
-            scratch[cluster] = -np.inf
-            for i in range(face_start[cluster], face_start[cluster + 1]):
-                value = normals[i, 0] * x0 + normals[i, 1] * x1 + normals[i, 2] * x2 - offsets[i]
-                if value > best or (value == best and original[i] < original[face]):
-                    best, face = value, i
-        values[k] = best
-        faces[k] = face
+    """values[j, k] = maxᵢ (nᵢ·x_k − bᵢ) over the faces of piece ``pieces[j]``, faces[j, k] the (sorted) face index."""
+    for j in range(pieces.shape[0]):
+        piece = pieces[j]
+        for k in range(points.shape[0]):
+            x0, x1, x2 = points[k, 0], points[k, 1], points[k, 2]
+            _cone_bounds(x0, x1, x2, piece, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
+            best, face = -np.inf, -1
+            while True:
+                cluster, bound = -1, -np.inf
+                for c in range(first[piece], last[piece]):
+                    if scratch[c] > bound:
+                        cluster, bound = c, scratch[c]
+                if cluster < 0 or bound < best:
+                    break
+                scratch[cluster] = -np.inf
+                for i in range(face_start[cluster], face_start[cluster + 1]):
+                    value = normals[i, 0] * x0 + normals[i, 1] * x1 + normals[i, 2] * x2 - offsets[i]
+                    if value > best or (value == best and original[i] < original[face]):
+                        best, face = value, i
+            values[j, k] = best
+            faces[j, k] = face
 
 
 def box_lower_bounds_numpy(centre: Array, rotation: Array, half: Array, radius: float, within: float,

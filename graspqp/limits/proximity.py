@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from ..errors import InvalidInputError
 from ..hands.base import BODY_KINDS, Body
 
-__all__ = ["Obstacle", "Proximity", "TablePlane", "check_watches"]
+__all__ = ["Obstacle", "Proximity", "ProximityRows", "TablePlane", "check_watches"]
 
 Array = NDArray[np.float64]
 
@@ -45,6 +45,37 @@ class Proximity:
     label: str
 
 
+@dataclass(frozen=True)
+class ProximityRows:
+    """Several :class:`Proximity` of one body as arrays (what the collision limit stacks).
+
+    Attributes:
+        distance: (m,) signed distances d (m).
+        point: (m, 3) witness points on the body.
+        normal: (m, 3) unit ∂d/∂w.
+        labels: (m,) labels.
+    """
+
+    distance: Array
+    point: Array
+    normal: Array
+    labels: tuple[str, ...]
+
+    @classmethod
+    def of(cls, proximities: Sequence[Proximity]) -> "ProximityRows":
+        """The rows of a list of :class:`Proximity` (empty arrays for none)."""
+        if not proximities:
+            return EMPTY_ROWS
+        return cls(np.array([p.distance for p in proximities]), np.array([p.point for p in proximities]),
+                   np.array([p.normal for p in proximities]), tuple(p.label for p in proximities))
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+
+EMPTY_ROWS = ProximityRows(np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), ())
+
+
 class Obstacle(ABC):
     """Something hand bodies must stay clear of.
 
@@ -63,6 +94,10 @@ class Obstacle(ABC):
     def proximities_of(self, bodies: Sequence[Body], within: float) -> list[list[Proximity]]:
         """:meth:`proximities` of several bodies at once, in order (obstacles may batch)."""
         return [self.proximities(body, within) for body in bodies]
+
+    def rows_of(self, bodies: Sequence[Body], within: float) -> list[ProximityRows]:
+        """:meth:`proximities_of` as arrays per body (obstacles with array paths override it)."""
+        return [ProximityRows.of(found) for found in self.proximities_of(bodies, within)]
 
     @abstractmethod
     def distance(self, body: Body) -> float:
