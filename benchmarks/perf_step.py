@@ -1,105 +1,188 @@
-"""Speed of the gripper's step QP: per backend on recorded towel-roll steps, and the whole step.
+"""Speed of the gripper's step: the step QP per backend, and the whole step per part, before and after.
 
 Measured in one run, on this machine:
 
 1. Per backend, on the step problems recorded by ``benchmarks/towel_roll.py``
    (``benchmarks/data/step_problems.npz``, taken in order as one trajectory so stateful
-   backends update their workspace): median solve time, median build+solve time (the
-   backend's own data conversion/update plus its solve), median checked call (build +
-   solve + graspqp's re-check, what a step pays), answers that passed the re-check, and the
-   largest distance to a reference step (daqp polished on its active set). Baselines: a
-   cvxpy problem rebuilt from constants every step (CLARABEL, OSQP), the naive path.
-2. Building the step QP (:func:`graspqp.step.build_step_unchecked`, the stepper's path:
-   Jacobian, limits with collision distances, the QPProblem), per configuration of a
-   towel-roll trajectory.
-3. The whole gripper step, as the refinement loop runs it for one grasp: fingertips →
-   surface query → residuals → approximate null-space law → build → solve (default backend,
-   checked) → integrate; with and without the collision limits.
+   backends update their workspace): median solve, build+solve and checked call, answers
+   that passed the re-check, the largest distance to a reference step; baselines: a cvxpy
+   problem rebuilt from constants every step (CLARABEL, OSQP).
+2. The whole gripper step as the refinement loop runs it for one grasp (fingertips →
+   surface query → residuals → approximate law → build: Jacobian, limits, QPProblem →
+   checked solve → integrate), per part, with the collision limits and with joint and step
+   limits only, on the bundled mustard bottle (a 16k-face YCB scan) and on the towel roll
+   (the analytic cylinder), at configurations taken from refined trajectories.
+3. Batched gripper refinement: ``refine_batch`` on 64 seeded starts for a fixed number of
+   steps; wall time per trial-step (time / the steps the trials took).
 
-Targets (issue 3): the default backend ≤ 60 µs build+solve; the whole gripper step
-≤ 150 µs median; the naive cvxpy path ≥ 20x slower than the default.
+Parts 2 and 3 run in subprocesses, one per source tree, alternating (new, old, old, new...)
+so the machine's load falls on both: this tree and, with ``--baseline PATH`` (default
+``/tmp/old-graspqp-speed`` when it exists: ``git worktree add /tmp/old-graspqp-speed
+614c5ef``), an older checkout. Every tree times the same configurations and starts (made
+once, by this tree) through public names both trees have.
 
-Run: ``python benchmarks/perf_step.py`` (about one minute on 2 cores).
+Targets (issue 11): whole step with collision limits on the mustard bottle ≤ 150 µs;
+batched gripper refinement ≤ 50 µs per trial-step in a batch of 64.
+
+Run: ``python benchmarks/perf_step.py`` (a few minutes on 2 cores; ``--quick`` for a smoke run).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
-from typing import Sequence
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Sequence
 
-from graspqp.bench import (
-    DATA_DIRECTORY,
-    backend_table,
-    daqp_references,
-    load_problems,
-    towel_roll_configurations,
-    whole_step_timings,
-    write_results,
-)
-from graspqp.solvers import default_solver
+import numpy as np
 
-DATA = DATA_DIRECTORY / "step_problems.npz"
-TARGET_BUILD_SOLVE = 60e-6
+HERE = Path(__file__).resolve()
+ROOT = HERE.parent.parent
+DEFAULT_BASELINE = Path("/tmp/old-graspqp-speed")
 TARGET_WHOLE_STEP = 150e-6
-TARGET_RATIO = 20.0
+TARGET_BATCH_STEP = 50e-6
+BATCH_SIZE = 64
+PARTS = ("sense", "build", "solve", "integrate", "whole")
+SCENES = ("mustard_bottle", "towel_roll")
+LIMIT_SETS = {"with_limits": "with collision limits", "without_limits": "joint and step limits only"}
 
 
 def us(seconds: float) -> str:
     return f"{seconds * 1e6:,.1f}"
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="fewer repeats and configurations")
-    args = parser.parse_args(argv)
-    repeats_fast, repeats_slow, repeats_step = (3, 1, 5) if args.quick else (15, 3, 21)
-    config_count = 30 if args.quick else 120
+# --------------------------------------------------------------------------- scenes (both trees)
 
-    load_at_start = os.getloadavg()
-    problems, meta = load_problems(DATA)
-    refs = daqp_references(problems)
-    print(f"{len(problems)} recorded step problems ({meta.get('source')})")
-    rows = backend_table(problems, refs, repeats_fast, repeats_slow, progress=lambda line: print(line, flush=True))
-    by_name = {row["backend"]: row for row in rows}
-    default = default_solver()
-    naive = by_name["cvxpy rebuilt per step (CLARABEL)"]
 
-    surface, gripper, sets, chosen = towel_roll_configurations(config_count)
-    steps = {}
-    for name, limits in (("with collision limits", sets["with_limits"]),
-                         ("joint and step limits only", sets["without_limits"])):
-        steps[name] = whole_step_timings(surface, gripper, limits, chosen, repeats_step)
-        print(f"whole step, {name}: " + ", ".join(f"{k} {us(v)} µs" for k, v in steps[name].items()), flush=True)
+def scene(name: str) -> tuple[Any, Any, Any, dict[str, list]]:
+    """(surface, gripper, obstacle, limit sets) of a scene, through public names."""
+    from graspqp.bench import bottle_surface, limit_sets, towel_roll_surface
+    from graspqp.hands import TwoFingerGripper
+    from graspqp.limits import ObjectObstacle
 
-    default_row = by_name[default]
-    ratio_build_solve = naive["build_solve_median"] / default_row["build_solve_median"]
-    ratio_checked = naive["build_solve_median"] / default_row["checked_median"]
-    whole = steps["with collision limits"]["whole"]
-    data = {
-        "load_average": {"start": load_at_start, "end": os.getloadavg()},
-        "problems": len(problems),
-        "problem_source": meta,
-        "default_backend": default,
-        "backends": rows,
-        "configurations_timed": int(len(chosen)),
-        "whole_step": steps,
-        "ratio_naive_cvxpy_over_default_build_solve": ratio_build_solve,
-        "ratio_naive_cvxpy_over_default_checked": ratio_checked,
-        "targets": {
-            "default_build_solve_s": TARGET_BUILD_SOLVE,
-            "default_build_solve_met": default_row["build_solve_median"] <= TARGET_BUILD_SOLVE,
-            "whole_step_s": TARGET_WHOLE_STEP,
-            "whole_step_met": whole <= TARGET_WHOLE_STEP,
-            "ratio": TARGET_RATIO,
-            "ratio_met": ratio_checked >= TARGET_RATIO,
-        },
-    }
+    gripper = TwoFingerGripper()
+    surface = bottle_surface("squirt_bottle", gripper) if name == "mustard_bottle" else towel_roll_surface(gripper)
+    obstacle = ObjectObstacle(surface)
+    return surface, gripper, obstacle, limit_sets(gripper, surface, obstacle)
+
+
+def make_inputs(name: str, configurations: int, trajectories: int, seed: int = 2010) -> dict[str, np.ndarray]:
+    """Configurations from refined trajectories (with collision limits) and 64 batch starts."""
+    from graspqp.bench import penetration_watcher
+    from graspqp.refinement import bottle_starts, refine_batch, towel_roll_starts
+
+    surface, gripper, obstacle, sets = scene(name)
+    starts_of = bottle_starts if name == "mustard_bottle" else towel_roll_starts
+    starts, _ = starts_of(gripper, surface, penetration_watcher(obstacle), BATCH_SIZE, seed)
+    results = refine_batch(surface, starts[:trajectories], "approximate", hand=gripper, limits=sets["with_limits"],
+                           max_steps=1500, closure=None)
+    visited = np.concatenate([r.configuration[:-1] for r in results])
+    rng = np.random.default_rng(0)
+    chosen = visited[np.sort(rng.choice(len(visited), size=min(configurations, len(visited)), replace=False))]
+    return {"configurations": chosen, "starts": starts}
+
+
+def probe(inputs_path: Path, repeats: int, batch_steps: int) -> dict[str, Any]:
+    """Every scene's per-part medians (one grasp) and batch per-trial-step times, in this process's tree."""
+    from graspqp.bench import whole_step_timings
+    from graspqp.refinement import refine_batch
+
+    inputs = np.load(inputs_path)
+    out: dict[str, Any] = {}
+    for name in SCENES:
+        surface, gripper, _, sets = scene(name)
+        configurations, starts = inputs[f"{name}.configurations"], inputs[f"{name}.starts"]
+        for key in LIMIT_SETS:
+            parts = whole_step_timings(surface, gripper, sets[key], configurations, repeats)
+            started = time.perf_counter()
+            results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets[key],
+                                   max_steps=batch_steps, closure=None)
+            wall = time.perf_counter() - started
+            trial_steps = int(sum(r.steps for r in results))
+            parts["batch_trial_step"] = wall / max(1, trial_steps)
+            parts["batch_trial_steps"] = trial_steps
+            out[f"{name}.{key}"] = parts
+    return out
+
+
+# --------------------------------------------------------------------------- before/after
+
+
+def run_probe(tree: Path, inputs_path: Path, repeats: int, batch_steps: int) -> dict[str, Any]:
+    """:func:`probe` in a subprocess with ``tree`` on PYTHONPATH (and as working directory)."""
+    environment = dict(os.environ, PYTHONPATH=str(tree))
+    command = [sys.executable, str(HERE), "--probe", str(inputs_path), "--repeats", str(repeats),
+               "--batch-steps", str(batch_steps)]
+    done = subprocess.run(command, cwd=tree, env=environment, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise RuntimeError(f"probe in {tree} failed:\n{done.stderr[-3000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def compare(trees: dict[str, Path], inputs_path: Path, rounds: int, repeats: int,
+            batch_steps: int) -> dict[str, dict[str, dict[str, float]]]:
+    """Per tree, per scene/limit set, per part: the median over ``rounds`` alternating probes."""
+    runs: dict[str, list[dict[str, Any]]] = {label: [] for label in trees}
+    order = list(trees)
+    for index in range(rounds):
+        for label in (order if index % 2 == 0 else order[::-1]):
+            print(f"  round {index + 1}: {label} ({trees[label]})", flush=True)
+            runs[label].append(run_probe(trees[label], inputs_path, repeats, batch_steps))
+    summary: dict[str, dict[str, dict[str, float]]] = {}
+    for label, probes in runs.items():
+        summary[label] = {key: {part: statistics.median(p[key][part] for p in probes) for part in probes[0][key]}
+                          for key in probes[0]}
+    return summary
+
+
+# --------------------------------------------------------------------------- report
+
+
+def step_table(summary: dict[str, dict[str, dict[str, float]]]) -> list[str]:
+    """Markdown rows: per scene, limit set and tree, the parts, the whole step and the batch step."""
     lines = [
-        "# Step QP speed (towel-roll steps, two-finger gripper)",
-        "",
-        f"{len(problems)} step problems recorded by `benchmarks/towel_roll.py` (n = 7, 8-15 rows + box), "
-        "taken in order as one trajectory; medians over the problems of per-problem medians.",
+        "| object | limits | tree | sense (µs) | build (µs) | checked solve (µs) | integrate (µs) | whole step (µs) | "
+        f"batch of {BATCH_SIZE}, per trial-step (µs) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in SCENES:
+        for key, label in LIMIT_SETS.items():
+            for tree, values in summary.items():
+                parts = values[f"{name}.{key}"]
+                lines.append(f"| {name.replace('_', ' ')} | {label} | {tree} | "
+                             + " | ".join(us(parts[p]) for p in PARTS) + f" | {us(parts['batch_trial_step'])} |")
+    return lines
+
+
+def ratio_lines(summary: dict[str, dict[str, dict[str, float]]]) -> list[str]:
+    """new/old ratios of the whole step and the batch step, when a baseline ran."""
+    if "before" not in summary:
+        return []
+    lines = ["", "Ratios after/before (same run):", ""]
+    for name in SCENES:
+        for key, label in LIMIT_SETS.items():
+            old, new = summary["before"][f"{name}.{key}"], summary["after"][f"{name}.{key}"]
+            lines.append(f"- {name.replace('_', ' ')}, {label}: build {new['build'] / old['build']:.2f}, "
+                         f"whole step {new['whole'] / old['whole']:.2f}, "
+                         f"batch per trial-step {new['batch_trial_step'] / old['batch_trial_step']:.2f}")
+    return lines
+
+
+def backend_rows(repeats_fast: int, repeats_slow: int) -> tuple[list[dict[str, Any]], list[str]]:
+    """Part 1: the per-backend table on the recorded towel-roll step problems."""
+    from graspqp.bench import DATA_DIRECTORY, backend_table, daqp_references, load_problems
+
+    problems, meta = load_problems(DATA_DIRECTORY / "step_problems.npz")
+    refs = daqp_references(problems)
+    rows = backend_table(problems, refs, repeats_fast, repeats_slow, progress=lambda line: print(line, flush=True))
+    lines = [
+        f"## The step QP per backend ({len(problems)} towel-roll step problems, n = 7, 8-15 rows + box)",
         "",
         "| backend | solve (µs) | build+solve (µs) | checked call (µs) | passed re-check | max ‖x − ref‖∞ |",
         "|---|---|---|---|---|---|",
@@ -107,42 +190,81 @@ def main(argv: Sequence[str] | None = None) -> int:
     for row in rows:
         lines.append(f"| {row['backend']} | {us(row['solve_median'])} | {us(row['build_solve_median'])} | "
                      f"{us(row['checked_median'])} | {row['passed']}/{row['problems']} | {row['max_distance']:.1e} |")
-    lines += [
+    return rows, lines
+
+
+def markdown(summary: dict[str, Any], backend_lines: list[str], settings: dict[str, Any]) -> str:
+    after = summary["after"]
+    whole = after["mustard_bottle.with_limits"]["whole"]
+    batch = after["mustard_bottle.with_limits"]["batch_trial_step"]
+    lines = [
+        "# Gripper step speed (two-finger gripper; mustard bottle scan and towel roll)",
         "",
-        f"Default backend `{default}`: build+solve {us(default_row['build_solve_median'])} µs "
-        f"(target ≤ {TARGET_BUILD_SOLVE * 1e6:.0f}: {'met' if data['targets']['default_build_solve_met'] else 'NOT met'}), "
-        f"checked call {us(default_row['checked_median'])} µs.",
-        f"Naive path (cvxpy problem rebuilt every step, CLARABEL): {us(naive['build_solve_median'])} µs, "
-        f"{ratio_build_solve:.0f}x the default's build+solve and {ratio_checked:.0f}x its checked call "
-        f"(target ≥ {TARGET_RATIO:.0f}x: {'met' if data['targets']['ratio_met'] else 'NOT met'}).",
+        f"Whole step, one grasp: medians over {settings['configurations']} configurations per object (from refined "
+        f"trajectories with collision limits) of per-configuration medians of {settings['repeats']} calls. Batch: "
+        f"`refine_batch` on {BATCH_SIZE} seeded starts, {settings['batch_steps']} steps at most, wall time per "
+        f"trial-step. Medians over {settings['rounds']} alternating subprocess rounds per tree"
+        + (f"; `before` is `{settings['baseline']}`." if "before" in summary else "."),
         "",
-        f"## The whole gripper step ({len(chosen)} configurations from 12 towel-roll trials, medians)",
+        *step_table(summary),
+        *ratio_lines(summary),
         "",
-        "| limits | sense: query + residuals + law (µs) | build: Jacobian + limits + QPProblem (µs) | "
-        "solve, checked, fresh problem (µs) | integrate (µs) | whole step (µs) |",
-        "|---|---|---|---|---|---|",
+        f"Targets on the mustard bottle with collision limits: whole step ≤ {us(TARGET_WHOLE_STEP)} µs: "
+        f"{'met' if whole <= TARGET_WHOLE_STEP else 'NOT met'} ({us(whole)} µs); batch ≤ {us(TARGET_BATCH_STEP)} µs "
+        f"per trial-step: {'met' if batch <= TARGET_BATCH_STEP else 'NOT met'} ({us(batch)} µs).",
+        "",
+        *backend_lines,
+        "",
+        f"Load average (1, 5, 15 min) at start {settings['load_start']}, at end {settings['load_end']}: the machine "
+        "is shared, so absolute times are inflated and noisy; the before/after ratios of one run are more robust.",
     ]
-    for name, parts in steps.items():
-        lines.append(f"| {name} | {us(parts['sense'])} | {us(parts['build'])} | {us(parts['solve'])} | "
-                     f"{us(parts['integrate'])} | {us(parts['whole'])} |")
-    collision_cost = steps["with collision limits"]["build"] - steps["joint and step limits only"]["build"]
-    lines += [
-        "",
-        f"Target ≤ {TARGET_WHOLE_STEP * 1e6:.0f} µs for the whole step with collision limits: "
-        f"{'met' if data['targets']['whole_step_met'] else 'NOT met'} ({us(whole)} µs). The collision limits "
-        f"still dominate the build ({us(collision_cost)} µs of it): per step, for the palm and both links, a "
-        "broad phase, one FCL distance per nearby body, an exact Newton polish of its closest pair (on Python "
-        "floats, ~40-50 µs per body), one distance-field call for the corners of every nearby box, and the "
-        "rows' bookkeeping. The solve is daqp (a few µs) plus graspqp's re-check and read-back; the sense part "
-        "is the surface query, residuals and law.",
-    ]
-    lines += [
-        "",
-        f"Load average (1, 5, 15 min) at start {tuple(round(v, 2) for v in load_at_start)}, at end "
-        f"{tuple(round(v, 2) for v in data['load_average']['end'])}: the machine is shared (2 cores, other jobs "
-        "running), so absolute times are inflated and noisy; ratios measured in the same run are more robust.",
-    ]
-    write_results("perf_step", data, "\n".join(lines))
+    return "\n".join(lines)
+
+
+def parse(argv: Sequence[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, configurations and rounds")
+    parser.add_argument("--baseline", type=Path, default=DEFAULT_BASELINE if DEFAULT_BASELINE.is_dir() else None,
+                        help="an older source tree to time in the same run (default /tmp/old-graspqp-speed if present)")
+    parser.add_argument("--no-baseline", action="store_true", help="time this tree only")
+    parser.add_argument("--rounds", type=int, default=None)
+    parser.add_argument("--probe", type=Path, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--repeats", type=int, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--batch-steps", type=int, default=None, help=argparse.SUPPRESS)
+    return parser.parse_args(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parse(argv)
+    repeats = args.repeats or (3 if args.quick else 7)
+    batch_steps = args.batch_steps or (5 if args.quick else 20)
+    if args.probe is not None:
+        print(json.dumps(probe(args.probe, repeats, batch_steps)))
+        return 0
+    from graspqp.bench import write_results
+
+    load_start = tuple(round(v, 2) for v in os.getloadavg())
+    configurations, trajectories = (12, 2) if args.quick else (60, 8)
+    rounds = args.rounds or (1 if args.quick else 2)
+    with tempfile.TemporaryDirectory() as scratch:
+        inputs_path = Path(scratch) / "inputs.npz"
+        inputs = {}
+        for name in SCENES:
+            print(f"configurations and starts: {name}", flush=True)
+            for key, value in make_inputs(name, configurations, trajectories).items():
+                inputs[f"{name}.{key}"] = value
+        np.savez(inputs_path, **inputs)
+        trees = {"after": ROOT}
+        if args.baseline is not None and not args.no_baseline:
+            trees["before"] = args.baseline.resolve()
+        summary = compare(trees, inputs_path, rounds, repeats, batch_steps)
+    rows, backend_lines = backend_rows(*((3, 1) if args.quick else (15, 3)))
+    settings = {"configurations": configurations, "repeats": repeats, "batch_steps": batch_steps, "rounds": rounds,
+                "baseline": str(trees.get("before", "")), "load_start": load_start,
+                "load_end": tuple(round(v, 2) for v in os.getloadavg())}
+    data = {"settings": settings, "whole_step": summary, "backends": rows,
+            "targets": {"whole_step_s": TARGET_WHOLE_STEP, "batch_trial_step_s": TARGET_BATCH_STEP}}
+    write_results("perf_step", data, markdown(summary, backend_lines, settings))
     print("wrote benchmarks/results/perf_step.json and .md")
     return 0
 
