@@ -31,6 +31,8 @@ from ..geometry.polish import polish_box_distance
 from ..geometry.solids import BoxSolid, CylinderSolid, EllipsoidSolid, Solid, SphereSolid
 from ..hands.base import Body
 from .piece_planes import PiecePlanes
+from .jit import compiled
+from .row_gather import gather_rows_kernel, gather_rows_numpy
 from .proximity import EMPTY_ROWS, Obstacle, Proximity, ProximityRows, check_watches
 
 __all__ = ["ObjectObstacle"]
@@ -112,6 +114,7 @@ class ObjectObstacle(Obstacle):
         self.kind = "mesh"
         self._piece_limits = self._limits_of(self._piece_bounds)
         self._planes = PiecePlanes(self._piece_planes, [piece[0] for piece in convex_pieces_vertices])
+        self._gather = compiled(gather_rows_kernel)
 
     @staticmethod
     def _limits_of(bounds: list[Array]) -> list[tuple[list[float], list[float]]]:
@@ -318,7 +321,7 @@ class ObjectObstacle(Obstacle):
     def _mesh_box_rows(self, body: Body, within: float) -> ProximityRows:
         """A box's rows near a mesh, as :meth:`proximities_of` gives them: per candidate
         piece its closest pair (FCL), then each near corner (face-plane maxima of all the
-        candidates in one kernel call), gathered into arrays once."""
+        candidates in one kernel call), gathered by :mod:`graspqp.limits.row_gather`."""
         bounds = self._planes.box_lower_bounds(body.translation, body.rotation, body.size / 2.0, body.radius, within)
         candidates = np.flatnonzero(bounds < within)
         if not candidates.size:
@@ -327,36 +330,30 @@ class ObjectObstacle(Obstacle):
         corners = body.vertices()
         values, normals = self._planes.point_maxima(corners, candidates)
         count = candidates.size
-        pair_distance = np.empty(count)
-        pair_point = np.empty((count, 3))
-        pair_normal = np.empty((count, 3))
-        kept, labels = [], []
+        pair_distance = np.zeros(count)
+        pair_point = np.zeros((count, 3))
+        pair_normal = np.zeros((count, 3))
+        kept = np.zeros(count, dtype=bool)
         for j, piece in enumerate(candidates.tolist()):
             distance, body_point, obstacle_point = self._piece_distance(body_object, piece)
-            if distance >= within:
-                continue
-            pair_distance[j] = distance
-            pair_point[j] = body_point
-            pair_normal[j] = self._normal(body_point, obstacle_point, distance, piece)
-            kept.append(j)
-        if not kept:
+            if distance < within:
+                pair_distance[j] = distance
+                pair_point[j] = body_point
+                pair_normal[j] = self._normal(body_point, obstacle_point, distance, piece)
+                kept[j] = True
+        if not kept.any():
             return EMPTY_ROWS
-        offsets = corners[None, :, :] - pair_point[:, None, :]
-        near = (values < within) & (np.einsum("jki,jki->jk", offsets, offsets) >= 1e-18)
-        rows = []  # flat indices into the (count, 9) table: column 0 the pair, 1..8 the corners
-        for j in kept:
-            names = self._row_labels(body.name, int(candidates[j]))
-            corner_list = np.flatnonzero(near[j]).tolist()
-            rows.append(9 * j)
-            rows.extend(9 * j + 1 + i for i in corner_list)
-            labels.append(names[0])
-            labels.extend(names[1 + i] for i in corner_list)
-        index = np.array(rows)
-        table_distance = np.concatenate([pair_distance[:, None], values], axis=1).reshape(-1)
-        table_point = np.concatenate([pair_point[:, None, :], np.broadcast_to(corners, (count, 8, 3))], axis=1)
-        table_normal = np.concatenate([pair_normal[:, None, :], normals], axis=1)
-        return ProximityRows(table_distance[index], table_point.reshape(-1, 3)[index],
-                             table_normal.reshape(-1, 3)[index], tuple(labels))
+        arguments = (corners, values, normals, pair_distance, pair_point, pair_normal, kept, within)
+        if self._gather is None:
+            distance, point, normal, codes = gather_rows_numpy(*arguments)
+        else:
+            distance, point, normal = np.empty(9 * count), np.empty((9 * count, 3)), np.empty((9 * count, 3))
+            codes = np.empty(9 * count, dtype=np.int64)
+            rows = self._gather(*arguments, distance, point, normal, codes)
+            distance, point, normal, codes = distance[:rows], point[:rows], normal[:rows], codes[:rows]
+        pieces = candidates.tolist()
+        labels = tuple(self._row_labels(body.name, pieces[code // 9])[code % 9] for code in codes.tolist())
+        return ProximityRows(distance, point, normal, labels)
 
     def _row_labels(self, body_name: str, piece: int) -> tuple[str, ...]:
         """(pair label, the 8 corner labels) of a body and a piece, made once."""
