@@ -31,8 +31,7 @@ from ..geometry.polish import polish_box_distance
 from ..geometry.solids import BoxSolid, CylinderSolid, EllipsoidSolid, Solid, SphereSolid
 from ..hands.base import Body
 from .piece_planes import PiecePlanes
-from .jit import compiled
-from .row_gather import gather_rows_kernel, gather_rows_numpy
+from .mesh_rows import MeshBoxRows
 from .proximity import EMPTY_ROWS, Obstacle, Proximity, ProximityRows, check_watches
 
 __all__ = ["ObjectObstacle"]
@@ -79,7 +78,6 @@ class ObjectObstacle(Obstacle):
         self._body_objects: dict[tuple[str, str, tuple[float, ...]], Any] = {}
         self._mesh = None
         self._exact = None
-        self._labels: dict[tuple[str, int], tuple[str, ...]] = {}
         if self._solid is not None:
             geometry, centre, bounds = self._primitive(self._solid, fcl)
             self._pieces = [fcl.CollisionObject(geometry, fcl.Transform(np.eye(3), centre))]
@@ -114,7 +112,7 @@ class ObjectObstacle(Obstacle):
         self.kind = "mesh"
         self._piece_limits = self._limits_of(self._piece_bounds)
         self._planes = PiecePlanes(self._piece_planes, [piece[0] for piece in convex_pieces_vertices])
-        self._gather = compiled(gather_rows_kernel)
+        self._mesh_rows = MeshBoxRows(self._planes, self.name)
 
     @staticmethod
     def _limits_of(bounds: list[Array]) -> list[tuple[list[float], list[float]]]:
@@ -312,57 +310,22 @@ class ObjectObstacle(Obstacle):
 
     def rows_of(self, bodies: Sequence[Body], within: float) -> list[ProximityRows]:
         """:meth:`proximities_of` as arrays; boxes near a mesh take the array path
-        (:meth:`_mesh_box_rows`), the rest are converted."""
+        (:class:`~graspqp.limits.mesh_rows.MeshBoxRows`), the rest are converted."""
         if self._mesh is None:
             return super().rows_of(bodies, within)
-        return [self._mesh_box_rows(body, within) if body.shape == "box" else ProximityRows.of(self.proximities(body, within))
+        boxes = [body for body in bodies if body.shape == "box"]
+        by_name = dict(zip((body.name for body in boxes), self._mesh_rows.rows_of(boxes, within, self._closest_pair)))
+        return [by_name[body.name] if body.shape == "box" else ProximityRows.of(self.proximities(body, within))
                 for body in bodies]
 
-    def _mesh_box_rows(self, body: Body, within: float) -> ProximityRows:
-        """A box's rows near a mesh, as :meth:`proximities_of` gives them: per candidate
-        piece its closest pair (FCL), then each near corner (face-plane maxima of all the
-        candidates in one kernel call), gathered by :mod:`graspqp.limits.row_gather`."""
-        bounds = self._planes.box_lower_bounds(body.translation, body.rotation, body.size / 2.0, body.radius, within)
-        candidates = np.flatnonzero(bounds < within)
-        if not candidates.size:
-            return EMPTY_ROWS
+    def _closest_pair(self, body: Body, pieces: Sequence[int]) -> list[tuple[float, Array, Array]]:
+        """(d, witness on the body, unit ∂d/∂w) of a body and each mesh piece, by FCL."""
         body_object = self._body_object(body)
-        corners = body.vertices()
-        values, normals = self._planes.point_maxima(corners, candidates)
-        count = candidates.size
-        pair_distance = np.zeros(count)
-        pair_point = np.zeros((count, 3))
-        pair_normal = np.zeros((count, 3))
-        kept = np.zeros(count, dtype=bool)
-        for j, piece in enumerate(candidates.tolist()):
+        pairs = []
+        for piece in pieces:
             distance, body_point, obstacle_point = self._piece_distance(body_object, piece)
-            if distance < within:
-                pair_distance[j] = distance
-                pair_point[j] = body_point
-                pair_normal[j] = self._normal(body_point, obstacle_point, distance, piece)
-                kept[j] = True
-        if not kept.any():
-            return EMPTY_ROWS
-        arguments = (corners, values, normals, pair_distance, pair_point, pair_normal, kept, within)
-        if self._gather is None:
-            distance, point, normal, codes = gather_rows_numpy(*arguments)
-        else:
-            distance, point, normal = np.empty(9 * count), np.empty((9 * count, 3)), np.empty((9 * count, 3))
-            codes = np.empty(9 * count, dtype=np.int64)
-            rows = self._gather(*arguments, distance, point, normal, codes)
-            distance, point, normal, codes = distance[:rows], point[:rows], normal[:rows], codes[:rows]
-        pieces = candidates.tolist()
-        labels = tuple(self._row_labels(body.name, pieces[code // 9])[code % 9] for code in codes.tolist())
-        return ProximityRows(distance, point, normal, labels)
-
-    def _row_labels(self, body_name: str, piece: int) -> tuple[str, ...]:
-        """(pair label, the 8 corner labels) of a body and a piece, made once."""
-        key = (body_name, piece)
-        labels = self._labels.get(key)
-        if labels is None:
-            pair = f"{body_name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
-            labels = self._labels[key] = (pair,) + tuple(f"{pair}:c{i}" for i in range(8))
-        return labels
+            pairs.append((distance, body_point, self._normal(body_point, obstacle_point, distance, piece)))
+        return pairs
 
     @staticmethod
     def _near_corners(corners: Array, values: Array, within: float, witnesses: Array) -> Array:

@@ -17,7 +17,9 @@ from numpy.typing import NDArray
 from .jit import compiled
 from .plane_kernels import (
     _cone_bounds,
+    _probe_cluster,
     box_lower_bounds_kernel,
+    boxes_near_pieces_kernel,
     box_lower_bounds_numpy,
     point_maxima_kernel,
     point_maxima_numpy,
@@ -93,8 +95,11 @@ class PiecePlanes:
         self.first = np.array(first, dtype=np.int64)
         self.last = np.array(last, dtype=np.int64)
         self._scratch = np.empty(len(axes))
-        self._bounds_kernel = compiled(box_lower_bounds_kernel, (_cone_bounds,)) if compile else None
-        self._maxima_kernel = compiled(point_maxima_kernel, (_cone_bounds,)) if compile else None
+        self._bounds_kernel = compiled(box_lower_bounds_kernel, (_cone_bounds, _probe_cluster)) if compile else None
+        self._maxima_kernel = compiled(point_maxima_kernel, (_cone_bounds, _probe_cluster)) if compile else None
+        self._boxes_kernel = (compiled(boxes_near_pieces_kernel, (_cone_bounds, _probe_cluster, box_lower_bounds_kernel,
+                                                                     point_maxima_kernel))
+                              if compile else None)
 
     @property
     def count(self) -> int:
@@ -137,5 +142,33 @@ class PiecePlanes:
         faces = np.empty((pieces.size, points.shape[0]), dtype=np.int64)
         self._maxima_kernel(points, pieces, self.cluster_reference, self.first, self.last, self.face_start, self.axes,
                             self.cos_half, self.sin_half, self.s_min, self.normals, self.offsets, self.original,
-                            self._scratch, values, faces)
+                            np.inf, self._scratch, values, faces)
         return values, self.normals[faces]
+
+    def boxes_near_pieces(self, centres: Array, rotations: Array, halves: Array, radii: Array, corners: Array,
+                          within: float) -> tuple[list[list[int]], Array, Array]:
+        """For b boxes at once: each box's candidate pieces (:meth:`box_lower_bounds` below
+        ``within``), and the face-plane maxima of its corners on each (values (b, P, 8) and
+        normals (b, P, 8, 3), row j for the j-th candidate)."""
+        boxes, pieces = centres.shape[0], self.count
+        if self._boxes_kernel is None:
+            values, normals = np.zeros((boxes, pieces, 8)), np.zeros((boxes, pieces, 8, 3))
+            candidates = []
+            for b in range(boxes):
+                bounds = self.box_lower_bounds(centres[b], rotations[b], halves[b], float(radii[b]), within)
+                chosen = np.flatnonzero(bounds < within)
+                candidates.append(chosen.tolist())
+                if chosen.size:
+                    values[b, : chosen.size], normals[b, : chosen.size] = self.point_maxima(corners[b], chosen)
+            return candidates, values, normals
+        bounds = np.empty((boxes, pieces))
+        chosen = np.empty((boxes, pieces), dtype=np.int64)
+        counts = np.empty(boxes, dtype=np.int64)
+        values = np.zeros((boxes, pieces, 8))
+        faces = np.zeros((boxes, pieces, 8), dtype=np.int64)
+        self._boxes_kernel(centres, rotations, halves, radii, corners, within, self.low, self.high,
+                           self.cluster_reference, self.first, self.last, self.face_start, self.axes, self.cos_half,
+                           self.sin_half, self.s_min, self.normals, self.offsets, self.original, self._scratch, bounds,
+                           chosen, counts, values, faces)
+        candidates = [chosen[b, : counts[b]].tolist() for b in range(boxes)]
+        return candidates, values, self.normals[faces]

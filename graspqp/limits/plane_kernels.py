@@ -38,6 +38,7 @@ __all__ = [
     "BOUND_MARGIN",
     "box_lower_bounds_kernel",
     "box_lower_bounds_numpy",
+    "boxes_near_pieces_kernel",
     "point_maxima_kernel",
     "point_maxima_numpy",
 ]
@@ -66,6 +67,18 @@ def _cone_bounds(x0: float, x1: float, x2: float, piece: int, reference: Array, 
             out[c] = length * (cos_a * cos_half[c] + sin_a * sin_half[c]) - s_min[c] + BOUND_MARGIN
 
 
+def _probe_cluster(x0: float, x1: float, x2: float, piece: int, reference: Array, first: Array, last: Array,
+                   axes: Array) -> int:
+    """The cluster of ``piece`` whose axis points most towards x from its reference point
+    (no square roots): evaluated first, it usually holds the maximum."""
+    cluster, score = first[piece], -np.inf
+    for c in range(first[piece], last[piece]):
+        value = axes[c, 0] * (x0 - reference[c, 0]) + axes[c, 1] * (x1 - reference[c, 1]) + axes[c, 2] * (x2 - reference[c, 2])
+        if value > score:
+            cluster, score = c, value
+    return cluster
+
+
 def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius: float, within: float,
                             low: Array, high: Array, reference: Array, first: Array, last: Array,
                             face_start: Array, axes: Array, cos_half: Array, sin_half: Array, s_min: Array,
@@ -86,15 +99,17 @@ def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius:
         if gap >= within:
             out[p] = gap
             continue
-        _cone_bounds(c0, c1, c2, p, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
         best = -np.inf
+        probe = _probe_cluster(c0, c1, c2, p, reference, first, last, axes)
+        cluster = probe
         while best < within:
-            cluster, bound = -1, -np.inf
-            for c in range(first[p], last[p]):
-                if scratch[c] > bound:
-                    cluster, bound = c, scratch[c]
-            if cluster < 0 or bound < best:
-                break
+            if cluster != probe:
+                cluster, bound = -1, -np.inf
+                for c in range(first[p], last[p]):
+                    if scratch[c] > bound:
+                        cluster, bound = c, scratch[c]
+                if cluster < 0 or bound < best:
+                    break
             scratch[cluster] = -np.inf
             for i in range(face_start[cluster], face_start[cluster + 1]):
                 n0, n1, n2 = normals[i, 0], normals[i, 1], normals[i, 2]
@@ -104,34 +119,70 @@ def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius:
                 value = n0 * c0 + n1 * c1 + n2 * c2 - offsets[i] - support
                 if value > best:
                     best = value
+            if cluster == probe and best < within:
+                # The probe did not settle it: now the cone bounds of every other cluster.
+                _cone_bounds(c0, c1, c2, p, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
+                scratch[probe] = -np.inf
+                cluster = -1
         out[p] = best
 
 
 def point_maxima_kernel(points: Array, pieces: Array, reference: Array, first: Array, last: Array,
                         face_start: Array, axes: Array, cos_half: Array, sin_half: Array, s_min: Array,
-                        normals: Array, offsets: Array, original: Array, scratch: Array, values: Array,
-                        faces: Array) -> None:
-    """values[j, k] = maxᵢ (nᵢ·x_k − bᵢ) over the faces of piece ``pieces[j]``, faces[j, k] the (sorted) face index."""
+                        normals: Array, offsets: Array, original: Array, within: float, scratch: Array,
+                        values: Array, faces: Array) -> None:
+    """values[j, k] = maxᵢ (nᵢ·x_k − bᵢ) over the faces of piece ``pieces[j]``, faces[j, k] the
+    (sorted) face index; where the maximum is ≥ ``within`` the search may stop at the first
+    face value ≥ ``within`` (values[j, k] is then only known to be ≥ ``within``)."""
     for j in range(pieces.shape[0]):
         piece = pieces[j]
         for k in range(points.shape[0]):
             x0, x1, x2 = points[k, 0], points[k, 1], points[k, 2]
-            _cone_bounds(x0, x1, x2, piece, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
             best, face = -np.inf, -1
-            while True:
-                cluster, bound = -1, -np.inf
-                for c in range(first[piece], last[piece]):
-                    if scratch[c] > bound:
-                        cluster, bound = c, scratch[c]
-                if cluster < 0 or bound < best:
-                    break
+            probe = _probe_cluster(x0, x1, x2, piece, reference, first, last, axes)
+            cluster = probe
+            while best < within:
+                if cluster != probe:
+                    cluster, bound = -1, -np.inf
+                    for c in range(first[piece], last[piece]):
+                        if scratch[c] > bound:
+                            cluster, bound = c, scratch[c]
+                    if cluster < 0 or bound < best:
+                        break
                 scratch[cluster] = -np.inf
                 for i in range(face_start[cluster], face_start[cluster + 1]):
                     value = normals[i, 0] * x0 + normals[i, 1] * x1 + normals[i, 2] * x2 - offsets[i]
                     if value > best or (value == best and original[i] < original[face]):
                         best, face = value, i
+                if cluster == probe and best < within:
+                    _cone_bounds(x0, x1, x2, piece, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
+                    scratch[probe] = -np.inf
+                    cluster = -1
             values[j, k] = best
             faces[j, k] = face
+
+
+def boxes_near_pieces_kernel(centres: Array, rotations: Array, halves: Array, radii: Array, corners: Array,
+                             within: float, low: Array, high: Array, reference: Array, first: Array, last: Array,
+                             face_start: Array, axes: Array, cos_half: Array, sin_half: Array, s_min: Array,
+                             normals: Array, offsets: Array, original: Array, scratch: Array, bounds: Array,
+                             candidates: Array, counts: Array, values: Array, faces: Array) -> None:
+    """For each box b: its lower bounds per piece (:func:`box_lower_bounds_kernel`), its
+    candidate pieces candidates[b, :counts[b]] (bound < within, in piece order) and the
+    face-plane maxima of its corners on each candidate (:func:`point_maxima_kernel`) in
+    values[b, j] and faces[b, j]."""
+    for b in range(centres.shape[0]):
+        box_lower_bounds_kernel(centres[b], rotations[b], halves[b], radii[b], within, low, high, reference, first,
+                                last, face_start, axes, cos_half, sin_half, s_min, normals, offsets, scratch,
+                                bounds[b])
+        count = 0
+        for p in range(bounds.shape[1]):
+            if bounds[b, p] < within:
+                candidates[b, count] = p
+                count += 1
+        counts[b] = count
+        point_maxima_kernel(corners[b], candidates[b, :count], reference, first, last, face_start, axes, cos_half,
+                            sin_half, s_min, normals, offsets, original, within, scratch, values[b], faces[b])
 
 
 def box_lower_bounds_numpy(centre: Array, rotation: Array, half: Array, radius: float, within: float,

@@ -1,0 +1,89 @@
+"""The collision rows of boxes near a mesh obstacle's convex pieces, as arrays.
+
+For each box (palm, links) and each candidate piece (:meth:`PiecePlanes.boxes_near_pieces`:
+bounding boxes, then face-plane lower bounds), the rows are the piece's closest pair (FCL,
+through the obstacle's ``closest_pair``) if within the detection distance, then each box
+corner whose face-plane value (a lower bound of its distance to the piece) is within it,
+except the pair's own witness point (:mod:`graspqp.limits.row_gather`). Labels
+``"<body>/<obstacle>:p<piece>"`` and ``…:c<corner>`` are made once per (body, piece).
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..hands.base import Body
+from .jit import compiled
+from .piece_planes import PiecePlanes
+from .proximity import EMPTY_ROWS, ProximityRows
+from .row_gather import gather_rows_kernel, gather_rows_numpy
+
+__all__ = ["ClosestPair", "MeshBoxRows"]
+
+Array = NDArray[np.float64]
+
+#: (body, pieces) → per piece (signed distance, witness point on the body, unit ∂d/∂w).
+ClosestPair = Callable[[Body, Sequence[int]], list[tuple[float, Array, Array]]]
+
+
+class MeshBoxRows:
+    """Rows of boxes near the convex pieces of a mesh (see the module docstring).
+
+    Args:
+        planes: the pieces' face planes.
+        obstacle_name: used in labels.
+        compile: use the numba kernels when numba is available.
+    """
+
+    def __init__(self, planes: PiecePlanes, obstacle_name: str, compile: bool = True) -> None:
+        self.planes = planes
+        self.obstacle_name = obstacle_name
+        self._gather = compiled(gather_rows_kernel) if compile else None
+        self._labels: dict[tuple[str, int], tuple[str, ...]] = {}
+
+    def rows_of(self, boxes: Sequence[Body], within: float, closest_pair: ClosestPair) -> list[ProximityRows]:
+        """Each box's rows, in order (pairs and corners piece by piece)."""
+        centres = np.array([body.translation for body in boxes])
+        rotations = np.array([body.rotation for body in boxes])
+        halves = np.array([body.size for body in boxes]) / 2.0
+        radii = np.array([body.radius for body in boxes])
+        corners = np.array([body.vertices() for body in boxes])
+        candidates, values, normals = self.planes.boxes_near_pieces(centres, rotations, halves, radii, corners, within)
+        return [self._box_rows(body, pieces, corners[b], values[b, : len(pieces)], normals[b, : len(pieces)], within,
+                               closest_pair) if pieces else EMPTY_ROWS
+                for b, (body, pieces) in enumerate(zip(boxes, candidates))]
+
+    def _box_rows(self, body: Body, pieces: list[int], corners: Array, values: Array, normals: Array, within: float,
+                  closest_pair: ClosestPair) -> ProximityRows:
+        count = len(pieces)
+        pair_distance = np.zeros(count)
+        pair_point = np.zeros((count, 3))
+        pair_normal = np.zeros((count, 3))
+        kept = np.zeros(count, dtype=bool)
+        for j, (distance, point, normal) in enumerate(closest_pair(body, pieces)):
+            if distance < within:
+                pair_distance[j], pair_point[j], pair_normal[j], kept[j] = distance, point, normal, True
+        if not kept.any():
+            return EMPTY_ROWS
+        arguments = (corners, values, normals, pair_distance, pair_point, pair_normal, kept, within)
+        if self._gather is None:
+            distance, point, normal, codes = gather_rows_numpy(*arguments)
+        else:
+            distance, point, normal = np.empty(9 * count), np.empty((9 * count, 3)), np.empty((9 * count, 3))
+            codes = np.empty(9 * count, dtype=np.int64)
+            rows = self._gather(*arguments, distance, point, normal, codes)
+            distance, point, normal, codes = distance[:rows], point[:rows], normal[:rows], codes[:rows]
+        labels = tuple(self.labels(body.name, pieces[code // 9])[code % 9] for code in codes.tolist())
+        return ProximityRows(distance, point, normal, labels)
+
+    def labels(self, body_name: str, piece: int) -> tuple[str, ...]:
+        """(pair label, the 8 corner labels) of a body and a piece, made once."""
+        key = (body_name, piece)
+        labels = self._labels.get(key)
+        if labels is None:
+            pair = f"{body_name}/{self.obstacle_name}" + (f":p{piece}" if self.planes.count > 1 else "")
+            labels = self._labels[key] = (pair,) + tuple(f"{pair}:c{i}" for i in range(8))
+        return labels
