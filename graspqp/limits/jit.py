@@ -18,22 +18,18 @@ __all__ = ["NUMBA_SWITCH", "compiled", "numba_enabled"]
 #: Set this environment variable to ``0`` to use the numpy twins even with numba installed.
 NUMBA_SWITCH = "GRASPQP_NUMBA"
 
-_COMPILED: dict[Callable[..., Any], Callable[..., Any] | None] = {}
-_AVAILABLE: list[bool] = []
+_COMPILED: dict[Callable[..., Any], Callable[..., Any]] = {}
 
 
 def numba_enabled() -> bool:
     """Whether compiled kernels are in use: numba importable and not switched off."""
     if os.environ.get(NUMBA_SWITCH, "1").strip() == "0":
         return False
-    if not _AVAILABLE:
-        try:
-            import numba  # noqa: F401  (lazy: ~0.4 s, paid only when a kernel is first needed)
-        except ImportError:
-            _AVAILABLE.append(False)
-        else:
-            _AVAILABLE.append(True)
-    return _AVAILABLE[0]
+    try:
+        import numba  # noqa: F401  (lazy: ~0.4 s, paid only when a kernel is first needed)
+    except ImportError:
+        return False
+    return True
 
 
 def compiled(function: Callable[..., Any], helpers: tuple[Callable[..., Any], ...] = ()) -> Callable[..., Any] | None:

@@ -149,10 +149,11 @@ class PiecePlanes:
                           within: float) -> tuple[list[list[int]], Array, Array]:
         """For b boxes at once: each box's candidate pieces (:meth:`box_lower_bounds` below
         ``within``), and the face-plane maxima of its corners on each (values (b, P, 8) and
-        normals (b, P, 8, 3), row j for the j-th candidate)."""
+        normals (b, P, 8, 3), row j for the j-th candidate; +inf past the candidates). A
+        maximum ≥ ``within`` is only known to be ≥ ``within`` (the kernel stops there)."""
         boxes, pieces = centres.shape[0], self.count
         if self._boxes_kernel is None:
-            values, normals = np.zeros((boxes, pieces, 8)), np.zeros((boxes, pieces, 8, 3))
+            values, normals = np.full((boxes, pieces, 8), np.inf), np.zeros((boxes, pieces, 8, 3))
             candidates = []
             for b in range(boxes):
                 bounds = self.box_lower_bounds(centres[b], rotations[b], halves[b], float(radii[b]), within)
@@ -164,7 +165,7 @@ class PiecePlanes:
         bounds = np.empty((boxes, pieces))
         chosen = np.empty((boxes, pieces), dtype=np.int64)
         counts = np.empty(boxes, dtype=np.int64)
-        values = np.zeros((boxes, pieces, 8))
+        values = np.full((boxes, pieces, 8), np.inf)  # rows past a box's candidates: none near
         faces = np.zeros((boxes, pieces, 8), dtype=np.int64)
         self._boxes_kernel(centres, rotations, halves, radii, corners, within, self.low, self.high,
                            self.cluster_reference, self.first, self.last, self.face_start, self.axes, self.cos_half,
