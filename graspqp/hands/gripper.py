@@ -43,20 +43,23 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_positive, as_vector
+from .._validate import as_vector
 from ..errors import InvalidInputError, UnknownNameError
 from ..geometry.rotation import cross_matrix, exp_so3, log_so3, rotation_matrix, rotation_vector
 from .base import Body, Hand
+from .gripper_dimensions import (
+    DEFAULT_APERTURE_RANGE,
+    DEFAULT_FINGER_LENGTH,
+    DEFAULT_FINGERTIP_RADIUS,
+    DEFAULT_LINK_THICKNESS,
+    DEFAULT_PALM_EXTENTS,
+    check_dimensions,
+)
 
 __all__ = ["TwoFingerGripper"]
 
 Array = NDArray[np.float64]
 
-DEFAULT_FINGERTIP_RADIUS = 0.0125
-DEFAULT_FINGER_LENGTH = 0.10
-DEFAULT_LINK_THICKNESS = 0.016
-DEFAULT_PALM_EXTENTS = (0.08, 0.12, 0.05)
-DEFAULT_APERTURE_RANGE = (0.03, 0.20)
 
 #: ∓½ per unit aperture for the finger bodies (see TwoFingerGripper._aperture_direction);
 #: looked up per collision row each step. Absent names (the palm) give 0 through the method.
@@ -90,46 +93,14 @@ class TwoFingerGripper(Hand):
     ) -> None:
         self.dof = 7
         self.contact_count = 2
-        self.fingertip_radius = as_positive(fingertip_radius, "fingertip_radius")
-        self.finger_length = as_positive(finger_length, "finger_length")
-        self.link_thickness = as_positive(link_thickness, "link_thickness")
-        palm = as_vector(palm_extents, "palm_extents", 3)
-        if np.any(palm <= 0):
-            raise InvalidInputError(f"palm_extents must all be > 0, got {palm.tolist()}", "palm_extents")
-        self.palm_extents = palm
-        rho = self.fingertip_radius
-        if self.finger_length <= 2.0 * rho:
-            raise InvalidInputError(
-                f"finger_length ({self.finger_length:g} m) must exceed the fingertip diameter ({2 * rho:g} m)",
-                "finger_length",
-            )
-        if self.link_thickness >= 2.0 * rho:
-            raise InvalidInputError(
-                f"link_thickness ({self.link_thickness:g} m) must be below the fingertip diameter ({2 * rho:g} m)",
-                "link_thickness",
-            )
-        try:
-            low, high = (float(v) for v in aperture_range)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"aperture_range must be (a_min, a_max), got {aperture_range!r}", "aperture_range") from None
-        if not (np.isfinite(low) and np.isfinite(high) and 2.0 * rho <= low < high):
-            raise InvalidInputError(
-                f"aperture_range needs 2*rho = {2 * rho:g} <= a_min < a_max (finite, metres), got ({low}, {high})",
-                "aperture_range",
-            )
-        self._aperture_range = (low, high)
-        position_low = np.full(3, -np.inf)
-        position_high = np.full(3, np.inf)
-        if workspace is not None:
-            try:
-                position_low = np.asarray(workspace[0], dtype=np.float64).reshape(3)
-                position_high = np.asarray(workspace[1], dtype=np.float64).reshape(3)
-            except (TypeError, ValueError, IndexError):
-                raise InvalidInputError("workspace must be ((3,) lower, (3,) upper) in metres", "workspace") from None
-            if np.any(np.isnan(position_low)) or np.any(np.isnan(position_high)) or np.any(position_low >= position_high):
-                raise InvalidInputError(f"workspace needs lower < upper, got {position_low} and {position_high}", "workspace")
-        self._lower = np.concatenate([position_low, np.full(3, -np.inf), [low]])
-        self._upper = np.concatenate([position_high, np.full(3, np.inf), [high]])
+        sizes = check_dimensions(fingertip_radius, finger_length, link_thickness, palm_extents, aperture_range,
+                                 workspace)
+        self.fingertip_radius, self.finger_length = sizes.fingertip_radius, sizes.finger_length
+        self.link_thickness, self.palm_extents = sizes.link_thickness, sizes.palm_extents
+        rho, palm = self.fingertip_radius, self.palm_extents
+        self._aperture_range = low, high = sizes.aperture_range
+        self._lower = np.concatenate([sizes.position_low, np.full(3, -np.inf), [low]])
+        self._upper = np.concatenate([sizes.position_high, np.full(3, np.inf), [high]])
         self._metric = np.array([1.0, 1.0, 1.0] + [self.finger_length**2] * 3 + [1.0])
         # Body centres and sizes in the hand frame (the links' y is ∓a/2, set per configuration).
         self._link_length = self.finger_length - rho
