@@ -160,6 +160,10 @@ class Hand(ABC):
         """
         return self.jacobian(q)
 
+    def coordinates_unchecked(self, q: Array) -> Array:
+        """:meth:`coordinates` of a validated (n,) configuration (see :meth:`jacobian_unchecked`)."""
+        return self.coordinates(q)
+
     def null_space_unchecked(self, q: Array) -> Array:
         """:meth:`null_space` of a validated (n,) configuration (see :meth:`jacobian_unchecked`)."""
         return self.null_space(q)

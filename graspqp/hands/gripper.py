@@ -263,8 +263,11 @@ class TwoFingerGripper(Hand):
 
     def coordinates(self, q: ArrayLike) -> Array:
         """(p, 0, 0, 0, a): the position and aperture add exactly; rotations are unbounded."""
-        array = self.check_configuration(q)
-        values = array.copy()
+        return self.coordinates_unchecked(self.check_configuration(q))
+
+    def coordinates_unchecked(self, q: Array) -> Array:
+        """:meth:`coordinates` of a validated configuration."""
+        values = q.copy()
         values[..., 3:6] = 0.0
         return values
 

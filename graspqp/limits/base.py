@@ -79,8 +79,14 @@ class Constraint:
 
     @classmethod
     def empty(cls, dof: int) -> "Constraint":
-        """No rows, for n = ``dof`` variables."""
-        return cls(np.zeros((0, dof)), np.zeros(0), ())
+        """No rows, for n = ``dof`` variables (one read-only instance per n: a step without
+        rows asks for it every time)."""
+        empty = _EMPTY.get(dof)
+        if empty is None:
+            empty = _EMPTY[dof] = cls(np.zeros((0, dof)), np.zeros(0), ())
+            for array in (empty.G, empty.h, empty.softenable):
+                array.flags.writeable = False
+        return empty
 
     @classmethod
     def stack(cls, constraints: Sequence["Constraint"], dof: int) -> "Constraint":
@@ -101,6 +107,9 @@ class Constraint:
     def violation(self, dq: Array) -> Array:
         """(m,) max(0, G Δq − h) per row."""
         return np.maximum(self.G @ np.asarray(dq, dtype=np.float64) - self.h, 0.0)
+
+
+_EMPTY: dict[int, Constraint] = {}
 
 
 @dataclass(frozen=True)
@@ -168,7 +177,8 @@ class Limit(ABC):
         single-coordinate rows (joint and step limits); None for the others.
 
         The step QP passes these as the QP's box bounds, which active-set solvers treat
-        as simple bounds (cheaper than general rows).
+        as simple bounds (cheaper than general rows). ``q`` is the step's validated (n,)
+        configuration (:meth:`~graspqp.hands.Hand.check_configuration`).
         """
         return None
 

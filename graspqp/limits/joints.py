@@ -52,7 +52,7 @@ class JointLimit(Limit):
         return labelled_rows(rows, hand.dof, softenable=False)
 
     def box(self, hand, q: Array) -> Box:
-        values = hand.coordinates(q)  # finite: an infinite bound stays infinite below
+        values = hand.coordinates_unchecked(q)  # q: the step's validated state; finite, so an infinite bound stays infinite
         lower, upper, lower_labels, upper_labels = self._bounds(hand)
         high = np.maximum(self.gain * (upper - values), 0.0)
         low = -np.maximum(self.gain * (values - lower), 0.0)
@@ -133,9 +133,17 @@ class StepLimit(Limit):
         return labelled_rows(rows, hand.dof, softenable=False)
 
     def box(self, hand, q: Array) -> Box:
-        bound = self.bounds(hand)
-        names = hand.coordinate_names
-        return Box(-bound, bound.copy(), tuple(f"step:{n}:min" for n in names), tuple(f"step:{n}:max" for n in names))
+        # The same box at every step of a hand: made once (read-only arrays) for the last hand.
+        cached = getattr(self, "_box_cache", None)
+        if cached is None or cached[0] is not hand:
+            bound = self.bounds(hand)
+            names = hand.coordinate_names
+            lower, upper = -bound, bound.copy()
+            lower.flags.writeable = upper.flags.writeable = False
+            cached = (hand, Box(lower, upper, tuple(f"step:{n}:min" for n in names),
+                                tuple(f"step:{n}:max" for n in names)))
+            self._box_cache = cached
+        return cached[1]
 
     def __repr__(self) -> str:
         if self.max_step is not None:

@@ -144,7 +144,7 @@ def build_step_unchecked(
     target = tangent - settings.normal_gain * (distance[:, None] * normals).reshape(-1)
     P = J.T @ J
     if settings.damping:
-        P[np.diag_indices(n)] += settings.damping * hand.step_metric
+        P.flat[:: n + 1] += settings.damping * hand.step_metric  # the diagonal
     if settings.null_damping:
         basis = hand.null_space_unchecked(q)
         if basis.shape[1]:
