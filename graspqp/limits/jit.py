@@ -32,12 +32,40 @@ def numba_enabled() -> bool:
     return True
 
 
+def _fused_multiply_add() -> Any:
+    """A numba intrinsic for LLVM's fma: a·b + c with one rounding (made on first use)."""
+    if "fma" not in _INTRINSICS:
+        from llvmlite import ir
+        from numba.core import types
+        from numba.extending import intrinsic
+
+        @intrinsic
+        def fma(typing_context, a, b, c):  # noqa: ARG001  (numba's intrinsic signature)
+            signature = types.float64(types.float64, types.float64, types.float64)
+
+            def codegen(context, builder, sig, args):  # noqa: ARG001
+                double = ir.DoubleType()
+                function = builder.module.declare_intrinsic("llvm.fma", [double],
+                                                            ir.FunctionType(double, [double, double, double]))
+                return builder.call(function, args)
+
+            return signature, codegen
+
+        _INTRINSICS["fma"] = fma
+    return _INTRINSICS["fma"]
+
+
+_INTRINSICS: dict[str, Any] = {}
+
+
 def compiled(function: Callable[..., Any], helpers: tuple[Callable[..., Any], ...] = ()) -> Callable[..., Any] | None:
     """``function`` compiled by ``numba.njit(cache=True)``, or None without numba (or switched off).
 
     Callers resolve their kernels once (at construction), so the switch is read then.
     ``helpers`` are plain functions the kernel calls: each is compiled too and replaces its
     plain self among the kernel module's globals (nopython code calls only compiled code).
+    A module global named ``fma`` (a plain a·b + c) becomes LLVM's fused multiply-add, so
+    that kernels can round as OpenBLAS's matrix products do (one rounding per term).
     """
     if not numba_enabled():
         return None
@@ -45,6 +73,8 @@ def compiled(function: Callable[..., Any], helpers: tuple[Callable[..., Any], ..
         return _COMPILED[function]
     import numba
 
+    if "fma" in function.__globals__:
+        function.__globals__["fma"] = _fused_multiply_add()
     for helper in helpers:
         if not isinstance(function.__globals__.get(helper.__name__), numba.core.registry.CPUDispatcher):
             function.__globals__[helper.__name__] = numba.njit(cache=True, nogil=True)(helper)

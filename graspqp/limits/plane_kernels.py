@@ -49,6 +49,14 @@ Array = NDArray[np.float64]
 BOUND_MARGIN = 1e-9
 
 
+def fma(a: float, b: float, c: float) -> float:
+    """a·b + c. Compiled (:func:`graspqp.limits.jit.compiled`) it is the fused multiply-add,
+    one rounding: the face values x·n − b are then ``fma(x₂, n₂, fma(x₁, n₁, x₀ n₀)) − b``,
+    bit for bit what numpy's ``points @ normals.T − offsets`` gives through OpenBLAS's FMA
+    kernels (x86-64 with FMA), so the twins pick the same faces, ties included."""
+    return a * b + c
+
+
 def _cone_bounds(x0: float, x1: float, x2: float, piece: int, reference: Array, first: Array, last: Array,
                  axes: Array, cos_half: Array, sin_half: Array, s_min: Array, out: Array) -> None:
     """U_C + margin for every cluster C of ``piece`` at the point x, into out[C] (reference[C]: p_C)."""
@@ -151,7 +159,7 @@ def point_maxima_kernel(points: Array, pieces: Array, reference: Array, first: A
                         break
                 scratch[cluster] = -np.inf
                 for i in range(face_start[cluster], face_start[cluster + 1]):
-                    value = normals[i, 0] * x0 + normals[i, 1] * x1 + normals[i, 2] * x2 - offsets[i]
+                    value = fma(x2, normals[i, 2], fma(x1, normals[i, 1], x0 * normals[i, 0])) - offsets[i]
                     if value > best or (value == best and original[i] < original[face]):
                         best, face = value, i
                 if cluster == probe and best < within:
