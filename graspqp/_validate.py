@@ -144,3 +144,22 @@ def as_position(value: ArrayLike, name: str) -> NDArray[np.float64]:
     if np.abs(vector).max() > LENGTH_MAX:
         raise InvalidInputError(f"{name} coordinates must be within ±{LENGTH_MAX:g} m, got {vector.tolist()}", name)
     return vector
+
+
+def as_workspace(workspace: object) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """((3,) lower, (3,) upper) bounds of a position workspace, ±inf when ``workspace`` is None.
+
+    Raises:
+        InvalidInputError: not two 3-vectors, NaN, or lower ≥ upper somewhere.
+    """
+    lower, upper = np.full(3, -np.inf), np.full(3, np.inf)
+    if workspace is None:
+        return lower, upper
+    try:
+        lower = np.asarray(workspace[0], dtype=np.float64).reshape(3)  # type: ignore[index]
+        upper = np.asarray(workspace[1], dtype=np.float64).reshape(3)  # type: ignore[index]
+    except (TypeError, ValueError, IndexError):
+        raise InvalidInputError("workspace must be ((3,) lower, (3,) upper) in metres", "workspace") from None
+    if np.any(np.isnan(lower)) or np.any(np.isnan(upper)) or np.any(lower >= upper):
+        raise InvalidInputError(f"workspace needs lower < upper, got {lower} and {upper}", "workspace")
+    return lower, upper

@@ -12,7 +12,7 @@ import itertools
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_positive
+from .._validate import as_positive, as_workspace
 from ..errors import InvalidInputError, UnknownNameError
 from .base import Body, Hand
 
@@ -50,16 +50,7 @@ class FreeContacts(Hand):
         self.coordinate_names = tuple(
             f"x{i + 1}.{axis}" for i in range(self.contact_count) for axis in "xyz"
         )
-        lower = np.full(3, -np.inf)
-        upper = np.full(3, np.inf)
-        if workspace is not None:
-            try:
-                lower = np.asarray(workspace[0], dtype=np.float64).reshape(3)
-                upper = np.asarray(workspace[1], dtype=np.float64).reshape(3)
-            except (TypeError, ValueError, IndexError):
-                raise InvalidInputError("workspace must be ((3,) lower, (3,) upper) in metres", "workspace") from None
-            if np.any(np.isnan(lower)) or np.any(np.isnan(upper)) or np.any(lower >= upper):
-                raise InvalidInputError(f"workspace needs lower < upper, got {lower} and {upper}", "workspace")
+        lower, upper = as_workspace(workspace)
         self._lower = np.tile(lower, self.contact_count)
         self._upper = np.tile(upper, self.contact_count)
         self._pairs = tuple(itertools.combinations(range(self.contact_count), 2))

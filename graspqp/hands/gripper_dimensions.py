@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_positive, as_vector
+from .._validate import as_positive, as_vector, as_workspace
 from ..errors import InvalidInputError
 
 __all__ = [
@@ -79,13 +79,5 @@ def check_dimensions(fingertip_radius: float, finger_length: float, link_thickne
             f"aperture_range needs 2*rho = {2 * rho:g} <= a_min < a_max (finite, metres), got ({low}, {high})",
             "aperture_range",
         )
-    position_low, position_high = np.full(3, -np.inf), np.full(3, np.inf)
-    if workspace is not None:
-        try:
-            position_low = np.asarray(workspace[0], dtype=np.float64).reshape(3)
-            position_high = np.asarray(workspace[1], dtype=np.float64).reshape(3)
-        except (TypeError, ValueError, IndexError):
-            raise InvalidInputError("workspace must be ((3,) lower, (3,) upper) in metres", "workspace") from None
-        if np.any(np.isnan(position_low)) or np.any(np.isnan(position_high)) or np.any(position_low >= position_high):
-            raise InvalidInputError(f"workspace needs lower < upper, got {position_low} and {position_high}", "workspace")
+    position_low, position_high = as_workspace(workspace)
     return GripperDimensions(rho, length, link, palm, (low, high), position_low, position_high)

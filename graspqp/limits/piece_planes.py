@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from .jit import compiled
 from .plane_kernels import (
     _cone_bounds,
+    _next_cluster,
     _probe_cluster,
     box_lower_bounds_kernel,
     boxes_near_pieces_kernel,
@@ -95,9 +96,10 @@ class PiecePlanes:
         self.first = np.array(first, dtype=np.int64)
         self.last = np.array(last, dtype=np.int64)
         self._scratch = np.empty(len(axes))
-        self._bounds_kernel = compiled(box_lower_bounds_kernel, (_cone_bounds, _probe_cluster)) if compile else None
-        self._maxima_kernel = compiled(point_maxima_kernel, (_cone_bounds, _probe_cluster)) if compile else None
-        self._boxes_kernel = (compiled(boxes_near_pieces_kernel, (_cone_bounds, _probe_cluster, box_lower_bounds_kernel,
+        self._bounds_kernel = compiled(box_lower_bounds_kernel, (_cone_bounds, _probe_cluster, _next_cluster)) if compile else None
+        self._maxima_kernel = compiled(point_maxima_kernel, (_cone_bounds, _probe_cluster, _next_cluster)) if compile else None
+        self._boxes_kernel = (compiled(boxes_near_pieces_kernel, (_cone_bounds, _probe_cluster, _next_cluster,
+                                                                     box_lower_bounds_kernel,
                                                                      point_maxima_kernel))
                               if compile else None)
 

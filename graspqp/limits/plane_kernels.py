@@ -87,6 +87,16 @@ def _probe_cluster(x0: float, x1: float, x2: float, piece: int, reference: Array
     return cluster
 
 
+def _next_cluster(scratch: Array, start: int, stop: int, best: float) -> int:
+    """The unvisited cluster with the largest bound in scratch[start:stop], or −1 when no
+    bound reaches ``best`` (no face there can beat it)."""
+    cluster, bound = -1, -np.inf
+    for c in range(start, stop):
+        if scratch[c] > bound:
+            cluster, bound = c, scratch[c]
+    return cluster if bound >= best else -1
+
+
 def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius: float, within: float,
                             low: Array, high: Array, reference: Array, first: Array, last: Array,
                             face_start: Array, axes: Array, cos_half: Array, sin_half: Array, s_min: Array,
@@ -108,17 +118,8 @@ def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius:
             out[p] = gap
             continue
         best = -np.inf
-        probe = _probe_cluster(c0, c1, c2, p, reference, first, last, axes)
-        cluster = probe
-        while best < within:
-            if cluster != probe:
-                cluster, bound = -1, -np.inf
-                for c in range(first[p], last[p]):
-                    if scratch[c] > bound:
-                        cluster, bound = c, scratch[c]
-                if cluster < 0 or bound < best:
-                    break
-            scratch[cluster] = -np.inf
+        probe = cluster = _probe_cluster(c0, c1, c2, p, reference, first, last, axes)
+        while cluster >= 0:
             for i in range(face_start[cluster], face_start[cluster + 1]):
                 n0, n1, n2 = normals[i, 0], normals[i, 1], normals[i, 2]
                 support = (h0 * abs(n0 * rotation[0, 0] + n1 * rotation[1, 0] + n2 * rotation[2, 0])
@@ -127,11 +128,12 @@ def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius:
                 value = n0 * c0 + n1 * c1 + n2 * c2 - offsets[i] - support
                 if value > best:
                     best = value
-            if cluster == probe and best < within:
-                # The probe did not settle it: now the cone bounds of every other cluster.
+            if best >= within:
+                break
+            if cluster == probe:  # the probe did not settle it: now every other cluster's bound
                 _cone_bounds(c0, c1, c2, p, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
-                scratch[probe] = -np.inf
-                cluster = -1
+            scratch[cluster] = -np.inf
+            cluster = _next_cluster(scratch, first[p], last[p], best)
         out[p] = best
 
 
@@ -147,25 +149,18 @@ def point_maxima_kernel(points: Array, pieces: Array, reference: Array, first: A
         for k in range(points.shape[0]):
             x0, x1, x2 = points[k, 0], points[k, 1], points[k, 2]
             best, face = -np.inf, -1
-            probe = _probe_cluster(x0, x1, x2, piece, reference, first, last, axes)
-            cluster = probe
-            while best < within:
-                if cluster != probe:
-                    cluster, bound = -1, -np.inf
-                    for c in range(first[piece], last[piece]):
-                        if scratch[c] > bound:
-                            cluster, bound = c, scratch[c]
-                    if cluster < 0 or bound < best:
-                        break
-                scratch[cluster] = -np.inf
+            probe = cluster = _probe_cluster(x0, x1, x2, piece, reference, first, last, axes)
+            while cluster >= 0:
                 for i in range(face_start[cluster], face_start[cluster + 1]):
                     value = fma(x2, normals[i, 2], fma(x1, normals[i, 1], x0 * normals[i, 0])) - offsets[i]
                     if value > best or (value == best and original[i] < original[face]):
                         best, face = value, i
-                if cluster == probe and best < within:
+                if best >= within:
+                    break
+                if cluster == probe:
                     _cone_bounds(x0, x1, x2, piece, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
-                    scratch[probe] = -np.inf
-                    cluster = -1
+                scratch[cluster] = -np.inf
+                cluster = _next_cluster(scratch, first[piece], last[piece], best)
             values[j, k] = best
             faces[j, k] = face
 
