@@ -174,9 +174,8 @@ class ObjectObstacle(Obstacle):
         fcl = _fcl()
         result = fcl.DistanceResult()  # fresh: a reused result keeps stale nearest points
         distance = float(fcl.distance(body_object, self._pieces[piece], self._request, result))
-        return distance, np.asarray(result.nearest_points[0], dtype=np.float64), np.asarray(
-            result.nearest_points[1], dtype=np.float64
-        )
+        points = result.nearest_points  # each read of the property converts both points
+        return distance, np.asarray(points[0], dtype=np.float64), np.asarray(points[1], dtype=np.float64)
 
     def _refine(self, body: Body, body_point: Array) -> tuple[float, Array, Array] | None:
         """The exact pair for a body clear of an analytic object (FCL's is approximate on
