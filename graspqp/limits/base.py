@@ -72,6 +72,17 @@ class Constraint:
         object.__setattr__(self, "labels", tuple(self.labels))
         object.__setattr__(self, "softenable", soft)
 
+    @classmethod
+    def trusted(cls, G: Array, h: Array, labels: tuple[str, ...], softenable: NDArray[np.bool_],
+                info: dict[str, Any]) -> "Constraint":
+        """The same constraint as the constructor, without its conversions and shape checks:
+        only for arrays a limit built itself (float64 G (m, n), h (m,), bool softenable (m,),
+        a tuple of m labels), once per step."""
+        self = object.__new__(cls)
+        for name, value in (("G", G), ("h", h), ("labels", labels), ("softenable", softenable), ("info", info)):
+            object.__setattr__(self, name, value)
+        return self
+
     @property
     def rows(self) -> int:
         """m, the number of rows."""

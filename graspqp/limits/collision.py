@@ -104,6 +104,7 @@ class CollisionLimit(Limit):
                 "detection_distance",
             )
         self._needs_fingertips = any("fingertip" in o.watches for o in self.obstacles)
+        self._row_labels: dict[str, str] = {}
 
     def proximities(self, hand, q: Array, within: float | None = None) -> list[tuple[Body, Proximity]]:
         """Every watched (body, proximity) closer than ``within`` (default the detection distance)."""
@@ -141,10 +142,17 @@ class CollisionLimit(Limit):
         distance = np.concatenate([block.distance for block in blocks])
         points = np.concatenate([block.point for block in blocks])
         normals = np.concatenate([block.normal for block in blocks])
-        labels = tuple(f"collision:{label}" for block in blocks for label in block.labels)
+        labels = tuple(self._row_label(label) for block in blocks for label in block.labels)
         gradients = hand.point_gradients(q, names, points, normals)
-        return Constraint(-gradients, self.gain * (distance - np.array(margins)), labels,
-                          np.ones(len(labels), dtype=bool), {"distances": dict(zip(labels, distance.tolist()))})
+        return Constraint.trusted(-gradients, self.gain * (distance - np.array(margins)), labels,
+                                  np.ones(len(labels), dtype=bool), {"distances": dict(zip(labels, distance.tolist()))})
+
+    def _row_label(self, label: str) -> str:
+        """``"collision:<label>"``, made once per label (the same few recur every step)."""
+        row = self._row_labels.get(label)
+        if row is None:
+            row = self._row_labels[label] = f"collision:{label}"
+        return row
 
     def clearances(self, hand, q: ArrayLike, exact: bool = True) -> dict[str, float]:
         """Signed distance of every watched (body, obstacle) pair at q, however far.

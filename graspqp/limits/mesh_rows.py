@@ -76,7 +76,8 @@ class MeshBoxRows:
             codes = np.empty(9 * count, dtype=np.int64)
             rows = self._gather(*arguments, distance, point, normal, codes)
             distance, point, normal, codes = distance[:rows], point[:rows], normal[:rows], codes[:rows]
-        labels = tuple(self.labels(body.name, pieces[code // 9])[code % 9] for code in codes.tolist())
+        tables = [self.labels(body.name, piece) for piece in pieces]
+        labels = tuple(tables[code // 9][code % 9] for code in codes.tolist())
         return ProximityRows(distance, point, normal, labels)
 
     def labels(self, body_name: str, piece: int) -> tuple[str, ...]:
