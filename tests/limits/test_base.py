@@ -19,3 +19,15 @@ def test_constraint_validation_and_stack():
     assert stacked.softenable.tolist() == [False, False, True]
     assert np.allclose(stacked.violation(np.array([2.0, -1.0])), [1.0, 0.0, 0.0])
     assert Constraint.stack([], 4).G.shape == (0, 4)
+
+
+def test_trusted_constraint_and_the_shared_empty_one():
+    G, h = np.eye(2), np.array([1.0, 2.0])
+    trusted = Constraint.trusted(G, h, ("a:1", "a:2"), np.array([False, True]), {"k": 1})
+    checked = Constraint(G, h, ("a:1", "a:2"), [False, True], {"k": 1})
+    for name in ("G", "h", "softenable"):
+        assert np.array_equal(getattr(trusted, name), getattr(checked, name))
+    assert trusted.labels == checked.labels and trusted.info == checked.info and trusted.rows == 2
+    empty = Constraint.empty(3)
+    assert empty is Constraint.empty(3) and empty.G.shape == (0, 3) and empty.rows == 0
+    assert not empty.G.flags.writeable  # shared: nobody may write into it

@@ -60,3 +60,13 @@ def test_step_limit_uses_lengths_and_angles():
         StepLimit([0.1, 0.2]).bounds(gripper)
     with pytest.raises(InvalidInputError):
         StepLimit(-1.0)
+
+
+def test_step_limit_box_is_made_once_per_hand():
+    gripper, other = TwoFingerGripper(), TwoFingerGripper()
+    limit = StepLimit(length=0.01, angle=0.1)
+    q = side_grasp(gripper)
+    first = limit.box(gripper, q)
+    assert limit.box(gripper, q) is first and not first.upper.flags.writeable
+    assert np.allclose(first.upper, [0.01] * 3 + [0.1] * 3 + [0.01]) and np.allclose(first.lower, -first.upper)
+    assert limit.box(other, q) is not first  # another hand: made again
