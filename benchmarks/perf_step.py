@@ -213,6 +213,15 @@ def markdown(summary: dict[str, Any], backend_lines: list[str], settings: dict[s
         f"{'met' if whole <= TARGET_WHOLE_STEP else 'NOT met'} ({us(whole)} µs); batch ≤ {us(TARGET_BATCH_STEP)} µs "
         f"per trial-step: {'met' if batch <= TARGET_BATCH_STEP else 'NOT met'} ({us(batch)} µs).",
         "",
+        "Where the time goes. With collision limits on the scan, per step, for the palm and both links: one compiled "
+        "call finds the candidate slab hulls and every box corner's largest face-plane value (cone-pruned kernels, "
+        "bit-identical to their numpy twins, which run without numba), FCL gives each candidate's closest pair (about "
+        "8 per step on the mustard bottle, a few µs each plus Python), and one compiled call gathers the rows; the "
+        "rows are bit-identical to the old ones. The rest is Python as before: the surface query, residuals and law "
+        "(sense), the Jacobian, limits and QPProblem (build), daqp's answer read back and graspqp's re-check (checked "
+        "solve). In the batch only the sense part is batched; each trial's build and checked solve still run one "
+        "after another, so a batch trial-step costs about what one grasp's build + solve + integrate cost.",
+        "",
         *backend_lines,
         "",
         f"Load average (1, 5, 15 min) at start {settings['load_start']}, at end {settings['load_end']}: the machine "
