@@ -91,6 +91,36 @@ class SolverNotAvailable(GraspQPError):
         self.install = install
 
 
+class HandModelError(GraspQPError):
+    """A hand model (MJCF or URDF) cannot be loaded or used as a hand: the file does not load,
+    a fingertip name is unknown, a coupling or joint type cannot be modelled, too few fingertips.
+
+    Attributes:
+        model: the model file (or description) concerned.
+        reason: what is wrong, in one line.
+    """
+
+    def __init__(self, model: str, reason: str) -> None:
+        super().__init__(f"hand model {model}: {reason}")
+        self.model = model
+        self.reason = reason
+
+
+class HandsNotAvailable(GraspQPError, ImportError):
+    """Hands from models need MuJoCo, which could not be imported.
+
+    Attributes:
+        reason: the ImportError's message.
+    """
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(
+            f"hands from MJCF/URDF models need the 'mujoco' package, which could not be imported ({reason}); "
+            "install it with: pip install graspqp[hands] (or graspqp[physics])"
+        )
+        self.reason = reason
+
+
 class GraspQPWarning(UserWarning):
     """Something graspqp worked around and the user should know about (a mesh that was
     repaired, an offset surface of an open mesh...). Filter it with

@@ -1,0 +1,282 @@
+"""A hand from an MJCF or URDF model: floating wrist + the model's joints, through MuJoCo.
+
+Configuration q = (p, r, θ): wrist position p (3), rotation vector r of the wrist rotation
+R (3), and the model's independent joint coordinates θ (couplings reduced away, see
+:mod:`graspqp.hands.model_description`). Steps are integrated on the manifold
+(:mod:`graspqp.hands.wrist`): p ← p + v, R ← exp([ω]×) R, θ ← θ + Δθ, so θ's bounds (the
+joint ranges, coupled joints' included) are exact linear rows.
+
+Contacts are named sites, geoms or bodies, or groups of them acting as one virtual finger
+(:mod:`graspqp.hands.model_fingertips`). A contact's Jacobian is
+
+    J_c = [I, −[x_c − p]×, R J_h,c],
+
+J_h,c the (mean) hand-frame fingertip Jacobian from MuJoCo's ``mj_jac``
+(:mod:`graspqp.hands.mujoco_kinematics`).
+
+Collision bodies: every collision geom of the model (contype or conaffinity set) except the
+fingertip geoms; spheres stay spheres, every other shape (box, capsule, cylinder,
+ellipsoid, mesh) becomes the box of MuJoCo's geom-frame bounding box (``geom_aabb``), which
+contains the geom, so a box kept clear keeps the geom clear. Geoms on bodies no joint moves
+are the "palm", the others "links"; each real fingertip is a "fingertip" sphere of radius ρ.
+"""
+
+from __future__ import annotations
+
+import itertools
+import warnings
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validate import as_vector
+from ..errors import GraspQPWarning, HandModelError, InvalidInputError, UnknownNameError
+from ..geometry.rotation import log_so3, rotation_matrix
+from .base import Body, Hand
+from .model_description import ModelDescription, describe_model
+from .model_fingertips import FingertipPoint, resolve_fingertips
+from .mujoco_kinematics import ModelKinematics
+from .mujoco_loading import load_model
+from .wrist import WRIST_DOF, wrist_difference, wrist_integrate, wrist_point_jacobian
+
+__all__ = ["ModelHand"]
+
+Array = NDArray[np.float64]
+
+WRIST_NAMES = ("wrist.x", "wrist.y", "wrist.z", "wrist.rx", "wrist.ry", "wrist.rz")
+
+
+class ModelHand(Hand):
+    """A hand loaded from an MJCF/URDF file (or a compiled ``mujoco.MjModel``).
+
+    Args:
+        model: path of an MJCF (.xml) or URDF (.urdf) file, or a ``mujoco.MjModel``.
+        fingertips: one name per contact (site, geom or body), or a sequence of names for a
+            virtual finger; a comma-separated string is split.
+        fingertip_radius: ρ (m); default the common radius of sphere fingertip sites/geoms.
+        strict: refuse a model with anything that cannot be modelled (a nonlinear or
+            non-joint equality, a ball joint...); with False, warn loudly and go on without it.
+        name: used in :meth:`describe` (default the file name).
+
+    Raises:
+        HandModelError: the file does not load, an unknown fingertip, fewer than two
+            contacts, an unsupported coupling or joint (strict).
+        HandsNotAvailable: MuJoCo is not installed.
+    """
+
+    def __init__(self, model: str | Path | Any, fingertips: Sequence[str | Sequence[str]] | str,
+                 fingertip_radius: float | None = None, *, strict: bool = True, name: str | None = None) -> None:
+        if isinstance(model, (str, Path)):
+            label = str(model)
+            compiled = load_model(model)
+            self.name = name or Path(model).name
+        else:
+            label, compiled, self.name = name or "model", model, name or "model"
+        self.description: ModelDescription = describe_model(compiled)
+        for problem in self.description.unsupported:
+            if strict:
+                raise HandModelError(label, f"cannot model {problem} (strict=False to go on without it)")
+            warnings.warn(f"hand model {label}: NOT MODELLED: {problem}", GraspQPWarning, stacklevel=2)
+        self.contacts, radius = resolve_fingertips(compiled, fingertips, fingertip_radius, label)
+        self.fingertip_radius = radius
+        self.kinematics = ModelKinematics(compiled, self.description)
+        self.model = compiled
+        self.contact_count = len(self.contacts)
+        joints = self.description.coordinates
+        self.dof = WRIST_DOF + len(joints)
+        self.coordinate_names = WRIST_NAMES + tuple(joints)
+        kinds = {joint.name: joint.kind for joint in self.description.joints}
+        self._kinds = ("length",) * 3 + ("angle",) * 3 + tuple(
+            "angle" if kinds[j] == "hinge" else "length" for j in joints)
+        self._lower = np.concatenate([np.full(WRIST_DOF, -np.inf), self.description.lower])
+        self._upper = np.concatenate([np.full(WRIST_DOF, np.inf), self.description.upper])
+        fingertip_geoms = {point.geom for group in self.contacts for point in group}
+        self._geoms = [geom for geom in self.description.geoms if geom.index not in fingertip_geoms]
+        self._body_of = {geom.name: geom.body for geom in self._geoms}
+        self._body_of.update({f"fingertip:{p.name}": p.body for group in self.contacts for p in group})
+        reach = self._reach()
+        self._metric = np.array([1.0 if kind == "length" else reach**2 for kind in self._kinds])
+        self._pose_key: bytes | None = None
+
+    # ------------------------------------------------------------------ configuration helpers
+
+    def home_joints(self) -> Array:
+        """θ of the model's first keyframe if it has one, else 0 clipped into the bounds."""
+        if self.model.nkey:
+            values = np.array(self.model.key_qpos[0], dtype=np.float64)
+            driver = [next(j for j in self.description.joints if j.name == name) for name in self.description.coordinates]
+            theta = np.array([values[joint.qpos] for joint in driver])
+        else:
+            theta = np.zeros(self.dof - WRIST_DOF)
+        low, high = self.description.lower, self.description.upper
+        return np.minimum(np.maximum(theta, low), high)
+
+    def configuration(self, position: ArrayLike = (0.0, 0.0, 0.0), rotation: ArrayLike = (0.0, 0.0, 0.0),
+                      joints: ArrayLike | None = None) -> Array:
+        """q from a wrist position (3,), a rotation matrix (3, 3) or vector (3,), and θ (default :meth:`home_joints`)."""
+        p = as_vector(position, "position", 3)
+        rot = np.asarray(rotation, dtype=np.float64)
+        vector = log_so3(rot) if rot.shape == (3, 3) else as_vector(rot, "rotation", 3)
+        theta = self.home_joints() if joints is None else as_vector(joints, "joints", self.dof - WRIST_DOF)
+        return np.concatenate([p, vector, theta])
+
+    def _pose(self, q: Array) -> tuple[Array, Array]:
+        """(p, R) of a (n,) configuration, with the model posed at its θ (cached)."""
+        key = q.tobytes()
+        if key != self._pose_key:
+            self._wrist = (q[0:3].copy(), rotation_matrix(q[3:6]))
+            self.kinematics.update(q[WRIST_DOF:])
+            self._pose_key = key
+        return self._wrist
+
+    def _reach(self) -> float:
+        """Largest fingertip distance from the hand origin at home (weights rotations and hinges)."""
+        q = self.configuration()
+        self._pose_key = None
+        self._pose(q)
+        points = [self.kinematics.point(p.body, p.local) for group in self.contacts for p in group]
+        return max(0.01, max(float(np.linalg.norm(x)) for x in points))
+
+    # ------------------------------------------------------------------ kinematics
+
+    def _contacts_one(self, q: Array) -> Array:
+        p, R = self._pose(q)
+        local = np.array([np.mean([self.kinematics.point(f.body, f.local) for f in group], axis=0)
+                          for group in self.contacts])
+        return p + local @ R.T
+
+    def fingertips(self, q: ArrayLike) -> Array:
+        array = self.check_configuration(q)
+        if array.ndim == 1:
+            return self._contacts_one(array)
+        return np.array([self._contacts_one(row) for row in array])
+
+    def real_fingertips(self, q: ArrayLike) -> Array:
+        """(f, 3) every real fingertip centre (a virtual finger's members one by one)."""
+        p, R = self._pose(self._one(q, "real_fingertips"))
+        return p + np.array([self.kinematics.point(f.body, f.local) for g in self.contacts for f in g]) @ R.T
+
+    def jacobian(self, q: ArrayLike) -> Array:
+        """(3k, n) rows (x₁, y₁, z₁, …): J_c = [I, −[x_c − p]×, R J_h,c] (module docstring)."""
+        return self.jacobian_unchecked(self._one(q, "jacobian"))
+
+    def jacobian_unchecked(self, q: Array) -> Array:
+        p, R = self._pose(q)
+        rows = []
+        for group in self.contacts:
+            points = [self.kinematics.point(f.body, f.local) for f in group]
+            local = sum(self.kinematics.point_jacobian(f.body, x) for f, x in zip(group, points)) / len(group)
+            rows.append(wrist_point_jacobian(p, R, p + R @ np.mean(points, axis=0), local))
+        return np.vstack(rows)
+
+    def integrate(self, q: ArrayLike, dq: ArrayLike) -> Array:
+        return wrist_integrate(self.check_configuration(q), self.check_step(dq))
+
+    def integrate_unchecked(self, q: Array, dq: Array) -> Array:
+        return wrist_integrate(q, dq)
+
+    def difference(self, q1: ArrayLike, q0: ArrayLike) -> Array:
+        return wrist_difference(self.check_configuration(q1, "q1"), self.check_configuration(q0, "q0"))
+
+    def _one(self, q: ArrayLike, what: str) -> Array:
+        array = self.check_configuration(q)
+        if array.ndim != 1:
+            raise InvalidInputError(f"{what}() takes one configuration ({self.dof},)", "q")
+        return array
+
+    # ------------------------------------------------------------------ bounds
+
+    @property
+    def lower(self) -> Array:
+        return self._lower.copy()
+
+    @property
+    def upper(self) -> Array:
+        return self._upper.copy()
+
+    def coordinates(self, q: ArrayLike) -> Array:
+        """(p, 0, 0, 0, θ): positions and joints add exactly; rotations are unbounded."""
+        values = self.check_configuration(q).copy()
+        values[..., 3:6] = 0.0
+        return values
+
+    @property
+    def coordinate_kinds(self) -> tuple[str, ...]:
+        return self._kinds
+
+    @property
+    def step_metric(self) -> Array:
+        """1 per length; ℓ² per angle, ℓ the hand's reach (its farthest fingertip at home)."""
+        return self._metric.copy()
+
+    def joint_values(self, q: ArrayLike) -> dict[str, float]:
+        """Every model joint's value (coupled ones included) at q, by name."""
+        theta = self.check_configuration(q)[..., WRIST_DOF:]
+        values = self.kinematics.joint_values(theta)
+        return {joint.name: float(v) for joint, v in zip(self.description.joints, values)}
+
+    # ------------------------------------------------------------------ aperture
+
+    def aperture(self, q: ArrayLike) -> float:
+        """a(q) = max over contact pairs of ‖x_i − x_j‖ (no limit: the joints bound it)."""
+        x = self.fingertips(self._one(q, "aperture"))
+        return max(float(np.linalg.norm(x[i] - x[j])) for i, j in itertools.combinations(range(len(x)), 2))
+
+    def aperture_gradient(self, q: ArrayLike) -> Array:
+        array = self._one(q, "aperture_gradient")
+        x, J = self.fingertips(array), self.jacobian_unchecked(array)
+        i, j = max(itertools.combinations(range(len(x)), 2), key=lambda ij: float(np.linalg.norm(x[ij[0]] - x[ij[1]])))
+        u = (x[i] - x[j]) / max(float(np.linalg.norm(x[i] - x[j])), 1e-12)
+        return u @ (J[3 * i:3 * i + 3] - J[3 * j:3 * j + 3])
+
+    # ------------------------------------------------------------------ bodies
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        return tuple(self._body_of)
+
+    def bodies(self, q: ArrayLike, include_fingertips: bool = False) -> tuple[Body, ...]:
+        p, R = self._pose(self._one(q, "bodies"))
+        found = []
+        for geom in self._geoms:
+            centre, axes = self.kinematics.geom_pose(geom.index)
+            if geom.shape == "sphere":
+                size = np.array([float(self.model.geom_size[geom.index, 0])])
+            else:
+                box = self.model.geom_aabb[geom.index]
+                centre, size = centre + axes @ box[0:3], 2.0 * np.array(box[3:6], dtype=np.float64)
+            shape = "sphere" if geom.shape == "sphere" else "box"
+            found.append(Body(geom.name, geom.kind, shape, size, R @ axes, p + R @ centre))
+        if include_fingertips:
+            size = np.array([self.fingertip_radius])
+            for point in (f for group in self.contacts for f in group):
+                centre = self.kinematics.point(point.body, point.local)
+                found.append(Body(f"fingertip:{point.name}", "fingertip", "sphere", size, R, p + R @ centre))
+        return tuple(found)
+
+    def point_jacobian(self, q: ArrayLike, body: str, point: ArrayLike) -> Array:
+        """(3, n) [I, −[w − p]×, R J_h(w_h)] of a world point w moving with the named body."""
+        array = self._one(q, "point_jacobian")
+        if body not in self._body_of:
+            raise UnknownNameError("body", body, self.body_names)
+        return self._point_jacobian(array, body, as_vector(point, "point", 3))
+
+    def _point_jacobian(self, q: Array, body: str, point: Array) -> Array:
+        p, R = self._pose(q)
+        local = R.T @ (point - p)
+        return wrist_point_jacobian(p, R, point, self.kinematics.point_jacobian(self._body_of[body], local))
+
+    def point_gradient(self, q: ArrayLike, body: str, point: ArrayLike, direction: ArrayLike) -> Array:
+        return np.asarray(direction, dtype=np.float64) @ self._point_jacobian(
+            np.asarray(q, dtype=np.float64), body, np.asarray(point, dtype=np.float64))
+
+    def describe(self) -> str:
+        groups = ["+".join(f.name for f in group) for group in self.contacts]
+        return (f"ModelHand({self.name}, dof={self.dof}, joints={len(self.description.joints)}, "
+                f"contacts={groups}, rho={self.fingertip_radius:g})")
+
+    def fingertip_points(self) -> list[list[FingertipPoint]]:
+        """The contacts as groups of real fingertips (see :mod:`graspqp.hands.model_fingertips`)."""
+        return [list(group) for group in self.contacts]

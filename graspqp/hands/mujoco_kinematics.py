@@ -1,0 +1,79 @@
+"""Forward kinematics and point Jacobians of a hand model in its own frame, by MuJoCo.
+
+The model's world frame is the hand frame (the floating wrist of :mod:`graspqp.hands.wrist`
+poses it in the world). For independent coordinates θ the joints are set to
+q = offset + C θ (:mod:`graspqp.hands.model_description`), then ``mj_kinematics`` and
+``mj_comPos`` give every body's pose and what ``mj_jac`` needs. The Jacobian of a point w_h
+fixed in body b, with respect to θ, is
+
+    J_h = (∂w_h/∂q_joints) C,        ∂w_h/∂q_joints = the joints' columns of mj_jac(w_h, b).
+
+The last θ is cached: a step asks for the same configuration many times.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .model_description import ModelDescription
+from .mujoco_loading import import_mujoco
+
+__all__ = ["ModelKinematics"]
+
+Array = NDArray[np.float64]
+
+
+class ModelKinematics:
+    """A compiled model with one ``MjData``, posed by independent coordinates θ.
+
+    Args:
+        model: ``mujoco.MjModel``.
+        description: its :class:`~graspqp.hands.model_description.ModelDescription`.
+    """
+
+    def __init__(self, model: Any, description: ModelDescription) -> None:
+        self._mujoco = import_mujoco()
+        self.model = model
+        self.data = self._mujoco.MjData(model)
+        self._qpos = np.array([joint.qpos for joint in description.joints], dtype=np.int64)
+        self._dofs = np.array([joint.dof for joint in description.joints], dtype=np.int64)
+        self._coupling = description.coupling
+        self._offset = description.offset
+        self._jacp = np.zeros((3, model.nv))
+        self._key: bytes | None = None
+
+    def joint_values(self, theta: Array) -> Array:
+        """(joints,) q = offset + C θ."""
+        return self._offset + self._coupling @ theta
+
+    def update(self, theta: Array) -> None:
+        """Pose the model at θ (nothing to do if it already is)."""
+        key = theta.tobytes()
+        if key == self._key:
+            return
+        data = self.data
+        data.qpos[:] = self.model.qpos0
+        data.qpos[self._qpos] = self.joint_values(theta)
+        self._mujoco.mj_kinematics(self.model, data)
+        self._mujoco.mj_comPos(self.model, data)
+        self._key = key
+
+    def body_pose(self, body: int) -> tuple[Array, Array]:
+        """(origin (3,), rotation (3, 3)) of a body in the hand frame at the current θ."""
+        return self.data.xpos[body].copy(), self.data.xmat[body].reshape(3, 3).copy()
+
+    def geom_pose(self, geom: int) -> tuple[Array, Array]:
+        """(centre (3,), rotation (3, 3)) of a geom in the hand frame at the current θ."""
+        return self.data.geom_xpos[geom].copy(), self.data.geom_xmat[geom].reshape(3, 3).copy()
+
+    def point(self, body: int, local: Array) -> Array:
+        """(3,) hand-frame position of the point ``local`` of body ``body``'s frame."""
+        return self.data.xpos[body] + self.data.xmat[body].reshape(3, 3) @ local
+
+    def point_jacobian(self, body: int, point: Array) -> Array:
+        """(3, coordinates) ∂w_h/∂θ of the hand-frame point w_h moving with ``body``."""
+        self._mujoco.mj_jac(self.model, self.data, self._jacp, None, point, body)
+        return self._jacp[:, self._dofs] @ self._coupling
