@@ -59,6 +59,13 @@ class ModelHand(Hand):
         strict: refuse a model with anything that cannot be modelled (a nonlinear or
             non-joint equality, a ball joint...); with False, warn loudly and go on without it.
         name: used in :meth:`describe` (default the file name).
+        fixed_joints: joints locked at values (radians or metres), by name; joints coupled to
+            a locked joint follow it.
+        aperture_range: (a_min, a_max) of the contacts' spread that the starts and the
+            aperture limit use; "closing" for (2ρ + 5 mm, the widest opening of the closing
+            path) on a two-contact hand; default None: only the joint limits bound it.
+        closing: (θ_open, θ_closed): the joint path that :meth:`from_contacts` searches
+            (default: from the lower to the upper bounds, infinite ones replaced by 0).
 
     Raises:
         HandModelError: the file does not load, an unknown fingertip, fewer than two
@@ -67,14 +74,16 @@ class ModelHand(Hand):
     """
 
     def __init__(self, model: str | Path | Any, fingertips: Sequence[str | Sequence[str]] | str,
-                 fingertip_radius: float | None = None, *, strict: bool = True, name: str | None = None) -> None:
+                 fingertip_radius: float | None = None, *, strict: bool = True, name: str | None = None,
+                 fixed_joints: dict[str, float] | None = None, aperture_range: tuple[float, float] | str | None = None,
+                 closing: tuple[ArrayLike, ArrayLike] | None = None) -> None:
         if isinstance(model, (str, Path)):
             label = str(model)
             compiled = load_model(model)
             self.name = name or Path(model).name
         else:
             label, compiled, self.name = name or "model", model, name or "model"
-        self.description: ModelDescription = describe_model(compiled)
+        self.description: ModelDescription = describe_model(compiled, fixed_joints)
         for problem in self.description.unsupported:
             if strict:
                 raise HandModelError(label, f"cannot model {problem} (strict=False to go on without it)")
@@ -99,6 +108,10 @@ class ModelHand(Hand):
         reach = self._reach()
         self._metric = np.array([1.0 if kind == "length" else reach**2 for kind in self._kinds])
         self._pose_key: bytes | None = None
+        low, high = self.description.lower, self.description.upper
+        self._closing = (np.where(np.isfinite(low), low, 0.0), np.where(np.isfinite(high), high, 0.0)) if closing is None \
+            else (as_vector(closing[0], "closing", len(low)), as_vector(closing[1], "closing", len(low)))
+        self._aperture_range = self._check_aperture_range(aperture_range, label)
 
     # ------------------------------------------------------------------ configuration helpers
 
@@ -121,6 +134,45 @@ class ModelHand(Hand):
         vector = log_so3(rot) if rot.shape == (3, 3) else as_vector(rot, "rotation", 3)
         theta = self.home_joints() if joints is None else as_vector(joints, "joints", self.dof - WRIST_DOF)
         return np.concatenate([p, vector, theta])
+
+    def _check_aperture_range(self, given: tuple[float, float] | str | None, label: str) -> tuple[float, float] | None:
+        if given is None:
+            return None
+        if isinstance(given, str):
+            if given != "closing" or self.contact_count != 2:
+                raise HandModelError(label, f'aperture_range="closing" needs a two-contact hand (got {given!r})')
+            from .model_placement import aperture_along_path
+
+            return (2.0 * self.fingertip_radius + 0.005, float(aperture_along_path(self)[1].max()))
+        low, high = (float(v) for v in given)
+        if not (np.isfinite(low) and np.isfinite(high) and 0.0 <= low < high):
+            raise InvalidInputError(f"aperture_range needs 0 <= a_min < a_max, got {given!r}", "aperture_range")
+        return low, high
+
+    @property
+    def closing_path(self) -> tuple[Array, Array]:
+        """(θ_open, θ_closed): the joint path that :meth:`from_contacts` searches."""
+        return self._closing[0].copy(), self._closing[1].copy()
+
+    def from_contacts(self, point1: ArrayLike, point2: ArrayLike, approach: ArrayLike = (0.0, 0.0, -1.0)) -> Array:
+        """A two-contact hand's configuration with contact centres at ``point1`` and ``point2``
+        (:mod:`graspqp.hands.model_placement`): joints on the closing path, the hand's z axis
+        along ``approach`` (its part orthogonal to the contact line).
+
+        Raises:
+            InvalidInputError: not a two-contact hand, coincident points, a distance the
+                closing path does not reach, an approach along the contact line.
+        """
+        from .model_placement import joints_for_aperture, two_contact_pose
+
+        if self.contact_count != 2:
+            raise InvalidInputError(f"from_contacts() places two contacts; this hand has {self.contact_count}", "point2")
+        p1, p2 = as_vector(point1, "point1", 3), as_vector(point2, "point2", 3)
+        distance = float(np.linalg.norm(p2 - p1))
+        theta = joints_for_aperture(self, distance) if distance > 0 else None
+        if theta is None:
+            raise InvalidInputError(f"the contacts cannot be {distance:.4g} m apart on the hand's closing path", "point2")
+        return two_contact_pose(self, theta, p1, p2, as_vector(approach, "approach", 3))
 
     def _pose(self, q: Array) -> tuple[Array, Array]:
         """(p, R) of a (n,) configuration, with the model posed at its θ (cached)."""
@@ -218,6 +270,10 @@ class ModelHand(Hand):
         return {joint.name: float(v) for joint, v in zip(self.description.joints, values)}
 
     # ------------------------------------------------------------------ aperture
+
+    @property
+    def aperture_range(self) -> tuple[float, float] | None:
+        return self._aperture_range
 
     def aperture(self, q: ArrayLike) -> float:
         """a(q) = max over contact pairs of ‖x_i − x_j‖ (no limit: the joints bound it)."""

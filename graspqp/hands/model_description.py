@@ -248,13 +248,25 @@ def _moving_bodies(model: Any, joint_ids: set[int]) -> set[int]:
     return moving
 
 
-def describe_model(model: Any) -> ModelDescription:
-    """Joints, couplings, bounds and collision geoms of a compiled ``mujoco.MjModel``."""
+def describe_model(model: Any, fixed: dict[str, float] | None = None) -> ModelDescription:
+    """Joints, couplings, bounds and collision geoms of a compiled ``mujoco.MjModel``.
+
+    ``fixed`` locks joints at values (q_j = value, a coupling to a constant): the joints
+    coupled to a locked one follow it.
+    """
     unsupported: list[str] = []
     notes: list[str] = []
     rows = _joint_rows(model, unsupported, notes)
     names = {j: name for j, name, _ in rows}
     links = _joint_equalities(model, names, unsupported, notes)
+    by_name = {name: j for j, name in names.items()}
+    for name, value in (fixed or {}).items():
+        if name not in by_name:
+            unsupported.append(f"fixed joint {name!r} is not a hinge or slide joint of the model")
+        elif by_name[name] in links:
+            unsupported.append(f"joint {name!r} is coupled to another joint and cannot be fixed on its own")
+        else:
+            links[by_name[name]] = (-1, float(value), 0.0)
     resolved = {j: _resolve(j, links, unsupported, names) for j, _, _ in rows}
     coordinates = [name for j, name, _ in rows if resolved[j][0] == j]
     joints = []

@@ -159,3 +159,22 @@ def test_integrate_and_difference_are_inverse(hands):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert len(hand.bodies(q0)) == 5
+
+
+def test_fixed_joints_lock_a_joint_and_its_followers(files):
+    hand = ModelHand(files[1], ["tip1", "tip2"], 0.008, fixed_joints={"j1a": 0.3})
+    assert hand.coordinate_names[6:] == ("j2a",)
+    values = hand.joint_values(hand.configuration(joints=(0.2,)))
+    assert values["j1a"] == pytest.approx(0.3) and values["j1b"] == pytest.approx(0.25)
+    with pytest.raises(HandModelError, match="fixed joint 'nope'"):
+        ModelHand(files[1], ["tip1", "tip2"], 0.008, fixed_joints={"nope": 0.0})
+
+
+def test_from_contacts_places_a_two_contact_hand(hands):
+    hand = hands[1]
+    p1, p2 = np.array([0.0, 0.0, 0.2]), np.array([0.05, 0.01, 0.2])
+    q = hand.from_contacts(p1, p2, approach=(0.0, 0.0, -1.0))
+    np.testing.assert_allclose(hand.fingertips(q), [p1, p2], atol=1e-9)
+    assert hand.within_bounds(q)
+    with pytest.raises(InvalidInputError, match="cannot be"):
+        hand.from_contacts(p1, p1 + [1.0, 0.0, 0.0])
