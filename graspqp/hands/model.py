@@ -104,7 +104,7 @@ class ModelHand(Hand):
         fingertip_geoms = {point.geom for group in self.contacts for point in group}
         self._geoms = [geom for geom in self.description.geoms if geom.index not in fingertip_geoms]
         self._body_of = {geom.name: geom.body for geom in self._geoms}
-        self._body_of.update({f"fingertip:{p.name}": p.body for group in self.contacts for p in group})
+        self._body_of.update({f"fingertip_{p.name}": p.body for group in self.contacts for p in group})
         reach = self._reach()
         self._metric = np.array([1.0 if kind == "length" else reach**2 for kind in self._kinds])
         self._pose_key: bytes | None = None
@@ -309,7 +309,7 @@ class ModelHand(Hand):
             size = np.array([self.fingertip_radius])
             for point in (f for group in self.contacts for f in group):
                 centre = self.kinematics.point(point.body, point.local)
-                found.append(Body(f"fingertip:{point.name}", "fingertip", "sphere", size, R, p + R @ centre))
+                found.append(Body(f"fingertip_{point.name}", "fingertip", "sphere", size, R, p + R @ centre))
         return tuple(found)
 
     def point_jacobian(self, q: ArrayLike, body: str, point: ArrayLike) -> Array:

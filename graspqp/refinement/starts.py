@@ -129,8 +129,9 @@ def clear_of_obstacles(hand: Hand, watcher: Any, q: Array, margin: float, exact:
     from ..limits import CollisionLimit
 
     reference = CollisionLimit(watcher.obstacles)  # default d_safe per body kind
+    kinds = {body.name: body.kind for body in hand.bodies(q, include_fingertips=True)}
     for name, distance in watcher.clearances(hand, q, exact=exact).items():
-        if distance < reference.safety_distance[name.split("/")[0].rstrip("12")] + margin:
+        if distance < reference.safety_distance[kinds[name.split("/")[0]]] + margin:
             return False
     return True
 
