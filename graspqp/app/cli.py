@@ -50,12 +50,11 @@ from .options import (
 __all__ = ["COMMANDS", "EXIT_CODES", "CommandError", "build_parser", "command_runner", "attach_point_values", "main"]
 
 LAWS = ("exact", "approximate", "switching", "force", "moment")
-HANDS = ("free", "gripper")
 DEFAULT_FINGER_RADIUS = 0.01
 DEFAULT_MU = DEFAULT_CLOSURE.mu
 DEFAULT_TRIALS = 5
 #: The subcommands, each run by ``graspqp.app.commands.<name>.run`` (imported only when it runs).
-COMMANDS = ("refine", "check", "solvers", "bench", "dataset", "validate")
+COMMANDS = ("refine", "check", "solvers", "bench", "dataset", "validate", "hand")
 #: graspqp.physics.PRESETS by name (spelled out: the parser does not import the physics package).
 PRESET_NAMES = ("graspqp", "dexgraspbench")
 #: graspqp.physics.PoseNoise's defaults, in the options' units (mm, degrees).
@@ -139,8 +138,9 @@ def _add_refine(commands: Any) -> None:
         help=_object_help() + f" (default {DEFAULT_OBJECT}, the paper's towel roll)",
     )
     refine.add_argument("--law", choices=LAWS, default="exact", help="control law (default exact: the paper's eq. 8)")
-    refine.add_argument("--hand", choices=HANDS, default="free", help="free: free-floating contacts (default); gripper: two-finger gripper")
-    refine.add_argument("--contacts", type=int, choices=(2, 3), default=2, help="contacts per grasp (default 2)")
+    _add_hand_options(refine)
+    refine.add_argument("--contacts", type=int, choices=(2, 3), default=None,
+                        help="contacts per grasp (default 2; with a model file, its number of --fingertips)")
     refine.add_argument("--trials", type=positive_int, default=DEFAULT_TRIALS, help=f"random starts (default {DEFAULT_TRIALS})")
     refine.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the random starts (default 0)")
     refine.add_argument("--solver", metavar="NAME", help="QP backend of the step QP (see mesh-grasp solvers; default: the fastest installed)")
@@ -153,6 +153,18 @@ def _add_refine(commands: Any) -> None:
     physics.add_argument("--validate", action="store_true",
                          help="simulate every final grasp in MuJoCo: a holds column, and the records in --json")
     _add_protocol_options(physics)
+
+
+def _add_hand_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--hand", default="free", metavar="HAND",
+        help="free: free-floating contacts (default); gripper: two-finger gripper; barrett: the bundled Barrett-like "
+             "hand (--contacts 2: fingers 1+2 as one virtual finger; 3: every fingertip); MODEL.xml|MODEL.urdf: a hand "
+             "model (MJCF or URDF, through MuJoCo) with --fingertips")
+    parser.add_argument("--fingertips", metavar="NAME,NAME[,NAME]",
+                        help="with --hand MODEL: the fingertip sites, geoms or bodies, one per contact (A+B: a virtual finger)")
+    parser.add_argument("--fingertip-radius", type=nonnegative_float, metavar="R",
+                        help="with --hand MODEL: fingertip radius in metres (default: the sphere sites' radius)")
 
 
 def _add_protocol_options(group: Any) -> None:
@@ -266,6 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_dataset_parser(commands)
     _add_validate(commands)
+    from .hand_parser import add_hand_parser
+
+    add_hand_parser(commands)
     return parser
 
 

@@ -277,7 +277,8 @@ _REFINE_SETTINGS = _object(
     "The settings of the run.",
     {
         "law": _string("Control law.", enum=["exact", "approximate", "switching", "force", "moment"]),
-        "hand": _string("free: free-floating contacts (paper, Experiment 1); gripper: two-finger gripper.", enum=["free", "gripper"]),
+        "hand": _string("free: free-floating contacts (paper, Experiment 1); gripper: two-finger gripper; barrett: the "
+                        "bundled Barrett-like hand; otherwise the MJCF/URDF model file given to --hand."),
         "contacts": _integer("Contacts per grasp.", minimum=2),
         "trials": _integer("Random starts.", minimum=1),
         "seed": _integer(

@@ -103,7 +103,8 @@ class ModelDescription:
     @property
     def couplings(self) -> list[str]:
         """One line per coupled joint: ``"j2 = 0.1 + 0.5·j1"``."""
-        return [f"{j.name} = {j.offset:g} + {j.ratio:g}·{j.driver}" for j in self.joints if j.driver != j.name]
+        return [f"{j.name} = {j.offset:g}" + (f" + {j.ratio:g}·{j.driver}" if j.driver else " (fixed)")
+                for j in self.joints if j.driver != j.name]
 
 
 def _name(model: Any, kind: Any, index: int, prefix: str) -> str:

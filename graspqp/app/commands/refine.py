@@ -41,19 +41,10 @@ TRIAL_BATCH = 10
 
 
 def make_hand(args: argparse.Namespace) -> Any:
-    """None for free contacts, else the hand (default geometry, fingertips of --finger-radius)."""
-    if args.hand == "free":
-        return None
-    if args.contacts != 2:
-        raise CommandError(
-            f"--hand gripper has two fingers: --contacts {args.contacts} needs --hand free", EXIT_USAGE
-        )
-    from ...hands import TwoFingerGripper
+    """None for free contacts, else the hand of ``--hand`` (:func:`graspqp.app.hand_loading.load_hand`)."""
+    from ..hand_loading import load_hand
 
-    try:
-        return TwoFingerGripper(fingertip_radius=args.finger_radius)
-    except InvalidInputError as error:
-        raise CommandError(f"--hand gripper with --finger-radius {args.finger_radius:g}: {error}", EXIT_USAGE) from None
+    return load_hand(args)
 
 
 def check_table_options(args: argparse.Namespace) -> None:
@@ -117,12 +108,14 @@ def refine_trials(
 
 def _random_starts(surface: Any, hand: Any, args: argparse.Namespace, table_height: float | None) -> np.ndarray:
     """(trials, contacts, 3) fingertip centres, or (trials, n) collision-free gripper configurations, from --seed."""
-    from ...refinement.starts import clear_gripper_starts, free_contact_starts
+    from ...refinement.starts import free_contact_starts
 
     try:
         if hand is None:
             return free_contact_starts(surface, args.trials, args.contacts, args.seed)
-        return clear_gripper_starts(surface, hand, args.trials, args.seed, table_height=table_height)
+        from ...refinement.model_starts import hand_starts
+
+        return hand_starts(surface, hand, args.trials, args.seed, table_height=table_height)
     except InvalidInputError as error:
         raise CommandError(str(error), EXIT_INPUT) from None
 
@@ -220,6 +213,8 @@ def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO)
     """``mesh-grasp refine``: see the module docstring."""
     check_table_options(args)
     hand = make_hand(args)
+    if args.validate and args.hand not in ("free", "gripper"):
+        raise CommandError(f"--validate simulates free contacts and the gripper; not --hand {args.hand}", EXIT_USAGE)
     solver = check_solver(args, hand, err)
     check_output_paths(args.json, args.plot, inputs=(args.object,))
     if args.validate:

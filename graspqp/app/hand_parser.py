@@ -1,0 +1,41 @@
+"""The ``mesh-grasp hand`` parser (argparse only: MuJoCo loads when the command runs)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from .options import nonnegative_float, nonnegative_int, positive_int
+
+__all__ = ["add_hand_parser"]
+
+EXAMPLES = """examples:
+  mesh-grasp hand check barrett                                 the bundled Barrett-like hand, 2 contacts
+  mesh-grasp hand check barrett --contacts 3
+  mesh-grasp hand check my_hand.urdf --fingertips tip1,tip2 --fingertip-radius 0.01
+"""
+
+
+def add_hand_parser(commands: Any) -> argparse.ArgumentParser:
+    """Register ``hand check`` on the ``mesh-grasp`` subparsers ``commands``."""
+    parser = commands.add_parser("hand", help="check a hand model (MJCF/URDF) before refining with it",
+                                 description="Hands from models: check that graspqp can use one.", epilog=EXAMPLES,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    actions = parser.add_subparsers(dest="hand_command", required=True, metavar="{check}")
+    check = actions.add_parser(
+        "check", help="list joints, limits, couplings, fingertips and bodies; refine on a sphere",
+        description=("Load MODEL (barrett, or an MJCF/URDF file), list its joints, limits, couplings, fingertips and "
+                     "collision bodies, warn about anything it cannot model, and refine a few grasps on a sphere "
+                     "sized to the hand: does it reach an equilibrium grasp?"),
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    check.add_argument("hand", metavar="MODEL", help="barrett, or a hand model file (.xml, .mjcf, .urdf)")
+    check.add_argument("--fingertips", metavar="NAME,NAME[,NAME]",
+                       help="fingertip sites, geoms or bodies, one per contact (A+B: a virtual finger)")
+    check.add_argument("--fingertip-radius", type=nonnegative_float, metavar="R",
+                       help="fingertip radius in metres (default: the sphere sites' radius)")
+    check.add_argument("--contacts", type=int, choices=(2, 3), default=None,
+                       help="contacts (default: 2 for barrett, else the number of --fingertips)")
+    check.add_argument("--trials", type=positive_int, default=3, help="refinements on the sphere (default 3)")
+    check.add_argument("--max-steps", type=nonnegative_int, default=400, help="steps per refinement (default 400)")
+    check.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the starts (default 0)")
+    return parser

@@ -1,0 +1,114 @@
+"""Starts for hands with any number of contacts: drop the hand around the object, let it settle.
+
+Pairs placed by ``from_contacts`` (:mod:`graspqp.refinement.starts`) serve two-contact
+hands; a three-contact hand needs its fingertips on the object at once. Each draw:
+
+1. joints θ on the hand's closing path at t ~ U(t₀, t₁) (:attr:`ModelHand.closing_path`);
+2. a random wrist rotation (with a table: the hand's approach axis from the upper
+   hemisphere of sides, pointing down at the object) and the wrist placed so that the
+   contacts' centroid is on the object's centroid plus a small random offset;
+3. *settling*: up to :data:`SETTLE_STEPS` step QPs with no tangential motion (Δx*ᵢ = −dᵢ n̂ᵢ,
+   the step QP's normal term alone) under the hand's joint, step and collision limits, so
+   the fingertips move onto the offset surface while the palm and links keep clear;
+4. kept when every contact ends within :data:`SETTLED_DISTANCE` · L of the surface and every
+   body is clear (:func:`~graspqp.refinement.starts.clear_of_obstacles`).
+
+Everything is drawn from ``numpy.random.default_rng(seed)`` in a fixed order.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InvalidInputError, NoSolutionFound
+from ..geometry.rotation import log_so3
+from ..surfaces.base import Surface
+from .starts import MAX_DRAWS_PER_START, START_MARGIN, clear_gripper_starts, clear_of_obstacles
+
+__all__ = ["SETTLED_DISTANCE", "SETTLE_STEPS", "hand_starts", "settle", "settled_starts"]
+
+Array = NDArray[np.float64]
+
+#: Step QPs per settling.
+SETTLE_STEPS = 40
+#: A settled contact is within this fraction of L from the surface.
+SETTLED_DISTANCE = 0.02
+
+
+def _random_rotation(rng: np.random.Generator, from_above: bool) -> Array:
+    """A uniformly random rotation; ``from_above``: its z column (the approach) points down-ish."""
+    matrix, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    matrix *= np.sign(np.linalg.det(matrix))
+    if from_above and matrix[2, 2] > 0:
+        matrix = matrix @ np.diag([1.0, -1.0, -1.0])  # flip the approach axis
+    return matrix
+
+
+def settle(hand: Any, surface: Surface, q: Array, limits: list[Any], solver: Any) -> Array:
+    """q after up to :data:`SETTLE_STEPS` normal-only step QPs (stops early once on the surface)."""
+    from ..step import StepSettings, take_step
+
+    settings = StepSettings()
+    tolerance = 1e-3 * surface.characteristic_length
+    desired = np.zeros((hand.contact_count, 3))
+    for _ in range(SETTLE_STEPS):
+        query = surface.query(hand.fingertips(q))
+        if float(np.max(np.abs(query.distance))) < tolerance:
+            break
+        try:
+            outcome = take_step(hand, q, query.normal, query.distance, desired, limits, settings, solver)
+        except NoSolutionFound:
+            break
+        q = hand.integrate_unchecked(q, outcome.dq)
+    return q
+
+
+def settled_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, table_height: float | None = None,
+                   margin: float = START_MARGIN, path: tuple[float, float] = (0.0, 0.7)) -> Array:
+    """(count, n) collision-free starts with every contact on ``surface`` (module docstring).
+
+    Raises:
+        InvalidInputError: fewer than ``count`` starts in :data:`MAX_DRAWS_PER_START` · count draws.
+    """
+    from ..limits import CollisionLimit, ObjectObstacle, TablePlane, default_limits
+    from ..solvers import make_solver
+
+    obstacles: list[Any] = [ObjectObstacle(surface)]
+    if table_height is not None:
+        obstacles.append(TablePlane(table_height))
+    watcher = CollisionLimit(obstacles)
+    limits = default_limits(hand, surface, table_height=table_height)
+    solver = make_solver(None)
+    rng = np.random.default_rng(seed)
+    opened, closed = hand.closing_path
+    length = surface.characteristic_length
+    starts: list[Array] = []
+    for _ in range(MAX_DRAWS_PER_START * count):
+        if len(starts) == count:
+            break
+        theta = opened + rng.uniform(*path) * (closed - opened)
+        rotation = _random_rotation(rng, table_height is not None)
+        local = hand.fingertips(np.concatenate([np.zeros(6), theta]))
+        target = surface.centroid + rng.normal(scale=0.1 * length, size=3)
+        q = np.concatenate([target - rotation @ local.mean(axis=0), log_so3(rotation), theta])
+        q = settle(hand, surface, q, limits, solver)
+        on_surface = float(np.max(np.abs(surface.signed_distance(hand.fingertips(q))))) <= SETTLED_DISTANCE * length
+        if on_surface and hand.within_bounds(q, tol=1e-9) and clear_of_obstacles(hand, watcher, q, margin, exact=False):
+            starts.append(q)
+    if len(starts) < count:
+        raise InvalidInputError(
+            f"found only {len(starts)} of {count} settled collision-free starts in {MAX_DRAWS_PER_START * count} draws; "
+            "the object may not fit the hand, or the hand cannot reach it with every fingertip", "count")
+    return np.stack(starts)
+
+
+def hand_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, table_height: float | None = None) -> Array:
+    """(count, n) collision-free starts of any hand: fingertip pairs placed by ``from_contacts``
+    (:func:`~graspqp.refinement.starts.clear_gripper_starts`) for a two-contact hand with an
+    aperture range, else :func:`settled_starts`."""
+    if hand.contact_count == 2 and hand.aperture_range is not None and hasattr(hand, "from_contacts"):
+        return clear_gripper_starts(surface, hand, count, seed, table_height=table_height)
+    return settled_starts(surface, hand, count, seed, table_height=table_height)
