@@ -328,6 +328,19 @@ class ModelHand(Hand):
         return np.asarray(direction, dtype=np.float64) @ self._point_jacobian(
             np.asarray(q, dtype=np.float64), body, np.asarray(point, dtype=np.float64))
 
+    def point_gradients(self, q: ArrayLike, bodies: Sequence[str], points: ArrayLike, directions: ArrayLike) -> Array:
+        """(m, n) rows (nᵢ, (wᵢ − p) × nᵢ, (Rᵀnᵢ)ᵀ J_h(wᵢ)) for m body points at once, the joints'
+        part from their screws (:meth:`ModelKinematics.directional_jacobians`)."""
+        p, R = self._pose(np.asarray(q, dtype=np.float64))
+        n = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        w = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        ids = np.array([self._body_of[body] for body in bodies], dtype=np.int64)
+        rows = np.empty((n.shape[0], self.dof))
+        rows[:, 0:3] = n
+        rows[:, 3:6] = np.cross(w - p, n)
+        rows[:, 6:] = self.kinematics.directional_jacobians(ids, (w - p) @ R, n @ R)
+        return rows
+
     def describe(self) -> str:
         groups = ["+".join(f.name for f in group) for group in self.contacts]
         return (f"ModelHand({self.name}, dof={self.dof}, joints={len(self.description.joints)}, "

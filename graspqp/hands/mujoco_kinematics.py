@@ -8,6 +8,15 @@ fixed in body b, with respect to θ, is
 
     J_h = (∂w_h/∂q_joints) C,        ∂w_h/∂q_joints = the joints' columns of mj_jac(w_h, b).
 
+For many points at once (the collision rows) the same Jacobian comes from the joints'
+screws, as MuJoCo builds it: a hinge j with world (here: hand-frame) anchor oⱼ and axis aⱼ
+moves a point w of a body below it by aⱼ × (w − oⱼ) per radian, a slide by aⱼ, so for
+directions n the rows nᵀ J_h are
+
+    nᵀ J_h = [Σⱼ Mᵦⱼ nᵀ(aⱼ × (w − oⱼ))]ⱼ C,        M_bj = 1 if joint j moves body b,
+
+checked against ``mj_jac`` by the tests.
+
 The last θ is cached: a step asks for the same configuration many times.
 """
 
@@ -44,6 +53,22 @@ class ModelKinematics:
         self._offset = description.offset
         self._jacp = np.zeros((3, model.nv))
         self._key: bytes | None = None
+        self._joint_ids = np.array([joint.index for joint in description.joints], dtype=np.int64)
+        self._hinge = np.array([joint.kind == "hinge" for joint in description.joints])
+        self.moves = self._moved_by(model, description)
+
+    @staticmethod
+    def _moved_by(model: Any, description: ModelDescription) -> Array:
+        """(bodies, joints) M: 1 where the joint moves the body (its own body or an ancestor)."""
+        moves = np.zeros((model.nbody, len(description.joints)))
+        for column, joint in enumerate(description.joints):
+            owner = int(model.jnt_bodyid[joint.index])
+            for body in range(model.nbody):
+                current = body
+                while current > 0 and current != owner:
+                    current = int(model.body_parentid[current])
+                moves[body, column] = float(current == owner and owner > 0)
+        return moves
 
     def joint_values(self, theta: Array) -> Array:
         """(joints,) q = offset + C θ."""
@@ -77,3 +102,12 @@ class ModelKinematics:
         """(3, coordinates) ∂w_h/∂θ of the hand-frame point w_h moving with ``body``."""
         self._mujoco.mj_jac(self.model, self.data, self._jacp, None, point, body)
         return self._jacp[:, self._dofs] @ self._coupling
+
+    def directional_jacobians(self, bodies: Array, points: Array, directions: Array) -> Array:
+        """(m, coordinates) nᵢᵀ ∂wᵢ/∂θ for m hand-frame points wᵢ of bodies bᵢ (module docstring)."""
+        anchors = self.data.xanchor[self._joint_ids]
+        axes = self.data.xaxis[self._joint_ids]
+        lever = points[:, None, :] - anchors[None, :, :]
+        motion = np.where(self._hinge[None, :, None], np.cross(axes[None, :, :], lever), axes[None, :, :])
+        rates = np.einsum("mjk,mk->mj", motion, directions) * self.moves[bodies]
+        return rates @ self._coupling

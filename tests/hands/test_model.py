@@ -178,3 +178,18 @@ def test_from_contacts_places_a_two_contact_hand(hands):
     assert hand.within_bounds(q)
     with pytest.raises(InvalidInputError, match="cannot be"):
         hand.from_contacts(p1, p1 + [1.0, 0.0, 0.0])
+
+
+def test_batched_point_gradients_equal_mujoco_point_jacobians(hands):
+    from graspqp.hands import barrett_hand
+
+    for hand in (hands[0], barrett_hand(3)):
+        q = _configurations(hand, 1, seed=9)[0] if hand is hands[0] else hand.configuration(
+            (0.1, 0.0, 0.2), (0.4, -0.3, 0.2), (0.5, 0.3, 0.9, 1.2))
+        rng = np.random.default_rng(1)
+        bodies = hand.bodies(q, include_fingertips=True)
+        names = [body.name for body in bodies]
+        points = np.array([body.vertices()[0] for body in bodies])
+        normals = rng.normal(size=(len(bodies), 3))
+        expected = np.array([n @ hand.point_jacobian(q, name, w) for name, w, n in zip(names, points, normals)])
+        np.testing.assert_allclose(hand.point_gradients(q, names, points, normals), expected, atol=1e-12)
