@@ -209,7 +209,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--trials", type=int, default=TOWEL_ROLL_TRIALS)
     parser.add_argument("--seed", type=int, default=EXPERIMENT_SEED)
     parser.add_argument("--max-steps", type=int, default=GRIPPER_MAX_STEPS)
+    parser.add_argument("--hand", choices=("gripper", "barrett"), default="gripper",
+                        help="barrett: the Barrett-like hand, fingers 1+2 as one virtual finger (results towel_roll_barrett)")
     args = parser.parse_args(argv)
+    if args.hand == "barrett":
+        return run_barrett(args)
 
     gripper = TwoFingerGripper()
     surface = towel_roll_surface(gripper)
@@ -244,6 +248,55 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     json_path, md_path = write_results("towel_roll", data,
                                        markdown(summaries, surface, gripper, args.trials, args.seed, args.max_steps))
+    print(f"wrote {json_path} and {md_path.name}")
+    return 0
+
+
+# --------------------------------------------------------------------------- the Barrett-like hand
+
+
+def barrett_markdown(summaries: dict[str, dict[str, Any]], surface: Any, hand: Any, trials: int, seed: int,
+                     max_steps: int) -> str:
+    """The gripper's report with this hand, plus its joint limits, couplings and real fingertips."""
+    text = markdown(summaries, surface, hand, trials, seed, max_steps)
+    text = text.replace("two-finger gripper (paper", "Barrett-like hand, virtual finger 1+2 vs 3 (paper", 1)
+    text = text.replace("towel_roll_fig7.png", "towel_roll_barrett_fig7.png").replace(
+        "towel_roll_fig8.png", "towel_roll_barrett_fig8.png")
+    w, wo = summaries["with_limits"], summaries["without_limits"]
+    lines = ["", "", "## The hand's joints", "",
+             "| | without collision limits | with collision limits |", "|---|---|---|",
+             f"| largest joint-range violation, any joint incl. coupled (rad) | {wo['joint_limit_violation']:.1e} | "
+             f"{w['joint_limit_violation']:.1e} |",
+             f"| largest coupling residual (rad) | {wo['coupling_residual']:.1e} | {w['coupling_residual']:.1e} |",
+             f"| joint-limit rows binding (trials) | {wo['joint_binding'] or 'none'} | {w['joint_binding'] or 'none'} |",
+             f"| real fingertips' final gap from the offset surface, median (m) | "
+             f"{[round(v, 4) for v in wo['real_fingertip_gap']['median']]} | "
+             f"{[round(v, 4) for v in w['real_fingertip_gap']['median']]} |",
+             "", "The virtual finger's contact is the mean of fingertips 1 and 2; the law moves that mean, so each "
+             "real fingertip may end off the surface by the gap above (positive: outside)."]
+    return text + "\n".join(lines)
+
+
+def run_barrett(args: argparse.Namespace) -> int:
+    """The same experiment with the Barrett-like hand (:func:`graspqp.hands.barrett_hand`, two contacts)."""
+    from graspqp.bench import run_hand_experiment
+    from graspqp.hands import barrett_hand
+
+    hand = barrett_hand(2)
+    surface = towel_roll_surface(hand)
+    obstacle = ObjectObstacle(surface)
+    starts, kinds = towel_roll_starts(hand, surface, penetration_watcher(obstacle), args.trials, args.seed)
+    summaries = run_hand_experiment(surface, hand, obstacle, starts, kinds, args.max_steps,
+                                    progress=lambda line: print(line, flush=True))
+    title = f"Towel roll, Barrett-like hand, {args.trials} trials, approximate null-space law"
+    plot_angles(summaries, RESULTS_DIRECTORY / "towel_roll_barrett_fig7.png", title)
+    plot_residuals(summaries, RESULTS_DIRECTORY / "towel_roll_barrett_fig8.png", title)
+    data = {"experiment": "towel roll (paper Section VII-B), Barrett-like hand", "object": surface.describe(),
+            "hand": hand.describe(), "law": GRIPPER_LAW, "trials": args.trials, "seed": args.seed,
+            "max_steps": args.max_steps, "start_kinds": {kind: kinds.count(kind) for kind in sorted(set(kinds))},
+            **summaries}
+    json_path, md_path = write_results("towel_roll_barrett", data, barrett_markdown(
+        summaries, surface, hand, args.trials, args.seed, args.max_steps))
     print(f"wrote {json_path} and {md_path.name}")
     return 0
 

@@ -41,6 +41,7 @@ from .closure_speed import CLOSURE_BATCH, CLOSURE_CONFIGS, DEFAULT_BATCH, closur
 from .core_speed import CORE_LAWS, experiment1_speed, law_evaluation, naive_refine
 from .experiment1 import AXIS_NAMES, MOMENT_THRESHOLDS, end_axis, run_experiment1, summarize_free_run, three_contact_report
 from .generate import generate_problem_sets
+from .hand_runs import hand_run_fields, run_hand_experiment
 from .gripper_runs import (
     NEAR_HALF_PI,
     padded_histories,
@@ -258,6 +259,8 @@ __all__ = [
     "row_from_outcomes",
     "run_experiment1",
     "run_gripper_experiment",
+    "run_hand_experiment",
+    "hand_run_fields",
     "save_problem_set",
     "save_problems",
     "select_step_problems",

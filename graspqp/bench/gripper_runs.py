@@ -206,8 +206,10 @@ def towel_roll_step_problems(results: Sequence[Any], count: int = 48) -> list[QP
 def run_gripper_experiment(
     surface: Any, gripper: Any, obstacle: Any, starts: Array, kinds: Sequence[str], max_steps: int,
     record: bool = False, near_half_pi: bool = True, progress: Callable[[str], None] | None = None,
+    extra: Callable[[list[Any]], dict[str, Any]] | None = None,
 ) -> tuple[dict[str, dict[str, Any]], list[QPProblem]]:
-    """Both runs (:func:`~graspqp.bench.limit_sets`) from the same starts.
+    """Both runs (:func:`~graspqp.bench.limit_sets`) from the same starts; ``extra(results)``
+    adds fields to each run's summary (a model hand's joint fields, :mod:`graspqp.bench.hand_runs`).
 
     Returns:
         (summary per run, with ``force_closure_soft``; the step problems of the
@@ -227,6 +229,8 @@ def run_gripper_experiment(
         wall = time.perf_counter() - started
         summaries[name] = summarize_gripper_run(gripper, watcher, results, initial, kinds, wall, near_half_pi)
         summaries[name]["force_closure_soft"] = closure_fractions(surface, results)
+        if extra is not None:
+            summaries[name].update(extra(results))
         if recording:
             problems = towel_roll_step_problems(results)
         if progress is not None:
