@@ -139,24 +139,48 @@ def markdown(report: dict[str, Any], max_steps: int) -> str:
     return "\n".join(lines)
 
 
-def run_bottle(name: str, index: int, gripper: TwoFingerGripper, args: argparse.Namespace) -> dict[str, Any]:
-    """Both runs on one bottle, their figure, and the bottle's entry of the report."""
+def run_bottle(name: str, index: int, gripper: Any, args: argparse.Namespace) -> dict[str, Any]:
+    """Both runs on one bottle, their figure, and the bottle's entry of the report (``gripper``: the
+    two-finger gripper, or with ``--hand barrett`` the Barrett-like hand, whose runs add its joint fields)."""
     spec = BOTTLES[name]
     surface = bottle_surface(name, gripper)
     obstacle = ObjectObstacle(surface)
     trials = max(2, int(round(spec["trials"] * args.trials_scale)))
     starts, kinds = bottle_starts(gripper, surface, penetration_watcher(obstacle), trials, args.seed + index)
     print(f"{name}: {surface.describe()}, {trials} starts", flush=True)
+    extra = None
+    if args.hand == "barrett":
+        from graspqp.bench import hand_run_fields
+
+        extra = lambda results: hand_run_fields(gripper, surface, results)  # noqa: E731
     summaries, _ = run_gripper_experiment(surface, gripper, obstacle, starts, kinds, args.max_steps, near_half_pi=False,
-                                          progress=lambda line: print(line, flush=True))
+                                          progress=lambda line: print(line, flush=True), extra=extra)
     for run in summaries.values():
         finals = np.array([[t["final_force"], t["final_moment"]] for t in run["per_trial"]])
         run["final_force_median"] = float(np.median(finals[:, 0]))
         run["final_moment_median"] = float(np.median(finals[:, 1]))
-    plot_figure(summaries, RESULTS_DIRECTORY / f"bottles_fig{spec['figure']}_{name.split('_')[0]}.png",
+    suffix = "_barrett" if args.hand == "barrett" else ""
+    plot_figure(summaries, RESULTS_DIRECTORY / f"bottles{suffix}_fig{spec['figure']}_{name.split('_')[0]}.png",
                 f"{name.replace('_', ' ')}: {trials} trials, approximate null-space law")
     return {"mesh": f"meshes/{spec['mesh']}.stl", "surface": surface.describe(), "obstacle": repr(obstacle),
             "paper_trials": spec["trials"], **summaries}
+
+
+def barrett_section(text: str, report: dict[str, Any]) -> str:
+    """The report with the Barrett-like hand: its figures' names and a table of its joints."""
+    text = text.replace("Gripper, law and protocol", f"Hand `{report['hand']}`; law and protocol", 1)
+    text = text.replace("`bottles_fig9_squirt.png`, `bottles_fig10_detergent.png`",
+                        "`bottles_barrett_fig9_squirt.png`, `bottles_barrett_fig10_detergent.png`")
+    lines = ["", "", "## The hand's joints", "",
+             "| object | run | largest joint-range violation (rad) | coupling residual (rad) | joint-limit rows binding "
+             "(trials) | real fingertips' final gap, median (m) |", "|---|---|---|---|---|---|"]
+    for name, entry in report["objects"].items():
+        for run in ("without_limits", "with_limits"):
+            r = entry[run]
+            lines.append(f"| {name.replace('_', ' ')} | {run.replace('_', ' ')} | {r['joint_limit_violation']:.1e} | "
+                         f"{r['coupling_residual']:.1e} | {r['joint_binding'] or 'none'} | "
+                         f"{[round(v, 4) for v in r['real_fingertip_gap']['median']]} |")
+    return text + "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -164,16 +188,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=EXPERIMENT_SEED)
     parser.add_argument("--max-steps", type=int, default=GRIPPER_MAX_STEPS)
     parser.add_argument("--trials-scale", type=float, default=1.0, help="fraction of the paper's trial counts")
+    parser.add_argument("--hand", choices=("gripper", "barrett"), default="gripper",
+                        help="barrett: the Barrett-like hand, fingers 1+2 as one virtual finger (results bottles_barrett)")
     args = parser.parse_args(argv)
 
-    gripper = TwoFingerGripper()
+    if args.hand == "barrett":
+        from graspqp.hands import barrett_hand
+
+        gripper: Any = barrett_hand(2)
+    else:
+        gripper = TwoFingerGripper()
     report: dict[str, Any] = {"experiment": "bottles (paper Section VII-C)", "hand": gripper.describe(),
                               "law": "approximate", "seed": args.seed, "max_steps": args.max_steps, "objects": {}}
     started = time.perf_counter()
     for index, name in enumerate(BOTTLES):
         report["objects"][name] = run_bottle(name, index, gripper, args)
     report["wall_seconds"] = time.perf_counter() - started
-    json_path, md_path = write_results("bottles", report, markdown(report, args.max_steps))
+    text = markdown(report, args.max_steps)
+    if args.hand == "barrett":
+        text = barrett_section(text, report)
+    json_path, md_path = write_results("bottles_barrett" if args.hand == "barrett" else "bottles", report, text)
     print(f"wrote {json_path} and {md_path.name} in {report['wall_seconds']:.0f} s")
     return 0
 
