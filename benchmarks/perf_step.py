@@ -52,7 +52,10 @@ def us(seconds: float) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and configurations")
+    parser.add_argument("--barrett", action="store_true", help="time only the Barrett-like hand's step (see below)")
     args = parser.parse_args(argv)
+    if args.barrett:
+        return barrett_main(args.quick)
     repeats_fast, repeats_slow, repeats_step = (3, 1, 5) if args.quick else (15, 3, 21)
     config_count = 30 if args.quick else 120
 
@@ -144,6 +147,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     ]
     write_results("perf_step", data, "\n".join(lines))
     print("wrote benchmarks/results/perf_step.json and .md")
+    return 0
+
+
+# --------------------------------------------------------------------------- the Barrett-like hand (issue 13)
+#
+# Kept apart from the gripper's sections above: ``python benchmarks/perf_step.py --barrett``
+# times one step of graspqp.hands.barrett_hand(2) on towel-roll configurations and writes
+# results/perf_step_barrett.{json,md}.
+
+
+def barrett_main(quick: bool) -> int:
+    from graspqp.bench import barrett_step_speed
+
+    data = barrett_step_speed(count=20 if quick else 60, repeats=5 if quick else 11)
+    lines = ["# Barrett-like hand: one step (issue 13)", "", f"Hand: `{data['hand']}`; "
+             f"{data['configurations_timed']} towel-roll configurations; medians in µs.", "",
+             "| limits | sense | build | solve | integrate | whole |", "|---|---|---|---|---|---|"]
+    for name, parts in data["whole_step"].items():
+        lines.append(f"| {name} | " + " | ".join(us(parts[k]) for k in ("sense", "build", "solve", "integrate", "whole"))
+                     + " |")
+    lines += ["", f"Target: whole step with collision limits ≤ {data['target_s'] * 1e6:.0f} µs median: "
+              f"{'met' if data['target_met'] else 'not met'} (load average {data['load_average']['start'][0]:.1f} at "
+              "the start; absolute times on a shared machine are inflated)."]
+    for line in lines[6:-2]:
+        print(line, flush=True)
+    json_path, md_path = write_results("perf_step_barrett", data, "\n".join(lines))
+    print(f"wrote {json_path} and {md_path.name}")
     return 0
 
 

@@ -42,6 +42,7 @@ from .core_speed import CORE_LAWS, experiment1_speed, law_evaluation, naive_refi
 from .experiment1 import AXIS_NAMES, MOMENT_THRESHOLDS, end_axis, run_experiment1, summarize_free_run, three_contact_report
 from .generate import generate_problem_sets
 from .hand_runs import hand_run_fields, run_hand_experiment
+from .hand_step_speed import BARRETT_STEP_TARGET, barrett_step_speed
 from .gripper_runs import (
     NEAR_HALF_PI,
     padded_histories,
@@ -260,6 +261,8 @@ __all__ = [
     "run_experiment1",
     "run_gripper_experiment",
     "run_hand_experiment",
+    "barrett_step_speed",
+    "BARRETT_STEP_TARGET",
     "hand_run_fields",
     "save_problem_set",
     "save_problems",

@@ -105,6 +105,18 @@ class ModelHand(Hand):
         self._geoms = [geom for geom in self.description.geoms if geom.index not in fingertip_geoms]
         self._body_of = {geom.name: geom.body for geom in self._geoms}
         self._body_of.update({f"fingertip_{p.name}": p.body for group in self.contacts for p in group})
+        tips = [point for group in self.contacts for point in group]
+        self._tip_bodies = np.array([point.body for point in tips], dtype=np.int64)
+        self._tip_local = np.array([point.local for point in tips], dtype=np.float64)
+        #: (k, f) the mean over each contact's real fingertips.
+        self._grouping = np.zeros((self.contact_count, len(tips)))
+        column = 0
+        for row, group in enumerate(self.contacts):
+            self._grouping[row, column:column + len(group)] = 1.0 / len(group)
+            column += len(group)
+        self._geom_ids = np.array([geom.index for geom in self._geoms], dtype=np.int64)
+        self._geom_spheres = np.array([geom.shape == "sphere" for geom in self._geoms])
+        self._cache: dict[str, Any] = {}
         reach = self._reach()
         self._metric = np.array([1.0 if kind == "length" else reach**2 for kind in self._kinds])
         self._pose_key: bytes | None = None
@@ -179,9 +191,19 @@ class ModelHand(Hand):
         key = q.tobytes()
         if key != self._pose_key:
             self._wrist = (q[0:3].copy(), rotation_matrix(q[3:6]))
-            self.kinematics.update(q[WRIST_DOF:])
+            self.kinematics.update(np.ascontiguousarray(q[WRIST_DOF:]))
             self._pose_key = key
+            self._cache = {}  # what was derived from the previous pose
         return self._wrist
+
+    def _local_tips(self) -> Array:
+        """(f, 3) hand-frame real fingertip centres at the current pose (cached)."""
+        tips = self._cache.get("tips")
+        if tips is None:
+            data = self.kinematics.data
+            axes = data.xmat[self._tip_bodies].reshape(-1, 3, 3)
+            tips = self._cache["tips"] = data.xpos[self._tip_bodies] + np.einsum("fij,fj->fi", axes, self._tip_local)
+        return tips
 
     def _reach(self) -> float:
         """Largest fingertip distance from the hand origin at home (weights rotations and hinges)."""
@@ -195,9 +217,7 @@ class ModelHand(Hand):
 
     def _contacts_one(self, q: Array) -> Array:
         p, R = self._pose(q)
-        local = np.array([np.mean([self.kinematics.point(f.body, f.local) for f in group], axis=0)
-                          for group in self.contacts])
-        return p + local @ R.T
+        return p + (self._grouping @ self._local_tips()) @ R.T
 
     def fingertips(self, q: ArrayLike) -> Array:
         array = self.check_configuration(q)
@@ -208,7 +228,7 @@ class ModelHand(Hand):
     def real_fingertips(self, q: ArrayLike) -> Array:
         """(f, 3) every real fingertip centre (a virtual finger's members one by one)."""
         p, R = self._pose(self._one(q, "real_fingertips"))
-        return p + np.array([self.kinematics.point(f.body, f.local) for g in self.contacts for f in g]) @ R.T
+        return p + self._local_tips() @ R.T
 
     def jacobian(self, q: ArrayLike) -> Array:
         """(3k, n) rows (x₁, y₁, z₁, …): J_c = [I, −[x_c − p]×, R J_h,c] (module docstring)."""
@@ -216,12 +236,24 @@ class ModelHand(Hand):
 
     def jacobian_unchecked(self, q: Array) -> Array:
         p, R = self._pose(q)
-        rows = []
-        for group in self.contacts:
-            points = [self.kinematics.point(f.body, f.local) for f in group]
-            local = sum(self.kinematics.point_jacobian(f.body, x) for f, x in zip(group, points)) / len(group)
-            rows.append(wrist_point_jacobian(p, R, p + R @ np.mean(points, axis=0), local))
-        return np.vstack(rows)
+        J = self._cache.get("jacobian")
+        if J is None:
+            tips = self._local_tips()
+            local = np.array([self.kinematics.point_jacobian(b, x) for b, x in zip(self._tip_bodies.tolist(), tips)])
+            contacts = self._grouping @ tips
+            grouped = np.einsum("cf,fij->cij", self._grouping, local)
+            J = self._cache["jacobian"] = np.vstack([wrist_point_jacobian(p, R, p + R @ x, Jh)
+                                                     for x, Jh in zip(contacts, grouped)])
+        return J.copy()
+
+    def null_space_unchecked(self, q: Array) -> Array:
+        """The default SVD basis (:meth:`Hand.null_space`) from the cached Jacobian."""
+        _, singular, vt = np.linalg.svd(self.jacobian_unchecked(q))
+        rank = int(np.sum(singular > 1e-10 * max(1.0, float(singular[0]) if singular.size else 1.0)))
+        return vt[rank:].T.copy()
+
+    def null_space(self, q: ArrayLike) -> Array:
+        return self.null_space_unchecked(self._one(q, "null_space"))
 
     def integrate(self, q: ArrayLike, dq: ArrayLike) -> Array:
         return wrist_integrate(self.check_configuration(q), self.check_step(dq))
@@ -295,21 +327,34 @@ class ModelHand(Hand):
 
     def bodies(self, q: ArrayLike, include_fingertips: bool = False) -> tuple[Body, ...]:
         p, R = self._pose(self._one(q, "bodies"))
+        key = "bodies+tips" if include_fingertips else "bodies"
+        found = self._cache.get(key)
+        if found is None:
+            found = self._cache[key] = self._posed_bodies(p, R, include_fingertips)
+        return found
+
+    def _posed_bodies(self, p: Array, R: Array, include_fingertips: bool) -> tuple[Body, ...]:
+        """The bodies of the module docstring at wrist (p, R) and the current joints."""
+        data, model = self.kinematics.data, self.model
+        ids = self._geom_ids
+        axes = data.geom_xmat[ids].reshape(-1, 3, 3)
+        box = model.geom_aabb[ids]
+        centres = data.geom_xpos[ids] + np.where(self._geom_spheres[:, None], 0.0,
+                                                 np.einsum("gij,gj->gi", axes, box[:, 0:3]))
+        rotations = np.einsum("ij,gjk->gik", R, axes)
+        translations = p + centres @ R.T
         found = []
-        for geom in self._geoms:
-            centre, axes = self.kinematics.geom_pose(geom.index)
-            if geom.shape == "sphere":
-                size = np.array([float(self.model.geom_size[geom.index, 0])])
+        for i, geom in enumerate(self._geoms):
+            if self._geom_spheres[i]:
+                found.append(Body(geom.name, geom.kind, "sphere", model.geom_size[geom.index, 0:1].copy(), rotations[i],
+                                  translations[i]))
             else:
-                box = self.model.geom_aabb[geom.index]
-                centre, size = centre + axes @ box[0:3], 2.0 * np.array(box[3:6], dtype=np.float64)
-            shape = "sphere" if geom.shape == "sphere" else "box"
-            found.append(Body(geom.name, geom.kind, shape, size, R @ axes, p + R @ centre))
+                found.append(Body(geom.name, geom.kind, "box", 2.0 * box[i, 3:6], rotations[i], translations[i]))
         if include_fingertips:
             size = np.array([self.fingertip_radius])
-            for point in (f for group in self.contacts for f in group):
-                centre = self.kinematics.point(point.body, point.local)
-                found.append(Body(f"fingertip_{point.name}", "fingertip", "sphere", size, R, p + R @ centre))
+            world = p + self._local_tips() @ R.T
+            names = [point.name for group in self.contacts for point in group]
+            found += [Body(f"fingertip_{name}", "fingertip", "sphere", size, R, x) for name, x in zip(names, world)]
         return tuple(found)
 
     def point_jacobian(self, q: ArrayLike, body: str, point: ArrayLike) -> Array:

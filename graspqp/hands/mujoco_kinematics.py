@@ -104,10 +104,13 @@ class ModelKinematics:
         return self._jacp[:, self._dofs] @ self._coupling
 
     def directional_jacobians(self, bodies: Array, points: Array, directions: Array) -> Array:
-        """(m, coordinates) nᵢᵀ ∂wᵢ/∂θ for m hand-frame points wᵢ of bodies bᵢ (module docstring)."""
+        """(m, coordinates) nᵢᵀ ∂wᵢ/∂θ for m hand-frame points wᵢ of bodies bᵢ (module docstring).
+
+        For a hinge, nᵀ(a × (w − o)) = (w × n)·a − n·(a × o): two (m, 3) x (3, joints)
+        products instead of a cross product per (point, joint); for a slide, n·a.
+        """
         anchors = self.data.xanchor[self._joint_ids]
         axes = self.data.xaxis[self._joint_ids]
-        lever = points[:, None, :] - anchors[None, :, :]
-        motion = np.where(self._hinge[None, :, None], np.cross(axes[None, :, :], lever), axes[None, :, :])
-        rates = np.einsum("mjk,mk->mj", motion, directions) * self.moves[bodies]
+        hinge = np.cross(points, directions) @ axes.T - directions @ np.cross(axes, anchors).T
+        rates = np.where(self._hinge, hinge, directions @ axes.T) * self.moves[bodies]
         return rates @ self._coupling

@@ -30,6 +30,7 @@ from .loop import (
     run_refinement,
 )
 from .result import RefineResult, StepRecords
+from .model_starts import hand_starts, settled_starts
 from .starts import bottle_starts, clear_gripper_starts, free_contact_starts, gripper_starts, towel_roll_starts
 
 __all__ = [
@@ -60,4 +61,6 @@ __all__ = [
     "refine_hand_batch",
     "run_refinement",
     "towel_roll_starts",
+    "hand_starts",
+    "settled_starts",
 ]

@@ -7,6 +7,8 @@ hands; a three-contact hand needs its fingertips on the object at once. Each dra
 2. a random wrist rotation (with a table: the hand's approach axis from the upper
    hemisphere of sides, pointing down at the object) and the wrist placed so that the
    contacts' centroid is on the object's centroid plus a small random offset;
+   then backed off along the approach axis in steps of :data:`BACK_OFF` until the palm
+   clears the object (the fingers may still touch it: settling keeps them clear);
 3. *settling*: up to :data:`SETTLE_STEPS` step QPs with no tangential motion (Δx*ᵢ = −dᵢ n̂ᵢ,
    the step QP's normal term alone) under the hand's joint, step and collision limits, so
    the fingertips move onto the offset surface while the palm and links keep clear;
@@ -28,7 +30,8 @@ from ..geometry.rotation import log_so3
 from ..surfaces.base import Surface
 from .starts import MAX_DRAWS_PER_START, START_MARGIN, clear_gripper_starts, clear_of_obstacles
 
-__all__ = ["SETTLED_DISTANCE", "SETTLE_STEPS", "hand_starts", "settle", "settled_starts"]
+__all__ = ["BACK_OFF", "MAX_BACK_OFF", "SETTLED_DISTANCE", "SETTLE_STEPS", "back_off", "hand_starts", "settle",
+           "settled_starts"]
 
 Array = NDArray[np.float64]
 
@@ -36,6 +39,8 @@ Array = NDArray[np.float64]
 SETTLE_STEPS = 40
 #: A settled contact is within this fraction of L from the surface.
 SETTLED_DISTANCE = 0.02
+#: Back-off step (m) along the approach axis, and the most it backs off (m).
+BACK_OFF, MAX_BACK_OFF = 0.005, 0.25
 
 
 def _random_rotation(rng: np.random.Generator, from_above: bool) -> Array:
@@ -45,6 +50,20 @@ def _random_rotation(rng: np.random.Generator, from_above: bool) -> Array:
     if from_above and matrix[2, 2] > 0:
         matrix = matrix @ np.diag([1.0, -1.0, -1.0])  # flip the approach axis
     return matrix
+
+
+def back_off(hand: Any, obstacle: Any, q: Array, margin: float) -> Array:
+    """q moved against its approach axis (R ẑ) until every palm body is ``margin`` from ``obstacle``."""
+    from ..geometry.rotation import rotation_matrix
+
+    approach = rotation_matrix(q[3:6])[:, 2]
+    for _ in range(int(MAX_BACK_OFF / BACK_OFF)):
+        palms = [body for body in hand.bodies(q) if body.kind == "palm"]
+        if all(obstacle.approximate_distance(body) >= margin for body in palms):
+            break
+        q = q.copy()
+        q[0:3] -= BACK_OFF * approach
+    return q
 
 
 def settle(hand: Any, surface: Surface, q: Array, limits: list[Any], solver: Any) -> Array:
@@ -80,6 +99,7 @@ def settled_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, table
     if table_height is not None:
         obstacles.append(TablePlane(table_height))
     watcher = CollisionLimit(obstacles)
+    clearance = watcher.safety_distance["palm"] + margin
     limits = default_limits(hand, surface, table_height=table_height)
     solver = make_solver(None)
     rng = np.random.default_rng(seed)
@@ -94,7 +114,7 @@ def settled_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, table
         local = hand.fingertips(np.concatenate([np.zeros(6), theta]))
         target = surface.centroid + rng.normal(scale=0.1 * length, size=3)
         q = np.concatenate([target - rotation @ local.mean(axis=0), log_so3(rotation), theta])
-        q = settle(hand, surface, q, limits, solver)
+        q = settle(hand, surface, back_off(hand, obstacles[0], q, clearance), limits, solver)
         on_surface = float(np.max(np.abs(surface.signed_distance(hand.fingertips(q))))) <= SETTLED_DISTANCE * length
         if on_surface and hand.within_bounds(q, tol=1e-9) and clear_of_obstacles(hand, watcher, q, margin, exact=False):
             starts.append(q)

@@ -1,0 +1,130 @@
+"""Three-contact grasps with the Barrett-like hand on every bundled mesh.
+
+For each mesh in ``meshes/`` standing on a table at its lowest point: ``--trials`` seeded
+settled starts of :func:`graspqp.hands.barrett_hand` with three contacts (one per finger,
+:func:`graspqp.refinement.model_starts.settled_starts`: the hand dropped around the object
+from above, its fingertips pulled onto the offset surface under its limits), refined by the
+exact null-space law (``--law``) under the hand's default limits (joints, steps, collisions with
+the object and the table). Reported per mesh: trials converged (‖f‖, ‖m‖/L ≤ 1e-4, fingertips
+touching), force closure of the final grasps with hard contacts (μ = 0.5, 8 edges) and
+their ε, the same law on free contacts from the starts' fingertips (what the hand costs), penetrations along whole trajectories (palm/links vs the scan, any body vs the
+table), joint-range violations and the binding joint limits (:mod:`graspqp.bench.hand_runs`).
+Writes ``benchmarks/results/three_contacts.md`` and ``.json``.
+
+Run: ``python benchmarks/three_contacts.py`` (several minutes on 2 cores; ``--trials 3`` for a quick look).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any, Sequence
+
+import numpy as np
+
+import graspqp as gq
+from graspqp.bench import clearance_trace, hand_run_fields, penetration_watcher, write_results
+from graspqp.closure import ClosureSettings
+from graspqp.hands import barrett_hand
+from graspqp.limits import ObjectObstacle, default_limits
+from graspqp.refinement import settled_starts
+from graspqp.refinement.starts import object_base_height
+
+HARD = ClosureSettings(mu=0.5, contact="hard", edges=8)
+
+
+def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: str) -> dict[str, Any]:
+    """One mesh: starts, refinement, and its numbers."""
+    surface = gq.load_surface(name, fingertip_radius=hand.fingertip_radius)
+    table = object_base_height(surface)
+    shifted = table != 0.0
+    began = time.perf_counter()
+    starts = settled_starts(surface, hand, trials, seed, table_height=table)
+    limits = default_limits(hand, surface, table_height=table)
+    results = gq.refine_batch(surface, starts, law, hand=hand, limits=limits, max_steps=max_steps, closure=HARD)
+    # The same law on free-floating contacts from the settled starts' fingertips: what the hand costs.
+    free = gq.refine_batch(surface, hand.fingertips(starts), law, max_steps=max_steps, closure=HARD)
+    wall = time.perf_counter() - began
+    watcher = penetration_watcher(ObjectObstacle(surface))
+    if shifted:  # penetration_watcher's table is at z = 0
+        from graspqp.limits import CollisionLimit, TablePlane
+
+        watcher = CollisionLimit([watcher.obstacles[0], TablePlane(table)], safety_distance=0.0, detection_distance=1e-3)
+    traces = [clearance_trace(hand, watcher, r.configuration) for r in results]
+    converged = [r.converged for r in results]
+    closed = [bool(r.closure is not None and r.closure.is_force_closure) for r in results]
+    epsilon = [float(r.quality.epsilon) for r, c in zip(results, closed) if c and r.quality is not None]
+    statuses: dict[str, int] = {}
+    for r in results:
+        statuses[r.status] = statuses.get(r.status, 0) + 1
+    return {
+        "surface": surface.describe(), "table_height": table, "trials": trials,
+        "converged": int(np.sum(converged)),
+        "force_closure_hard": int(np.sum(closed)),
+        "converged_and_force_closure_hard": int(np.sum(np.array(converged) & np.array(closed))),
+        "epsilon_median": float(np.median(epsilon)) if epsilon else None,
+        "penetrations_object": int(sum(t["object"].min() < 0 for t in traces)),
+        "penetrations_table": int(sum(t["table"].min() < 0 for t in traces)),
+        "min_clearance": float(min(min(t["object"].min(), t["table"].min()) for t in traces)),
+        "statuses": statuses,
+        "steps_median": float(np.median([r.steps for r in results])),
+        "low_error": int(sum(r.history[-1, 0] <= 1e-2 and r.history[-1, 1] <= 1e-2 for r in results)),
+        "free_contacts_converged": int(sum(r.converged for r in free)),
+        "free_contacts_force_closure_hard": int(sum(bool(r.closure is not None and r.closure.is_force_closure)
+                                                    for r in free)),
+        "wall_seconds": wall,
+        **hand_run_fields(hand, surface, results),
+    }
+
+
+def markdown(report: dict[str, Any]) -> str:
+    lines = [
+        "# Three-contact grasps, Barrett-like hand, bundled meshes",
+        "",
+        f"Hand: `{report['hand']}`; {report['law']} law; {report['trials']} settled starts per mesh (seed {report['seed']}), "
+        f"budget {report['max_steps']} steps; default limits (joints, steps, collisions with the scan and the table at "
+        "the object's base). Force closure with hard contacts, μ = 0.5, 8 edges.",
+        "",
+        "| mesh | converged | low error (1e-2) | force closure (hard) | both | ε median | free contacts: converged / "
+        "force closure | penetrating trials (object / table) | min clearance (mm) | joint-range violation (rad) | "
+        "joint limits binding (trials) | median steps | wall (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, r in report["meshes"].items():
+        eps = "-" if r["epsilon_median"] is None else f"{r['epsilon_median']:.3f}"
+        lines.append(f"| {name} | {r['converged']}/{r['trials']} | {r['low_error']}/{r['trials']} | "
+                     f"{r['force_closure_hard']}/{r['trials']} | "
+                     f"{r['converged_and_force_closure_hard']}/{r['trials']} | {eps} | {r['free_contacts_converged']} / "
+                     f"{r['free_contacts_force_closure_hard']} | {r['penetrations_object']} / "
+                     f"{r['penetrations_table']} | {r['min_clearance'] * 1e3:.2f} | {r['joint_limit_violation']:.1e} | "
+                     f"{r['joint_binding'] or 'none'} | {r['steps_median']:.0f} | {r['wall_seconds']:.0f} |")
+    total = sum(r["trials"] for r in report["meshes"].values())
+    both = sum(r["converged_and_force_closure_hard"] for r in report["meshes"].values())
+    lines += ["", f"All meshes: {both}/{total} trials converged in force closure with hard contacts.",
+              "", "Statuses: " + "; ".join(f"{name} {r['statuses']}" for name, r in report["meshes"].items())]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--trials", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--max-steps", type=int, default=1500)
+    parser.add_argument("--meshes", nargs="*", default=None, help="bundled mesh names (default: all)")
+    parser.add_argument("--law", default="exact", help="null-space law (default exact)")
+    args = parser.parse_args(argv)
+    hand = barrett_hand(3)
+    report: dict[str, Any] = {"hand": hand.describe(), "law": args.law, "trials": args.trials, "seed": args.seed,
+                              "max_steps": args.max_steps, "meshes": {}}
+    for name in args.meshes or sorted(gq.bundled_meshes()):
+        report["meshes"][name] = entry = run_mesh(name, hand, args.trials, args.seed, args.max_steps, args.law)
+        print(f"{name}: {entry['converged']}/{args.trials} converged, {entry['converged_and_force_closure_hard']} in "
+              f"hard force closure, penetrations {entry['penetrations_object']}/{entry['penetrations_table']}, "
+              f"{entry['wall_seconds']:.0f} s", flush=True)
+    json_path, md_path = write_results("three_contacts", report, markdown(report))
+    print(f"wrote {json_path} and {md_path.name}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
