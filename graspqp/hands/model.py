@@ -31,6 +31,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._linalg import cross
 from .._validate import as_vector
 from ..errors import GraspQPWarning, HandModelError, InvalidInputError, UnknownNameError
 from ..geometry.rotation import log_so3, rotation_matrix
@@ -382,7 +383,7 @@ class ModelHand(Hand):
         ids = np.array([self._body_of[body] for body in bodies], dtype=np.int64)
         rows = np.empty((n.shape[0], self.dof))
         rows[:, 0:3] = n
-        rows[:, 3:6] = np.cross(w - p, n)
+        rows[:, 3:6] = cross(w - p, n)
         rows[:, 6:] = self.kinematics.directional_jacobians(ids, (w - p) @ R, n @ R)
         return rows
 

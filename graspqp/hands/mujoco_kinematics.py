@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._linalg import cross
 from .model_description import ModelDescription
 from .mujoco_loading import import_mujoco
 
@@ -111,6 +112,6 @@ class ModelKinematics:
         """
         anchors = self.data.xanchor[self._joint_ids]
         axes = self.data.xaxis[self._joint_ids]
-        hinge = np.cross(points, directions) @ axes.T - directions @ np.cross(axes, anchors).T
+        hinge = cross(points, directions) @ axes.T - directions @ cross(axes, anchors).T
         rates = np.where(self._hinge, hinge, directions @ axes.T) * self.moves[bodies]
         return rates @ self._coupling
