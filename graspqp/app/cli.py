@@ -139,8 +139,8 @@ def _add_refine(commands: Any) -> None:
     )
     refine.add_argument("--law", choices=LAWS, default="exact", help="control law (default exact: the paper's eq. 8)")
     _add_hand_options(refine)
-    refine.add_argument("--contacts", type=int, choices=(2, 3), default=None,
-                        help="contacts per grasp (default 2; with a model file, its number of --fingertips)")
+    refine.add_argument("--contacts", type=int, choices=(2, 3), default=2,
+                        help="contacts per grasp (default 2; with --hand MODEL, as many as --fingertips)")
     refine.add_argument("--trials", type=positive_int, default=DEFAULT_TRIALS, help=f"random starts (default {DEFAULT_TRIALS})")
     refine.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the random starts (default 0)")
     refine.add_argument("--solver", metavar="NAME", help="QP backend of the step QP (see mesh-grasp solvers; default: the fastest installed)")

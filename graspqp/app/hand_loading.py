@@ -50,8 +50,9 @@ def _model_hand(args: argparse.Namespace, strict: bool) -> Any:
         raise CommandError(f"--contacts {contacts} needs {contacts} fingertips, --fingertips gives {len(fingertips)}",
                            EXIT_USAGE)
     if len(fingertips) > contacts:
-        raise CommandError(f"--fingertips gives {len(fingertips)} fingertips for --contacts {contacts}; "
-                           "group fingertips of one virtual finger with + (A+B,C)", EXIT_USAGE)
+        raise CommandError(f"--fingertips gives {len(fingertips)} fingertips for --contacts {contacts}: give "
+                           f"--contacts {len(fingertips)}, or group a virtual finger's fingertips with + (A+B,C)",
+                           EXIT_USAGE)
     return ModelHand(args.hand, fingertips, args.fingertip_radius, strict=strict,
                      aperture_range="closing" if contacts == 2 else None)
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from graspqp.app import cli
-from graspqp.app.commands import bench, check, dataset, refine, solvers, validate
+from graspqp.app.commands import bench, check, dataset, hand, refine, solvers, validate
 from graspqp.app.exits import EXIT_CODES, EXIT_USAGE
 
 from .helpers import REPO, run, run_in_process
@@ -47,7 +47,8 @@ def test_negative_coordinates_after_points_are_values_not_options() -> None:
 
 
 def test_each_subcommand_has_its_runner_and_documented_defaults() -> None:
-    assert [cli.command_runner(name) for name in cli.COMMANDS] == [refine.run, check.run, solvers.run, bench.run, dataset.run, validate.run]
+    assert [cli.command_runner(name) for name in cli.COMMANDS] == [refine.run, check.run, solvers.run, bench.run, dataset.run, validate.run,
+                                                                     hand.run]
     parser = cli.build_parser()
     args = parser.parse_args(["refine"])
     assert args.command == "refine" and args.object is None
