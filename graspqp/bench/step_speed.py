@@ -119,18 +119,20 @@ def whole_step_timings(surface: Any, gripper: Any, limits: Sequence[Any], config
     return {name: statistics.median(values) for name, values in parts.items()}
 
 
-def towel_roll_configurations(count: int, seed: int = 2010) -> tuple[Any, Any, dict[str, list], np.ndarray]:
-    """(roll, gripper, limit sets, ``count`` configurations) drawn from 12 towel-roll trajectories with collision limits."""
+def towel_roll_configurations(count: int, seed: int = 2010, *, hand: Any = None, trajectories: int = 12,
+                              max_steps: int = 1500) -> tuple[Any, Any, dict[str, list], np.ndarray]:
+    """(roll, hand, limit sets, ``count`` configurations) drawn from ``trajectories`` towel-roll trajectories
+    with collision limits (``hand``: default the gripper)."""
     from ..hands import TwoFingerGripper
     from ..limits import ObjectObstacle
 
-    gripper = TwoFingerGripper()
+    gripper = TwoFingerGripper() if hand is None else hand
     surface = towel_roll_surface(gripper)
     obstacle = ObjectObstacle(surface)
-    starts, _ = towel_roll_starts(gripper, surface, penetration_watcher(obstacle), 12, seed)
+    starts, _ = towel_roll_starts(gripper, surface, penetration_watcher(obstacle), trajectories, seed)
     sets = limit_sets(gripper, surface, obstacle)
-    results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets["with_limits"], max_steps=1500,
-                           closure=None)
+    results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets["with_limits"],
+                           max_steps=max_steps, closure=None)
     configurations = np.concatenate([r.configuration[:-1] for r in results])
     rng = np.random.default_rng(0)
     chosen = configurations[np.sort(rng.choice(len(configurations), size=min(count, len(configurations)),

@@ -100,8 +100,6 @@ class ModelHand(Hand):
         kinds = {joint.name: joint.kind for joint in self.description.joints}
         self._kinds = ("length",) * 3 + ("angle",) * 3 + tuple(
             "angle" if kinds[j] == "hinge" else "length" for j in joints)
-        self._lower = np.concatenate([np.full(WRIST_DOF, -np.inf), self.description.lower])
-        self._upper = np.concatenate([np.full(WRIST_DOF, np.inf), self.description.upper])
         fingertip_geoms = {point.geom for group in self.contacts for point in group}
         self._geoms = [geom for geom in self.description.geoms if geom.index not in fingertip_geoms]
         self._body_of = {geom.name: geom.body for geom in self._geoms}
@@ -275,11 +273,13 @@ class ModelHand(Hand):
 
     @property
     def lower(self) -> Array:
-        return self._lower.copy()
+        """The wrist unbounded, then θ's lower bounds from the joint ranges (:class:`ModelDescription`)."""
+        return np.concatenate([np.full(WRIST_DOF, -np.inf), self.description.lower])
 
     @property
     def upper(self) -> Array:
-        return self._upper.copy()
+        """The wrist unbounded, then θ's upper bounds from the joint ranges."""
+        return np.concatenate([np.full(WRIST_DOF, np.inf), self.description.upper])
 
     def coordinates(self, q: ArrayLike) -> Array:
         """(p, 0, 0, 0, θ): positions and joints add exactly; rotations are unbounded."""
