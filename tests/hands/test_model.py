@@ -193,3 +193,27 @@ def test_batched_point_gradients_equal_mujoco_point_jacobians(hands):
         normals = rng.normal(size=(len(bodies), 3))
         expected = np.array([n @ hand.point_jacobian(q, name, w) for name, w, n in zip(names, points, normals)])
         np.testing.assert_allclose(hand.point_gradients(q, names, points, normals), expected, atol=1e-12)
+
+
+def test_a_urdf_with_package_meshes_loads_and_its_mesh_becomes_a_bounding_box(files, tmp_path):
+    import trimesh
+
+    (tmp_path / "meshes").mkdir()
+    trimesh.creation.box(extents=(0.02, 0.01, 0.04)).export(tmp_path / "meshes" / "link.stl")
+    text = files[0].read_text().replace(
+        '<collision><origin xyz="0 0 0.025"/><geometry><box size="0.012 0.012 0.04"/></geometry></collision></link>\n'
+        '  <link name="dist1">',
+        '<collision><origin xyz="0 0 0.025"/><geometry><mesh filename="package://small_hand/meshes/link.stl"/>'
+        '</geometry></collision></link>\n  <link name="dist1">', 1)
+    assert "package://" in text
+    path = tmp_path / "mesh_hand.urdf"
+    path.write_text(text)
+    hand = ModelHand(path, ["tip1", "tip2"], 0.008)
+    q = hand.configuration()
+    meshes = [body for body in hand.bodies(q) if body.name.startswith("prox1")]
+    assert len(meshes) == 1 and meshes[0].shape == "box"
+    np.testing.assert_allclose(np.sort(meshes[0].size), [0.01, 0.02, 0.04], atol=1e-9)
+    missing = tmp_path / "missing_mesh.urdf"
+    missing.write_text(text.replace("link.stl", "nothing.stl"))
+    with pytest.raises(HandModelError, match="mesh file .*nothing.stl.* not found"):
+        ModelHand(missing, ["tip1", "tip2"], 0.008)
