@@ -58,7 +58,7 @@ _LAZY = {
             "primitive_wrench_matrix_batch",
         )
     },
-    **{name: "hands" for name in ("Body", "FreeContacts", "Hand", "TwoFingerGripper")},
+    **{name: "hands" for name in ("Body", "FreeContacts", "Hand", "ModelHand", "TwoFingerGripper", "barrett_hand")},
     **{
         name: "limits"
         for name in (
@@ -158,6 +158,8 @@ __all__ = [
     "TablePlane",
     "Tolerance",
     "TwoFingerGripper",
+    "ModelHand",
+    "barrett_hand",
     "UnknownNameError",
     "ValidationResult",
     "available_solvers",
