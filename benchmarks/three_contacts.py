@@ -66,6 +66,9 @@ def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: 
         "penetrations_object": int(sum(t["object"].min() < 0 for t in traces)),
         "penetrations_table": int(sum(t["table"].min() < 0 for t in traces)),
         "min_clearance": float(min(min(t["object"].min(), t["table"].min()) for t in traces)),
+        "penetrating_pairs": sorted({name for t in traces for name in t["offenders"]}),
+        "penetration_first_steps": [int(np.flatnonzero((t["object"] < 0) | (t["table"] < 0))[0]) for t in traces
+                                    if (t["object"].min() < 0) or (t["table"].min() < 0)],
         "statuses": statuses,
         "steps_median": float(np.median([r.steps for r in results])),
         "low_error": int(sum(r.history[-1, 0] <= 1e-2 and r.history[-1, 1] <= 1e-2 for r in results)),
@@ -100,6 +103,10 @@ def markdown(report: dict[str, Any]) -> str:
                      f"{r['joint_binding'] or 'none'} | {r['steps_median']:.0f} | {r['wall_seconds']:.0f} |")
     total = sum(r["trials"] for r in report["meshes"].values())
     both = sum(r["converged_and_force_closure_hard"] for r in report["meshes"].values())
+    lines += ["", "Pairs below zero (first step of each penetrating trial): " + "; ".join(
+        f"{name} {r['penetrating_pairs']} at {r['penetration_first_steps']}" for name, r in report["meshes"].items()
+        if r["penetrating_pairs"]) if any(r["penetrating_pairs"] for r in report["meshes"].values()) else
+        "No pair went below zero."]
     lines += ["", f"All meshes: {both}/{total} trials converged in force closure with hard contacts.",
               "", "Statuses: " + "; ".join(f"{name} {r['statuses']}" for name, r in report["meshes"].items())]
     return "\n".join(lines)
