@@ -21,6 +21,7 @@ from ..step import StepSettings
 from ..surfaces.base import Surface
 from ..surfaces.offset import OffsetSurface
 from .closure import ClosureSettings, evaluate_closure
+from .compiled_free import compiled_free_refinement
 from .free import FreeContactStepper, initial_points
 from .hand import QPStepper
 from .loop import (
@@ -165,7 +166,10 @@ def refine_batch(
                                     record_problems)
     advice, argument = _ADVICE[what]
     check_near_surface(surface, stepper.fingertips(state), scale, what, advice, argument)
-    results = run_refinement(surface, stepper, state, law_instance, settings, scale)
+    # Free contacts on a sphere or an ellipsoid: the compiled loop (numba), when it applies.
+    results = compiled_free_refinement(surface, stepper, state, law_instance, settings, scale)
+    if results is None:
+        results = run_refinement(surface, stepper, state, law_instance, settings, scale)
     if closure is not None:
         evaluate_closure(surface, results, closure)
     return results

@@ -51,10 +51,15 @@ def test_progress_trust_rejects_sinking_trials_and_recovers():
 
 
 @pytest.mark.parametrize("law", ["exact", "approximate", "switching"])
-def test_trust_rule_leaves_experiment1_runs_unchanged(law):
-    """On the ellipsoid Φ halves at least every 80 iterations: τ stays 1, the runs are bit-identical."""
+def test_trust_rule_leaves_experiment1_runs_unchanged(law, monkeypatch):
+    """On the ellipsoid Φ halves at least every 80 iterations: τ stays 1, the runs are bit-identical.
+
+    Both runs take the numpy loop (the compiled fixed-step loop agrees with it to 1e-12,
+    tests/refinement/test_compiled_free.py), so the two rules are compared bit for bit.
+    """
     surface = gq.Ellipsoid((1.0, 2.0, 3.0))
     starts = surface.sample(20, rng=0).reshape(10, 2, 3)
+    monkeypatch.setenv("GRASPQP_NO_JIT", "1")
     plain = gq.refine_batch(surface, starts, law, closure=None, step_rule="fixed")
     trusted = gq.refine_batch(surface, starts, law, closure=None, step_rule="trust")
     for a, b in zip(plain, trusted):
