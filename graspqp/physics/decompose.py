@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..caches import cache_root
 from ..errors import InvalidInputError, MeshError
 from .deps import import_coacd
 from .solid import PhysicsObject
@@ -42,7 +43,6 @@ __all__ = ["DECOMPOSITION_MODES", "MEMORY_CACHE_SIZE", "ConvexParts", "Decomposi
 #: "never": collide through the convex hull (what MuJoCo does by itself).
 DECOMPOSITION_MODES = ("auto", "always", "never")
 
-_CACHE_ENV = "GRASPQP_CACHE_DIR"
 
 #: Decompositions kept in memory too (by cache key), so repeated calls skip reading the file
 #: and return the same ConvexParts (which lets compiled models be reused).
@@ -122,10 +122,7 @@ def cache_directory(settings: DecompositionSettings | None = None) -> Path:
     """The cache root: the settings' ``cache_dir``, ``$GRASPQP_CACHE_DIR``, ``$XDG_CACHE_HOME/graspqp`` or ``~/.cache/graspqp``."""
     if settings is not None and settings.cache_dir is not None:
         return Path(settings.cache_dir).expanduser()
-    if os.environ.get(_CACHE_ENV):
-        return Path(os.environ[_CACHE_ENV]).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "graspqp"
+    return cache_root()
 
 
 def convex_parts(obj: PhysicsObject, settings: DecompositionSettings = DecompositionSettings()) -> ConvexParts:

@@ -23,6 +23,7 @@ from ..geometry.solids import SPEC_KINDS
 from .analytic import Box, Cylinder, Ellipsoid, Sphere
 from .base import Surface
 from .offset import OffsetSurface
+from .table_cache import mesh_key, read_clean_verdict, write_clean_verdict
 
 __all__ = ["SPEC_KINDS", "load_surface", "parse_spec"]
 
@@ -139,5 +140,24 @@ def _mesh_surface(mesh: Any, fingertip_radius: float) -> OffsetSurface:
             f"fingertip_radius > 0 (metres), got {fingertip_radius!r}",
             "fingertip_radius",
         )
-    repaired, _ = repair_mesh(mesh)
-    return OffsetSurface(repaired, radius)
+    return OffsetSurface(_repaired(mesh), radius)
+
+
+def _repaired(mesh: Any) -> Any:
+    """:func:`repair_mesh`'s mesh; a mesh the cache knows it returns unchanged is copied instead of re-checked."""
+    import trimesh
+
+    vertices = np.array(mesh.vertices, dtype=np.float64)
+    faces = np.array(mesh.faces, dtype=np.int64).reshape(-1, 3)
+    key = mesh_key(vertices, faces, "repair")
+    source = mesh.metadata.get("file_name") if isinstance(mesh.metadata, dict) else None
+    if read_clean_verdict(key, faces):
+        copy = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
+        if source:
+            copy.metadata["file_name"] = source
+        return copy
+    repaired, report = repair_mesh(mesh)
+    if (not report.changed and np.array_equal(repaired.vertices, vertices)
+            and np.array_equal(repaired.faces, faces)):
+        write_clean_verdict(key, faces)
+    return repaired

@@ -78,7 +78,8 @@ from .._validate import MAX_SAMPLES, as_count, as_positive, as_rng
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
 from ..geometry.triangles import FACE_REGION, closest_on_triangle, snap_region
 from .base import Surface, SurfacePoint
-from .offset_tables import KIND_FLAT, KIND_SPHERE, build_offset_tables
+from .offset_tables import KIND_FLAT, KIND_SPHERE, OffsetTables, build_offset_tables
+from .table_cache import MeshFacts, mesh_key, read_tables, write_tables
 
 __all__ = ["OffsetSurface"]
 
@@ -115,6 +116,20 @@ def _frame_and_curvature(
         e2 = ex * t2x + ey * t2y + ez * t2z
         k11, k12, k22 = (1.0 - e1 * e1) * inverse_rho, -e1 * e2 * inverse_rho, (1.0 - e2 * e2) * inverse_rho
     return t1x, t1y, t1z, t2x, t2y, t2z, k11, k12, k12, k22
+
+
+def _tables_and_facts(mesh: Any, vertices: NDArray[np.float64], faces: NDArray[np.int64],
+                      name: str | None) -> tuple[OffsetTables, MeshFacts]:
+    """The mesh's offset tables and trimesh facts: from the disk cache (:mod:`~graspqp.surfaces.table_cache`), or built and stored."""
+    key = mesh_key(vertices, faces, "tables")
+    cached = read_tables(key, vertices, faces)
+    if cached is not None:
+        return cached
+    is_watertight, is_convex = bool(mesh.is_watertight), bool(mesh.is_convex)
+    tables = build_offset_tables(vertices, faces, is_convex, name)
+    facts = MeshFacts(is_convex, is_watertight, float(mesh.volume) if is_watertight else 0.0)
+    write_tables(key, tables, facts, faces)
+    return tables, facts
 
 
 class OffsetSurface(Surface):
@@ -174,14 +189,13 @@ class OffsetSurface(Surface):
         if faces.min() < 0 or faces.max() >= vertices.shape[0]:
             raise MeshError("the mesh's faces refer to vertices that do not exist", name)
         self.mesh = mesh
-        self.is_watertight = bool(mesh.is_watertight)
-        self.is_convex = bool(mesh.is_convex)
-        tables = build_offset_tables(vertices, faces, self.is_convex, name)
+        tables, facts = _tables_and_facts(mesh, vertices, faces, name)
+        self.is_watertight, self.is_convex = facts.is_watertight, facts.is_convex
         self._scale = tables.scale
         self._face_table, self._feature_table = tables.face_table, tables.feature_table
         self._vertex_dirs, self._vertex_faces = tables.vertex_dirs, tables.vertex_faces
         self.reflex_edge_count = tables.reflex_edge_count
-        if self.is_watertight and float(mesh.volume) < 0.0:
+        if self.is_watertight and facts.volume < 0.0:
             raise MeshError(
                 "the mesh is closed but wound inside out (negative volume), so its normals point "
                 "inwards; fix it with graspqp.repair_mesh(mesh)",
