@@ -74,13 +74,11 @@ def _law_parameter(law: Law) -> tuple[str, float] | None:
     return name, float(getattr(law, parameter)) if parameter else 0.0
 
 
-def _surface_parameters(surface: Surface, kernels: Any) -> tuple[int, Array] | None:
+def _surface_parameters(surface: Surface, kernels: Any) -> tuple[int, Array]:
+    """(the kernels' surface code, its parameters) of a Sphere or an Ellipsoid."""
     if type(surface) is Ellipsoid:
         return kernels.SURFACE_ELLIPSOID, np.concatenate([surface.solid.center, surface.solid.semi_axes])
-    if type(surface) is Sphere:
-        return kernels.SURFACE_SPHERE, np.concatenate(
-            [surface.solid.center, [surface.solid.radius, surface.fingertip_radius]])
-    return None
+    return kernels.SURFACE_SPHERE, np.concatenate([surface.solid.center, [surface.solid.radius, surface.fingertip_radius]])
 
 
 def compiled_free_refinement(surface: Surface, stepper: Stepper, state: Array, law: Law,
@@ -90,14 +88,16 @@ def compiled_free_refinement(surface: Surface, stepper: Stepper, state: Array, l
     None when the run is not one the kernels compute (see the module docstring) or the JIT is
     unavailable; the caller then runs the numpy loop.
     """
-    kernels = load_kernels()
     law_code = _law_parameter(law)
-    if (kernels is None or law_code is None or type(stepper) is not FreeContactStepper
+    # Decide on the run first: numba is imported only for a run the kernels compute (a mesh's
+    # first step must not pay for it).
+    if (law_code is None or type(stepper) is not FreeContactStepper or type(surface) not in (Ellipsoid, Sphere)
             or type(get_step_rule(settings.step_rule)) is not FixedStep):
         return None
-    geometry = _surface_parameters(surface, kernels)
-    if geometry is None:
+    kernels = load_kernels()
+    if kernels is None:
         return None
+    geometry = _surface_parameters(surface, kernels)
     batch, count = state.shape[0], stepper.contact_count
     run = _Run(batch, count, settings.max_steps)
     states = np.ascontiguousarray(state, dtype=np.float64).copy()

@@ -139,3 +139,17 @@ def test_without_numba_the_numpy_loop_answers_the_same(monkeypatch):
     monkeypatch.setitem(sys.modules, "numba", None)  # "import numba" now raises ImportError
     assert not compiled_free.jit_available()
     _assert_same_runs(compiled, refine_batch(ELLIPSOID, starts, "switching"))
+
+
+def test_numba_is_imported_only_for_a_run_the_kernels_compute():
+    import subprocess
+
+    code = ("import sys, graspqp as gq\n"
+            "mesh = gq.OffsetSurface(__import__('trimesh').creation.icosphere(2, 0.05), 0.01)\n"
+            "gq.refine(mesh, mesh.sample(2, rng=0), max_steps=3, closure=None)\n"
+            "gq.refine(gq.Box([0.1, 0.1, 0.1], fingertip_radius=0.01), [[0.06, 0, 0], [-0.06, 0, 0]], max_steps=3,"
+            " closure=None)\n"
+            "assert 'numba' not in sys.modules, 'numba imported'\n"
+            "gq.refine(gq.Ellipsoid([1, 2, 3]), [[1, 0, 0], [-1, 0, 0]], max_steps=3, closure=None)\n"
+            "assert 'numba' in sys.modules\n")
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -1,0 +1,85 @@
+"""Cold start: ``mesh-grasp --help``, and the time to the first step on a 16k-face scan (``benchmarks/perf_core.py``).
+
+Each figure is measured in fresh subprocesses (median of ``repeats``):
+
+* ``mesh-grasp --help`` (``python -m graspqp.app.cli --help``), wall time;
+* the bundled mustard bottle (16,380 faces): importing graspqp, trimesh and FCL; then
+  :func:`graspqp.load_surface` (mesh load, repair check, offset tables, BVH) and the first
+  refinement step (``refine(..., max_steps=1, closure=None)``: one query, residuals, law,
+  trial query) — "time to first step" is these two — with the disk cache of tables
+  (:mod:`graspqp.surfaces.table_cache`) off, empty (built and written), and warm (read).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Any
+
+import numpy as np
+
+__all__ = ["COLD_START_TARGETS", "cold_start"]
+
+#: Issue 11's targets, seconds.
+COLD_START_TARGETS = {"help": 0.5, "first_step": 0.3}
+
+_FIRST_STEP = """
+import time
+begin = time.perf_counter()
+import graspqp, trimesh, fcl
+from graspqp import load_surface, refine
+imported = time.perf_counter()
+surface = load_surface("mustard_bottle", 0.01)
+loaded = time.perf_counter()
+refine(surface, surface.sample(2, rng=0), max_steps=1, closure=None)
+stepped = time.perf_counter()
+print(imported - begin, loaded - imported, stepped - loaded)
+"""
+
+
+def _help_seconds(repeats: int) -> list[float]:
+    samples = []
+    for _ in range(repeats):
+        begin = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "graspqp.app.cli", "--help"], capture_output=True, check=True)
+        samples.append(time.perf_counter() - begin)
+    return samples
+
+
+def _first_step(environment: dict[str, str]) -> list[float]:
+    output = subprocess.run([sys.executable, "-c", _FIRST_STEP], capture_output=True, text=True, check=True,
+                            env=environment).stdout
+    return [float(value) for value in output.split()]
+
+
+def _medians(samples: list[list[float]]) -> dict[str, float]:
+    imports, load, step = (float(np.median(column)) for column in zip(*samples))
+    return {"import_seconds": imports, "load_seconds": load, "first_step_seconds": step,
+            "time_to_first_step_seconds": load + step}
+
+
+def cold_start(repeats: int = 5) -> dict[str, Any]:
+    """The figures of the module docstring."""
+    help_samples = _help_seconds(repeats)
+    environment = {**os.environ}
+    environment.pop("GRASPQP_NO_TABLE_CACHE", None)
+    with tempfile.TemporaryDirectory() as cache:
+        with_cache = {**environment, "GRASPQP_CACHE_DIR": cache}
+        empty = []
+        for _ in range(repeats):
+            for entry in os.scandir(cache):  # empty again: each sample builds and writes
+                if entry.is_dir():
+                    for inner in os.scandir(entry.path):
+                        os.unlink(inner.path)
+            empty.append(_first_step(with_cache))
+        warm = [_first_step(with_cache) for _ in range(repeats)]
+    off = [_first_step({**environment, "GRASPQP_NO_TABLE_CACHE": "1"}) for _ in range(repeats)]
+    return {
+        "help_seconds_median": float(np.median(help_samples)),
+        "help_seconds_all": help_samples,
+        "mustard_bottle": {"cache_off": _medians(off), "cache_empty": _medians(empty), "cache_warm": _medians(warm)},
+        "repeats": repeats,
+    }
