@@ -26,7 +26,10 @@ the gripper on the towel roll and the bottles: :mod:`~graspqp.bench.scenes`
 (set-ups and limit sets), :mod:`~graspqp.bench.gripper_runs` (both runs and their summaries),
 :mod:`~graspqp.bench.clearance` (penetration watching), :mod:`~graspqp.bench.closure_fractions`.
 **Speed** (the ``perf_*`` benchmarks): :mod:`~graspqp.bench.core_speed` (laws, Experiment 1 against a
-plain loop), :mod:`~graspqp.bench.offset_speed` (offset-surface queries), :mod:`~graspqp.bench.solver_speed`
+plain loop), :mod:`~graspqp.bench.free_speed` (a free-contact step, compiled and numpy),
+:mod:`~graspqp.bench.cold_start` (``--help``, time to the first step on a scan),
+:mod:`~graspqp.bench.throughput` (grasps per second per core, per object),
+:mod:`~graspqp.bench.offset_speed` (offset-surface queries), :mod:`~graspqp.bench.solver_speed`
 (QP backends on step-sized problems), :mod:`~graspqp.bench.step_speed` (the gripper's whole step),
 :mod:`~graspqp.bench.closure_speed` (force closure and ε); :func:`median_time`.
 **Real objects**: :mod:`~graspqp.bench.scans` (free contacts, all laws, and the gripper on the bundled
@@ -38,8 +41,10 @@ from __future__ import annotations
 from .clearance import EXACT_BELOW, clearance_trace, fingertip_angle
 from .closure_fractions import CLOSURE_MUS, closure_fractions, closure_markdown
 from .closure_speed import CLOSURE_BATCH, CLOSURE_CONFIGS, DEFAULT_BATCH, closure_speed
+from .cold_start import COLD_START_TARGETS, cold_start
 from .core_speed import CORE_LAWS, experiment1_speed, law_evaluation, naive_refine
 from .experiment1 import AXIS_NAMES, MOMENT_THRESHOLDS, end_axis, run_experiment1, summarize_free_run, three_contact_report
+from .free_speed import FREE_STEP_TARGETS, first_use_costs, free_step_speed
 from .generate import generate_problem_sets
 from .gripper_runs import (
     NEAR_HALF_PI,
@@ -138,9 +143,19 @@ from .settings import (
 from .solver_speed import NaiveQpsolvers, RECORDED_STEPS, SPEED_SIZES, solver_speed, speed_problem_sets
 from .step_speed import OneGraspStep, backend_table, daqp_references, towel_roll_configurations, whole_step_timings
 from .synthetic import drifting_problems, random_grasp_arrays, random_grasps, random_problem
+from .throughput import THROUGHPUT_LAW, THROUGHPUT_OBJECTS, THROUGHPUT_RADIUS, object_throughput
 from .timing import median_time
 
 __all__ = [
+    "COLD_START_TARGETS",
+    "FREE_STEP_TARGETS",
+    "THROUGHPUT_LAW",
+    "THROUGHPUT_OBJECTS",
+    "THROUGHPUT_RADIUS",
+    "cold_start",
+    "first_use_costs",
+    "free_step_speed",
+    "object_throughput",
     "scans_markdown",
     "scan_surface",
     "scan_summary",

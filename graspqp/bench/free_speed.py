@@ -59,7 +59,7 @@ def free_step_speed(single_starts: int = 20, rounds: int = 3) -> dict[str, Any]:
     """µs per step (B = 1) and per trial-step (B = 100), compiled and numpy, medians over ``rounds``."""
     surface = Ellipsoid([1.0, 2.0, 3.0])
     starts = free_contact_starts(surface, 100, 2, 0)
-    refine(surface, starts[0], closure=None)  # loads numba and the cached kernels (timed apart)
+    refine(surface, starts[0])  # loads numba, the cached kernels and the closure modules (timed apart)
     report: dict[str, Any] = {"jit_available": jit_available(), "single_starts": single_starts, "laws": {}}
     for law in _LAWS:
         one = lambda: sum(refine(surface, start, law, closure=None).steps for start in starts[:single_starts])  # noqa: E731
