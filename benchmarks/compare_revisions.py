@@ -23,7 +23,11 @@ and, in its own interleaved loop, the wall and CPU time of ``mesh-grasp --help``
 measured through its own ``benchmarks/perf_step.py`` and ``perf_core.py`` functions, which
 are the same measurements before they moved into ``graspqp.bench``.
 
-Writes ``benchmarks/results/redesign_timings.json`` and ``.md``.
+and the free-contact steps of issue 11 (:func:`free_contact_times`: ``gq.refine`` B = 1 and
+``refine_batch`` B = 100 on the ellipsoid, the mustard bottle's load + first step and its
+free-contact trial-steps). ``--parts free`` measures only Experiment 1, the laws, those and ``--help``.
+
+Writes ``benchmarks/results/redesign_timings.json`` and ``.md`` (``--output NAME``: ``NAME.json``/``.md``).
 CPU times are given where the wall time is at the mercy of other jobs on the cores.
 Run (from the repository root; the old tree a plain export, e.g.
 ``mkdir /tmp/old && git archive 7c35fb0 | tar -x -C /tmp/old``)::
@@ -69,6 +73,10 @@ QUANTITIES = [
     ("law.residuals_only", "residuals alone, B = 1"),
     ("experiment1.wall", "Experiment 1 wall time (100 starts x 3 laws)"),
     ("experiment1.cpu", "Experiment 1 CPU time"),
+    ("free.single", "free-contact step, gq.refine B = 1 (ellipsoid, exact, CPU per step)"),
+    ("free.batch", "free-contact trial-step, refine_batch B = 100 (ellipsoid, exact, CPU)"),
+    ("mesh.first_step", "mustard bottle: load_surface + first refine step (in the probe, wall)"),
+    ("mesh.free_step", "mustard bottle: free-contact trial-step, batch of 10 (exact, CPU)"),
     ("cli_help.wall", "mesh-grasp --help wall time"),
     ("cli_help.cpu", "mesh-grasp --help CPU time (user + sys)"),
 ]
@@ -141,9 +149,40 @@ def experiment1_times(repeats: int) -> dict[str, float]:
     return {"experiment1.wall": statistics.median(walls), "experiment1.cpu": statistics.median(cpus)}
 
 
+def free_contact_times() -> dict[str, float]:
+    """CPU seconds per step of free-contact refinement: ellipsoid B = 1 and B = 100, mustard bottle batch of 10;
+    and the wall time of loading the mustard bottle and taking its first step (public names of both trees)."""
+    import graspqp as gq
+
+    surface = gq.Ellipsoid([1.0, 2.0, 3.0])
+    starts = surface.sample(200, rng=0).reshape(100, 2, 3)
+    gq.refine(surface, starts[0], "exact", closure=None)  # first-call set-up outside the timing
+    cpu = time.process_time()
+    steps = sum(gq.refine(surface, start, "exact", closure=None).steps for start in starts[:10])
+    single = (time.process_time() - cpu) / steps
+    cpu = time.process_time()
+    steps = sum(result.steps for result in gq.refine_batch(surface, starts, "exact", closure=None))
+    batch = (time.process_time() - cpu) / steps
+    import fcl  # noqa: F401
+    import trimesh  # noqa: F401
+
+    wall = time.perf_counter()
+    mesh = gq.load_surface("mustard_bottle", 0.01)
+    mesh_starts = mesh.sample(20, rng=0).reshape(10, 2, 3)
+    gq.refine(mesh, mesh_starts[0], "exact", max_steps=1, closure=None)
+    first = time.perf_counter() - wall
+    cpu = time.process_time()
+    steps = sum(result.steps for result in gq.refine_batch(mesh, mesh_starts, "exact", closure=None))
+    return {"free.single": single, "free.batch": batch, "mesh.first_step": first,
+            "mesh.free_step": (time.process_time() - cpu) / steps}
+
+
 def probe(tree: Path, configurations: int, step_repeats: int, law_repeats: int, experiment_repeats: int,
-          ) -> dict[str, Any]:
-    """One tree's timings (seconds) and the checks that both trees timed the same work."""
+          parts: str = "all") -> dict[str, Any]:
+    """One tree's timings (seconds) and the checks that both trees timed the same work.
+
+    ``parts`` "free" times only Experiment 1, the law evaluations and :func:`free_contact_times`.
+    """
     import numpy as np
 
     import graspqp
@@ -152,6 +191,16 @@ def probe(tree: Path, configurations: int, step_repeats: int, law_repeats: int, 
         raise RuntimeError(f"graspqp imported from {graspqp.__file__}, not from {tree}")
     f = _probe_functions(tree)
     load_start = os.getloadavg()
+    if parts == "free":
+        laws = f["law_evaluation"](law_repeats)
+        values = {**experiment1_times(experiment_repeats), **free_contact_times(),
+                  "law.residuals_only": laws["residuals_only_single_us"] * 1e-6}
+        for law, entry in laws.items():
+            if isinstance(entry, dict):
+                values[f"law.{law}.single"] = entry["single_us"] * 1e-6
+                values[f"law.{law}.batch"] = entry["per_grasp_in_batch_of_100_us"] * 1e-6
+        return {"values": values, "checks": {"configurations": 0, "configurations_digest": "-", "daqp_passed": "-"},
+                "load_average": [load_start, os.getloadavg()]}
     problems, _ = f["load_problems"](tree / "benchmarks" / "data" / "step_problems.npz")
     daqp = f["measure_backend"]("daqp", problems, repeats=15, references=f["references"](problems)).to_dict()
     surface, gripper, sets, chosen = f["configurations"](configurations)
@@ -159,9 +208,9 @@ def probe(tree: Path, configurations: int, step_repeats: int, law_repeats: int, 
              for key, name in (("step_collision", "with_limits"), ("step_plain", "without_limits"))}
     laws = f["law_evaluation"](law_repeats)
     experiment = experiment1_times(experiment_repeats)
-    values = {f"{key}.{part}": seconds for key, parts in steps.items() for part, seconds in parts.items()}
+    values = {f"{key}.{part}": seconds for key, timings in steps.items() for part, seconds in timings.items()}
     values.update({"daqp.solve": daqp["solve_median"], "daqp.build_solve": daqp["build_solve_median"],
-                   "daqp.checked": daqp["checked_median"], **experiment,
+                   "daqp.checked": daqp["checked_median"], **experiment, **free_contact_times(),
                    "law.residuals_only": laws["residuals_only_single_us"] * 1e-6})
     for law, entry in laws.items():
         if isinstance(entry, dict):
@@ -188,7 +237,7 @@ def tree_env(tree: Path) -> dict[str, str]:
 def run_probe(tree: Path, args: argparse.Namespace) -> dict[str, Any]:
     """Run :func:`probe` for ``tree`` in a fresh interpreter; its last stdout line is the JSON answer."""
     command = [sys.executable, str(HERE), PROBE_FLAG, str(tree), str(args.configurations), str(args.step_repeats),
-               str(args.law_repeats), str(args.experiment_repeats)]
+               str(args.law_repeats), str(args.experiment_repeats), args.parts]
     done = subprocess.run(command, cwd=tree, env=tree_env(tree), capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise RuntimeError(f"probe of {tree} failed ({done.returncode}):\n{done.stderr[-3000:]}")
@@ -217,9 +266,9 @@ def measure(old: Path, new: Path, args: argparse.Namespace) -> dict[str, Any]:
         order = (("old", old), ("new", new)) if round_index % 2 == 0 else (("new", new), ("old", old))
         for label, tree in order:
             runs[label].append(run_probe(tree, args))
-            print(f"round {round_index + 1}/{args.rounds} {label}: whole step "
-                  f"{runs[label][-1]['values']['step_collision.whole'] * 1e6:.0f} µs, load "
-                  f"{os.getloadavg()[0]:.2f}", flush=True)
+            values = runs[label][-1]["values"]
+            print(f"round {round_index + 1}/{args.rounds} {label}: Experiment 1 {values['experiment1.cpu']:.2f} s CPU, "
+                  f"load {os.getloadavg()[0]:.2f}", flush=True)
     old_help, new_help = help_times([old, new], args.help_runs)
     return {"runs": runs, "cli_help_seconds": {"old": old_help, "new": new_help}}
 
@@ -229,6 +278,8 @@ def summarize(measured: dict[str, Any]) -> list[dict[str, Any]]:
     runs, helps = measured["runs"], measured["cli_help_seconds"]
     rows = []
     for key, label in QUANTITIES:
+        if not key.startswith("cli_help.") and key not in runs["old"][0]["values"]:
+            continue  # not measured with this --parts
         if key.startswith("cli_help."):
             part = key.split(".")[1]
             old_values, new_values = helps["old"][part], helps["new"][part]
@@ -249,7 +300,7 @@ def markdown(rows: Sequence[dict[str, Any]], data: dict[str, Any]) -> str:
             return f"{seconds:.2f} s"
         return f"{seconds * 1e6:.2f} µs" if seconds < 10e-6 else f"{seconds * 1e6:,.1f} µs"
 
-    lines = ["# Before/after timings of the redesign (issue 8), measured in one run", "",
+    lines = [f"# {data['title']}", "",
              f"Old tree `{data['old_tree']}` ({data['old_label']}), new tree `{data['new_tree']}` ({data['new_label']}); "
              f"{data['rounds']} rounds of alternating subprocesses (order swapped every round), `--help` "
              f"{data['help_runs']} runs each, interleaved. Ratio = median(new) / median(old); the range is that of "
@@ -286,6 +337,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--help-runs", type=int, default=10)
     parser.add_argument("--quick", action="store_true", help="a smoke run: 1 round, few configurations and repeats")
     parser.add_argument("--no-write", action="store_true", help="print the table, write no results files")
+    parser.add_argument("--parts", choices=("all", "free"), default="all",
+                        help="free: only Experiment 1, the laws, free-contact steps and --help (minutes, not tens)")
+    parser.add_argument("--output", default="redesign_timings", help="results name (default redesign_timings)")
+    parser.add_argument("--title", default="Before/after timings of the redesign (issue 8), measured in one run")
     args = parser.parse_args(argv)
     if args.quick:
         args.rounds, args.configurations, args.step_repeats, args.law_repeats, args.help_runs = 1, 10, 3, 40, 2
@@ -302,21 +357,21 @@ def main(argv: Sequence[str] | None = None) -> int:
             "load_average_per_probe": [run["load_average"][0][0] for label in ("old", "new")
                                        for run in measured["runs"][label]],
             "checks": {label: [run["checks"] for run in measured["runs"][label]] for label in ("old", "new")},
-            "rows": rows, "raw": measured}
+            "rows": rows, "raw": measured, "title": args.title, "parts": args.parts}
     text = markdown(rows, data)
     print(text)
     if not args.no_write:
         from graspqp.bench import write_results
 
-        write_results("redesign_timings", data, text)
+        write_results(args.output, data, text)
     return 0
 
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == PROBE_FLAG:
         sys.path.remove(str(HERE.parent))  # the probed tree's own scripts, not this tree's, may be imported
-        tree_arg, *numbers = sys.argv[2:]
-        answer = probe(Path(tree_arg).resolve(), *(int(n) for n in numbers))
+        tree_arg, *numbers, parts_arg = sys.argv[2:]
+        answer = probe(Path(tree_arg).resolve(), *(int(n) for n in numbers), parts=parts_arg)
         print(json.dumps(answer))
         raise SystemExit(0)
     raise SystemExit(main())

@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from .._linalg import cross
 from ..geometry.triangles import closest_on_triangle
 
 if TYPE_CHECKING:
@@ -72,14 +73,14 @@ def crease_frames(normals: Array, sheet_a: Array, sheet_b: Array) -> tuple[Array
     Returns:
         ((N, 3) t₁, (N, 3) t₂, (N,) sliding).
     """
-    line = np.cross(sheet_a, sheet_b)
+    line = cross(sheet_a, sheet_b)  # component-wise: np.cross's arithmetic without its ~20 µs of set-up
     length = np.linalg.norm(line, axis=1)
     line = line / np.where(length > 1e-12, length, 1.0)[:, None]
     gap_a = np.arccos(np.clip(np.sum(normals * sheet_a, axis=1), -1.0, 1.0))
     gap_b = np.arccos(np.clip(np.sum(normals * sheet_b, axis=1), -1.0, 1.0))
     sliding = (length > 1e-12) & (gap_a > 1e-9) & (gap_b > 1e-9)
     # ê ⊥ n̂ exactly: n̂ lies in the plane of n̂_a and n̂_b, which ê is normal to.
-    return line, np.cross(normals, line), sliding
+    return line, cross(normals, line), sliding
 
 
 def cone_direction(sheets: Array, target: Array) -> tuple[Array, NDArray[np.bool_]]:
@@ -150,7 +151,7 @@ def _residuals(points: Array, normals: Array, length_scale: float) -> tuple[floa
     """(‖Σ n̂ᵢ‖, ‖Σ rᵢ × n̂ᵢ‖ / L) with rᵢ about the centres' centroid."""
     positions = points - points.mean(axis=0)
     force = float(np.linalg.norm(normals.sum(axis=0)))
-    return force, float(np.linalg.norm(np.cross(positions, normals).sum(axis=0))) / length_scale
+    return force, float(np.linalg.norm(cross(positions, normals).sum(axis=0))) / length_scale
 
 
 def offset_touching(surface: "OffsetSurface", point: Array, tolerance: float) -> tuple[Array, Array] | None:
