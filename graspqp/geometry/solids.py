@@ -31,6 +31,7 @@ All solids are axis-aligned, given by their dimensions in metres and a ``center`
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,6 +49,7 @@ __all__ = [
     "SphereSolid",
     "Vec",
     "ZERO_MATRIX",
+    "ellipsoid_newton_step",
 ]
 
 Array = NDArray[np.float64]
@@ -301,6 +303,21 @@ class CylinderSolid(Solid):
         return (h00, h01, h02, h01, h11, h12, h02, h12, h22)
 
 
+def ellipsoid_newton_step(t: Any, a0: float, a1: float, a2: float, s0: float, s1: float, s2: float,
+                          y0: Any, y1: Any, y2: Any) -> Any:
+    """The Newton step g(t) / g'(t) for g(t) = Σ (aᵢ yᵢ / (sᵢ + t))² − 1, sᵢ = aᵢ², on floats or arrays alike.
+
+    g'(t) = −2 Σ qᵢ / (sᵢ + t) with qᵢ = (aᵢ yᵢ / (sᵢ + t))². Shared, operation for operation, by
+    :meth:`EllipsoidSolid.closest_offsets` and the compiled free-contact kernels.
+    """
+    d0, d1, d2 = s0 + t, s1 + t, s2 + t
+    r0, r1, r2 = a0 * y0 / d0, a1 * y1 / d1, a2 * y2 / d2
+    q0, q1, q2 = r0 * r0, r1 * r1, r2 * r2
+    value = q0 + q1 + q2 - 1.0
+    slope = -2.0 * (q0 / d0 + q1 / d1 + q2 / d2)
+    return value / slope
+
+
 class EllipsoidSolid(Solid):
     """Solid axis-aligned ellipsoid Σ (xᵢ − cᵢ)² / aᵢ² ≤ 1, semi-axes ``semi_axes`` = (a₁, a₂, a₃).
 
@@ -340,12 +357,7 @@ class EllipsoidSolid(Solid):
         (a0, a1, a2_), (s0, s1, s2) = (a[0], a[1], a[2]), (a2[0], a2[1], a2[2])
         y0, y1, y2 = y[:, 0], y[:, 1], y[:, 2]
         for iteration in range(self._NEWTON_ITERATIONS):
-            d0, d1, d2 = s0 + t, s1 + t, s2 + t
-            r0, r1, r2 = a0 * y0 / d0, a1 * y1 / d1, a2_ * y2 / d2
-            q0, q1, q2 = r0 * r0, r1 * r1, r2 * r2
-            value = q0 + q1 + q2 - 1.0
-            slope = -2.0 * (q0 / d0 + q1 / d1 + q2 / d2)
-            step = value / slope
+            step = ellipsoid_newton_step(t, a0, a1, a2_, s0, s1, s2, y0, y1, y2)
             t = t - step
             if iteration == 0:
                 t = np.maximum(t, lower)

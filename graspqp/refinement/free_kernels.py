@@ -26,6 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..geometry.solids import ellipsoid_newton_step
+
 __all__ = ["LAW_CODES", "SURFACE_ELLIPSOID", "SURFACE_SPHERE", "grasp_velocity", "query_point", "run_grasps"]
 
 SURFACE_SPHERE = 0  # params: cx, cy, cz, R, rho
@@ -33,7 +35,9 @@ SURFACE_ELLIPSOID = 1  # params: cx, cy, cz, a1, a2, a3
 #: Law codes (the kernels' switch), by law name.
 LAW_CODES = {"force": 0, "moment": 1, "exact": 2, "approximate": 3, "switching": 4}
 
-_NEWTON_ITERATIONS = 60
+_NEWTON_ITERATIONS = 60  # as EllipsoidSolid._NEWTON_ITERATIONS
+#: The numpy path's Newton step, compiled (one definition for both).
+_newton_step = njit(cache=True)(ellipsoid_newton_step)
 _ON_SURFACE = 1e-12
 _STATUS_RUNNING, _STATUS_CONVERGED, _STATUS_BUDGET = 0, 1, 2
 
@@ -50,12 +54,7 @@ def _ellipsoid_nearest(params, x, contact, normal):  # pragma: no cover - compil
     lower = max(b0 * y0 - s0, max(b1 * y1 - s1, b2 * y2 - s2))
     t = 0.0
     for iteration in range(_NEWTON_ITERATIONS):
-        d0, d1, d2 = s0 + t, s1 + t, s2 + t
-        r0, r1, r2 = b0 * y0 / d0, b1 * y1 / d1, b2 * y2 / d2
-        q0, q1, q2 = r0 * r0, r1 * r1, r2 * r2
-        value = q0 + q1 + q2 - 1.0
-        slope = -2.0 * (q0 / d0 + q1 / d1 + q2 / d2)
-        step = value / slope
+        step = _newton_step(t, b0, b1, b2, s0, s1, s2, y0, y1, y2)
         t = t - step
         if iteration == 0:
             t = max(t, lower)
