@@ -138,14 +138,16 @@ def _cold_start_markdown(cold: dict[str, Any]) -> str:
     rows = ["| table cache | imports (s) | load_surface (s) | first step (s) | time to first step (s) |", "|---|---|---|---|---|"]
     for label, key in (("off", "cache_off"), ("empty (built, written)", "cache_empty"), ("warm (read)", "cache_warm")):
         row = cold["mustard_bottle"][key]
-        rows.append(f"| {label} | {row['import_seconds']:.2f} | {row['load_seconds']:.3f} | {row['first_step_seconds']:.3f} | "
-                    f"**{row['time_to_first_step_seconds']:.3f}** |")
+        cells = [f"{row[f'{part}_cpu_seconds']:.3f} / {row[f'{part}_seconds']:.3f}"
+                 for part in ("import", "load", "first_step", "time_to_first_step")]
+        rows.append(f"| {label} | {cells[0]} | {cells[1]} | {cells[2]} | **{cells[3]}** |")
     return f"""## Cold start (targets: `mesh-grasp --help` ≤ {COLD_START_TARGETS['help']:g} s; time to first step ≤ {COLD_START_TARGETS['first_step']:g} s)
 
-`mesh-grasp --help`: **{cold['help_seconds_median']:.2f} s** (median of {cold['repeats']} fresh processes).
+`mesh-grasp --help`: **{cold['help_seconds_median']:.2f} s** wall, {cold['help_cpu_seconds_median']:.2f} s CPU
+(medians of {cold['repeats']} fresh processes).
 
-Bundled mustard bottle (16,380 faces), fresh processes, medians of {cold['repeats']}: time to first step =
-`load_surface` (load, repair check, offset tables, BVH) + the first refinement step.
+Bundled mustard bottle (16,380 faces), fresh processes, medians of {cold['repeats']}, CPU / wall seconds: time to
+first step = `load_surface` (load, repair check, offset tables, BVH) + the first refinement step.
 
 {chr(10).join(rows)}"""
 

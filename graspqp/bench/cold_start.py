@@ -1,6 +1,7 @@
 """Cold start: ``mesh-grasp --help``, and the time to the first step on a 16k-face scan (``benchmarks/perf_core.py``).
 
-Each figure is measured in fresh subprocesses (median of ``repeats``):
+Each figure is measured in fresh subprocesses (median of ``repeats``), wall and CPU time (the
+CPU time is what other jobs on the cores do not inflate):
 
 * ``mesh-grasp --help`` (``python -m graspqp.app.cli --help``), wall time;
 * the bundled mustard bottle (16,380 faces): importing graspqp, trimesh and FCL; then
@@ -13,6 +14,7 @@ Each figure is measured in fresh subprocesses (median of ``repeats``):
 from __future__ import annotations
 
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -28,25 +30,29 @@ COLD_START_TARGETS = {"help": 0.5, "first_step": 0.3}
 
 _FIRST_STEP = """
 import time
-begin = time.perf_counter()
+marks = [(time.perf_counter(), time.process_time())]
 import graspqp, trimesh, fcl
 from graspqp import load_surface, refine
-imported = time.perf_counter()
+marks.append((time.perf_counter(), time.process_time()))
 surface = load_surface("mustard_bottle", 0.01)
-loaded = time.perf_counter()
+marks.append((time.perf_counter(), time.process_time()))
 refine(surface, surface.sample(2, rng=0), max_steps=1, closure=None)
-stepped = time.perf_counter()
-print(imported - begin, loaded - imported, stepped - loaded)
+marks.append((time.perf_counter(), time.process_time()))
+print(*[b[i] - a[i] for i in (0, 1) for a, b in zip(marks, marks[1:])])
 """
 
 
-def _help_seconds(repeats: int) -> list[float]:
-    samples = []
+def _help_seconds(repeats: int) -> tuple[list[float], list[float]]:
+    """Wall and CPU (user + sys of the child) seconds of each ``--help`` run."""
+    walls, cpus = [], []
     for _ in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         begin = time.perf_counter()
         subprocess.run([sys.executable, "-m", "graspqp.app.cli", "--help"], capture_output=True, check=True)
-        samples.append(time.perf_counter() - begin)
-    return samples
+        walls.append(time.perf_counter() - begin)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return walls, cpus
 
 
 def _first_step(environment: dict[str, str]) -> list[float]:
@@ -56,14 +62,17 @@ def _first_step(environment: dict[str, str]) -> list[float]:
 
 
 def _medians(samples: list[list[float]]) -> dict[str, float]:
-    imports, load, step = (float(np.median(column)) for column in zip(*samples))
+    """Medians of (imports, load, first step) wall and CPU seconds; time to first step = load + first step."""
+    imports, load, step, imports_cpu, load_cpu, step_cpu = (float(np.median(column)) for column in zip(*samples))
     return {"import_seconds": imports, "load_seconds": load, "first_step_seconds": step,
-            "time_to_first_step_seconds": load + step}
+            "time_to_first_step_seconds": load + step, "import_cpu_seconds": imports_cpu,
+            "load_cpu_seconds": load_cpu, "first_step_cpu_seconds": step_cpu,
+            "time_to_first_step_cpu_seconds": load_cpu + step_cpu}
 
 
 def cold_start(repeats: int = 5) -> dict[str, Any]:
     """The figures of the module docstring."""
-    help_samples = _help_seconds(repeats)
+    help_samples, help_cpu = _help_seconds(repeats)
     environment = {**os.environ}
     environment.pop("GRASPQP_NO_TABLE_CACHE", None)
     with tempfile.TemporaryDirectory() as cache:
@@ -80,6 +89,7 @@ def cold_start(repeats: int = 5) -> dict[str, Any]:
     return {
         "help_seconds_median": float(np.median(help_samples)),
         "help_seconds_all": help_samples,
+        "help_cpu_seconds_median": float(np.median(help_cpu)),
         "mustard_bottle": {"cache_off": _medians(off), "cache_empty": _medians(empty), "cache_warm": _medians(warm)},
         "repeats": repeats,
     }

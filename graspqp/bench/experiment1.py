@@ -137,6 +137,7 @@ def run_experiment1(trials: int = 100, seed: int = 0, paper_units: bool = False,
 
     surface = Ellipsoid(SEMI_AXES)
     starts = free_contact_starts(surface, trials, 2, seed)
+    refine(surface, starts[0], max_steps=1, closure=None)  # loads numba's compiled loop now, not in the first law's time
     laws = {"exact": ExactNullSpace(), "approximate": ApproximateNullSpace(damping=0.01), "switching": Switching(beta=0.1)}
     length_scale = 1.0 if paper_units else None
     total_start = time.perf_counter()
