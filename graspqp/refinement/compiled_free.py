@@ -12,17 +12,20 @@ numpy loop. One step costs about a microsecond instead of ~300 µs at B = 1.
 
 Fallback (documented in the README): without numba (``pip install graspqp[fast]`` adds it),
 or with the environment variable ``GRASPQP_NO_JIT`` set to anything but "" or "0", every run
-takes the numpy loop, with the same results.
+takes the numpy loop, with the same results; so does every run after numba failed to compile
+the kernels (a :class:`~graspqp.errors.GraspQPWarning` says so, once).
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import GraspQPWarning
 from ..laws import ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching
 from ..surfaces.analytic import Ellipsoid, Sphere
 from ..surfaces.base import Surface
@@ -104,15 +107,36 @@ def compiled_free_refinement(surface: Surface, stepper: Stepper, state: Array, l
     iterations = np.zeros(batch, dtype=np.int64)
     status = np.zeros(batch, dtype=np.int64)
     while True:
-        kernels.run_grasps(geometry[0], geometry[1], kernels.LAW_CODES[law_code[0]], law_code[1], states, iterations,
-                           status, settings.step * length_scale, settings.max_move * length_scale, settings.tol,
-                           float(length_scale), settings.max_steps, run.history, run.trajectory, run.configurations,
-                           run.best_merit, run.best_step, run.best_normals, run.best_contacts, run.final_normals,
-                           run.final_contacts, run.final_residual)
+        try:
+            _run_kernel(kernels, geometry, law_code, states, iterations, status, settings, length_scale, run)
+        except Exception as error:
+            if not type(error).__module__.startswith("numba"):
+                raise
+            _give_up(error)  # a numba that cannot compile the kernels here: the numpy loop answers
+            return None
         if np.all(status != 0):
             break
         run.grow()
     return run.results(iterations, status, repr(law), float(length_scale))
+
+
+def _give_up(error: Exception) -> None:
+    """Stop using the kernels in this process, saying why once."""
+    global _missing
+    _missing = True
+    warnings.warn(f"numba could not compile graspqp's free-contact kernels ({type(error).__name__}); "
+                  f"using the numpy loop (same results, slower)", GraspQPWarning, stacklevel=4)
+
+
+def _run_kernel(kernels: Any, geometry: tuple[int, Array], law_code: tuple[str, float], states: Array,
+                iterations: NDArray[np.int64], status: NDArray[np.int64], settings: LoopSettings,
+                length_scale: float, run: "_Run") -> None:
+    """One call of :func:`~graspqp.refinement.free_kernels.run_grasps` on ``run``'s arrays."""
+    kernels.run_grasps(geometry[0], geometry[1], kernels.LAW_CODES[law_code[0]], law_code[1], states, iterations,
+                       status, settings.step * length_scale, settings.max_move * length_scale, settings.tol,
+                       float(length_scale), settings.max_steps, run.history, run.trajectory, run.configurations,
+                       run.best_merit, run.best_step, run.best_normals, run.best_contacts, run.final_normals,
+                       run.final_contacts, run.final_residual)
 
 
 class _Run:

@@ -153,3 +153,23 @@ def test_numba_is_imported_only_for_a_run_the_kernels_compute():
             "gq.refine(gq.Ellipsoid([1, 2, 3]), [[1, 0, 0], [-1, 0, 0]], max_steps=3, closure=None)\n"
             "assert 'numba' in sys.modules\n")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_a_numba_that_cannot_compile_gives_the_numpy_loop_with_one_warning(monkeypatch):
+    from numba.core.errors import TypingError
+
+    import graspqp as gq
+
+    def fail(*args, **kwargs):
+        raise TypingError("no compiler here")
+
+    starts = free_contact_starts(ELLIPSOID, 100, 2, 0)[:2]
+    expected = refine_batch(ELLIPSOID, starts, "exact", closure=None)
+    monkeypatch.setattr(kernels, "run_grasps", fail)
+    monkeypatch.setattr(compiled_free, "_missing", False)
+    with pytest.warns(gq.GraspQPWarning, match="numpy loop"):
+        got = refine_batch(ELLIPSOID, starts, "exact", closure=None)
+    assert not compiled_free.jit_available()
+    for a, b in zip(expected, got):
+        assert a.steps == b.steps
+        np.testing.assert_allclose(a.history, b.history, rtol=0, atol=1e-12)
