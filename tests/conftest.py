@@ -10,8 +10,14 @@ from __future__ import annotations
 
 from typing import Callable
 
+import os
+
 import numpy as np
 import pytest
+
+# The test session (and the commands it spawns) never writes graspqp's offset-table cache into
+# the user's cache folder; tests/surfaces/test_table_cache.py turns it on in a temporary one.
+os.environ.setdefault("GRASPQP_NO_TABLE_CACHE", "1")
 
 FD_EPS = 1e-6
 

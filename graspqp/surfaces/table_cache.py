@@ -20,7 +20,8 @@ so a changed mesh or a changed builder never meets an old entry. Layout, under
 Entries are written atomically (:mod:`graspqp.atomic`) and never trusted: an entry whose
 checksum, key, format, shapes or face rows (vertex ids and corners against the mesh) do not
 match is ignored and rewritten. Meshes under :data:`MIN_CACHED_FACES` faces are not cached
-(they build in milliseconds). ``GRASPQP_NO_TABLE_CACHE`` set to anything but "" or "0"
+(they build in milliseconds); the folder is kept under :data:`MAX_CACHE_BYTES` (1 GiB), least
+recently used entries deleted first. ``GRASPQP_NO_TABLE_CACHE`` set to anything but "" or "0"
 turns the cache off (nothing read, nothing written); a cache directory that cannot be
 written is skipped silently.
 """
@@ -41,7 +42,7 @@ from ..atomic import AtomicOutputs
 from ..caches import cache_root
 from .offset_tables import ROW_WIDTH, OffsetTables
 
-__all__ = ["DISABLE_VARIABLE", "MIN_CACHED_FACES", "MeshFacts", "cache_directory", "mesh_key", "read_clean_verdict",
+__all__ = ["DISABLE_VARIABLE", "MAX_CACHE_BYTES", "MIN_CACHED_FACES", "MeshFacts", "cache_directory", "mesh_key", "read_clean_verdict",
            "read_tables", "write_clean_verdict", "write_tables"]
 
 Array = NDArray[np.float64]
@@ -50,6 +51,8 @@ Array = NDArray[np.float64]
 DISABLE_VARIABLE = "GRASPQP_NO_TABLE_CACHE"
 #: Meshes with fewer faces are not cached.
 MIN_CACHED_FACES = 4096
+#: The folder is kept under this many bytes: after a write, the least recently used entries go.
+MAX_CACHE_BYTES = 1 << 30
 _FORMAT = "graspqp-offset-tables-1"
 _HERE = Path(__file__).resolve().parent
 
@@ -125,6 +128,25 @@ def write_tables(key: str, tables: OffsetTables, facts: MeshFacts, faces: NDArra
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
     _write(cache_directory() / f"{key}.npz", buffer.getvalue())
+    _evict(cache_directory(), MAX_CACHE_BYTES)
+
+
+def _evict(folder: Path, budget: int) -> None:
+    """Delete the least recently used entries (oldest modification time; a hit renews it) beyond ``budget`` bytes."""
+    try:
+        entries = [(entry.stat().st_mtime, entry.stat().st_size, entry.path) for entry in os.scandir(folder)
+                   if entry.is_file() and entry.name.endswith(".npz")]
+    except OSError:
+        return
+    total = sum(size for _, size, _ in entries)
+    for _, size, path in sorted(entries):
+        if total <= budget:
+            break
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
+        total -= size
 
 
 def read_tables(key: str, vertices: Array, faces: NDArray[np.int64]) -> tuple[OffsetTables, MeshFacts] | None:
@@ -139,6 +161,10 @@ def read_tables(key: str, vertices: Array, faces: NDArray[np.int64]) -> tuple[Of
         return None
     if not _valid(arrays, key, vertices, faces):
         return None
+    try:
+        os.utime(path)  # recently used: the last to be evicted
+    except OSError:
+        pass
     scale, reflex, convex, watertight, volume, walk = arrays["numbers"].tolist()
     tables = OffsetTables(float(scale), arrays["face_table"], arrays["feature_table"], int(reflex),
                           arrays["vertex_dirs"] if walk else None, arrays["vertex_faces"] if walk else None)

@@ -101,6 +101,7 @@ def test_disabled_cache_reads_and_writes_nothing(cache, monkeypatch):
 
 def test_small_meshes_are_not_cached_by_default(tmp_path, monkeypatch):
     monkeypatch.setenv("GRASPQP_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv(table_cache.DISABLE_VARIABLE, raising=False)
     OffsetSurface(_mesh(), 0.01)  # 320 faces < MIN_CACHED_FACES
     assert not (tmp_path / "offset_tables").exists()
 
@@ -109,6 +110,7 @@ def test_an_unwritable_cache_is_skipped(tmp_path, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("a file where the cache folder would be")
     monkeypatch.setenv("GRASPQP_CACHE_DIR", str(blocker))
+    monkeypatch.delenv(table_cache.DISABLE_VARIABLE, raising=False)
     monkeypatch.setattr(table_cache, "MIN_CACHED_FACES", 0)
     _same_surface(OffsetSurface(_mesh(), 0.01), OffsetSurface(_mesh(), 0.01))
 
@@ -137,3 +139,17 @@ def test_a_mesh_that_needs_repairs_is_repaired_every_time(cache):
     with pytest.warns(Warning):
         load_surface(mesh, 0.01)
     assert not list(cache.glob("*.clean"))
+
+
+def test_the_folder_is_kept_under_its_budget_least_recently_used_first(cache, monkeypatch):
+    import os
+    import time
+
+    first = OffsetSurface(_mesh(), 0.01)
+    (oldest,) = cache.glob("*.npz")
+    os.utime(oldest, (time.time() - 100, time.time() - 100))
+    monkeypatch.setattr(table_cache, "MAX_CACHE_BYTES", oldest.stat().st_size + 1)
+    OffsetSurface(trimesh.creation.icosphere(subdivisions=2, radius=0.07), 0.01)
+    remaining = list(cache.glob("*.npz"))
+    assert len(remaining) == 1 and remaining[0] != oldest  # the older entry went
+    _same_surface(first, OffsetSurface(_mesh(), 0.01))  # and is rebuilt when needed
