@@ -176,7 +176,9 @@ def grasp_velocity(points, normals, tangents, curvature, length_scale, law, para
     """Residuals of one grasp into ``residual`` = (f, m, ‖f‖, ‖m‖/L) and the law's u̇ (2k,) into ``velocity``.
 
     f = Σ n̂ᵢ, m = Σ rᵢ × n̂ᵢ about the centroid; Ĵ_fᵀ f = (tⱼⁱ·f), Ĵ_mᵀ m/L = (−t₂ⁱ·m/L, t₁ⁱ·m/L).
-    ``work`` is a (3, 3k + 6) scratch array (no allocation per call).
+    ``work`` is a (3, 3k + 6) scratch array (no allocation per call). Long because the residuals
+    and the five laws share one pass over the contacts and one scratch array: split into
+    functions, each would allocate or re-read the tangents per step.
     """
     count = points.shape[0]
     c0 = c1 = c2 = f0 = f1 = f2 = 0.0
@@ -267,7 +269,8 @@ def run_grasps(kind, params, law, parameter, states, iterations, status, move, c
     else Δx* = ``move`` · u̇ per contact, capped at ``cap``, and the next state is p + Δx*.
     A grasp that runs out of rows keeps status 0 with ``iterations[g]`` and ``states[g]`` set
     to where it stopped: the caller grows the arrays and calls again (the query is repeated,
-    so the resumed run is the same run).
+    so the resumed run is the same run). One function for the loop, as
+    :func:`~graspqp.refinement.run_refinement` is, so the per-step state stays in registers.
     """
     batch, count = states.shape[0], states.shape[1] // 3
     rows = history.shape[1]
