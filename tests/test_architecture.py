@@ -18,7 +18,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "graspqp"
 #: Layer of each top-level module or package (lower layers know nothing of higher ones).
 LAYERS: dict[str, int] = {
     "errors": 0,
-    "_linalg": 1, "_validate": 1, "atomic": 1, "caches": 1,
+    "_linalg": 1, "_validate": 1, "_jit": 1, "atomic": 1, "caches": 1,
     "geometry": 2, "optim": 2,
     "surfaces": 3, "solvers": 3,
     "residuals": 4, "hands": 4,
@@ -32,7 +32,7 @@ LAYERS: dict[str, int] = {
 }
 SHIMS = {"__init__", "__main__", "cli", "report", "plots", "objects", "qp"}
 #: Package-private modules any package may import from.
-SHARED_PRIVATE = {"_linalg", "_validate"}
+SHARED_PRIVATE = {"_linalg", "_validate", "_jit"}
 
 
 def _imports(path: Path) -> list[tuple[str, tuple[str, ...]]]:

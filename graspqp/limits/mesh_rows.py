@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..hands.base import Body
-from .jit import compiled
+from .._jit import compiled
 from .piece_planes import PiecePlanes
 from .proximity import EMPTY_ROWS, ProximityRows
 from .row_gather import gather_rows_kernel, gather_rows_numpy

@@ -14,7 +14,7 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .jit import compiled
+from .._jit import compiled
 from .plane_kernels import (
     _cone_bounds,
     _next_cluster,

@@ -23,7 +23,7 @@ maximum found is the maximum over all faces, face for face the same products. Th
 ties go to the lowest original face index, as :func:`numpy.argmax` does.
 
 The ``*_numpy`` functions are the twins: the whole evaluation in numpy, what runs without
-numba (:mod:`graspqp.limits.jit`). The kernels are plain loops for numba and are only called
+numba (:mod:`graspqp._jit`). The kernels are plain loops for numba and are only called
 compiled.
 """
 
@@ -50,7 +50,7 @@ BOUND_MARGIN = 1e-9
 
 
 def fma(a: float, b: float, c: float) -> float:
-    """a·b + c. Compiled (:func:`graspqp.limits.jit.compiled`) it is the fused multiply-add,
+    """a·b + c. Compiled (:func:`graspqp._jit.compiled`) it is the fused multiply-add,
     one rounding: the face values x·n − b are then ``fma(x₂, n₂, fma(x₁, n₁, x₀ n₀)) − b``,
     bit for bit what numpy's ``points @ normals.T − offsets`` gives through OpenBLAS's FMA
     kernels (x86-64 with FMA), so the twins pick the same faces, ties included."""

@@ -10,7 +10,7 @@ subclasses), one of the five laws of :mod:`graspqp.laws` (not subclasses), the f
 rule (the default on analytic surfaces) — and returns None otherwise, so the caller runs the
 numpy loop. One step costs about a microsecond instead of ~300 µs at B = 1.
 
-Fallback (documented in the README): without numba (``pip install graspqp[fast]`` adds it),
+Fallback (documented in the README): without numba (a dependency; the kernels are optional),
 or with the environment variable ``GRASPQP_NO_JIT`` set to anything but "" or "0", every run
 takes the numpy loop, with the same results; so does every run after numba failed to compile
 the kernels (a :class:`~graspqp.errors.GraspQPWarning` says so, once).
@@ -18,13 +18,13 @@ the kernels (a :class:`~graspqp.errors.GraspQPWarning` says so, once).
 
 from __future__ import annotations
 
-import os
 import warnings
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .._jit import JIT_SWITCH, jit_disabled
 from ..errors import GraspQPWarning
 from ..laws import ApproximateNullSpace, ExactNullSpace, ForceResidual, Law, MomentResidual, Switching
 from ..surfaces.analytic import Ellipsoid, Sphere
@@ -40,7 +40,7 @@ __all__ = ["DISABLE_VARIABLE", "compiled_free_refinement", "jit_available", "loa
 Array = NDArray[np.float64]
 
 #: Set to anything but "" or "0" to run the numpy loop even where numba is installed.
-DISABLE_VARIABLE = "GRASPQP_NO_JIT"
+DISABLE_VARIABLE = JIT_SWITCH
 
 _LAW_TYPES: dict[type, str] = {ForceResidual: "force", MomentResidual: "moment", ExactNullSpace: "exact",
                                ApproximateNullSpace: "approximate", Switching: "switching"}
@@ -52,7 +52,7 @@ _missing = False
 def load_kernels() -> Any:
     """The kernels module (importing numba), or None when numba is missing or the JIT is disabled."""
     global _kernels, _missing
-    if os.environ.get(DISABLE_VARIABLE, "") not in ("", "0") or _missing:
+    if jit_disabled() or _missing:
         return None
     if _kernels is None:
         try:

@@ -13,7 +13,7 @@ import pytest
 
 from graspqp.hands import TwoFingerGripper
 from graspqp.limits import CollisionLimit, ObjectObstacle, TablePlane
-from graspqp.limits.jit import NUMBA_SWITCH, compiled, numba_enabled
+from graspqp._jit import JIT_SWITCH, compiled, numba_enabled
 from graspqp.limits.piece_planes import PiecePlanes
 from graspqp.limits.proximity import ProximityRows
 from graspqp.limits.row_gather import gather_rows_kernel, gather_rows_numpy
@@ -128,12 +128,12 @@ def test_array_rows_match_the_proximity_path(gripper, obstacle):
 
 
 def test_fallback_without_numba_gives_the_same_rows(gripper, mustard, obstacle, monkeypatch):
-    """With numba switched off (GRASPQP_NUMBA=0) or not importable, the numpy twins run."""
-    monkeypatch.setenv(NUMBA_SWITCH, "0")
+    """With numba switched off (GRASPQP_NO_JIT=1) or not importable, the numpy twins run."""
+    monkeypatch.setenv(JIT_SWITCH, "1")
     assert not numba_enabled() and compiled(gather_rows_kernel) is None
     plain = ObjectObstacle(mustard)
     assert not plain._planes.compiled
-    monkeypatch.delenv(NUMBA_SWITCH)
+    monkeypatch.delenv(JIT_SWITCH)
     monkeypatch.setitem(__import__("sys").modules, "numba", None)  # import numba raises ImportError
     assert not numba_enabled() and compiled(gather_rows_kernel) is None
     for q in CONFIGURATIONS[::5]:

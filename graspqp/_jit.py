@@ -1,11 +1,11 @@
-"""Optional numba compilation of the collision limits' hot loops, with a numpy fallback.
+"""The one switch of graspqp's optional numba kernels, and their compilation.
 
-The kernels of :mod:`graspqp.limits.plane_kernels` are plain Python loops that numba
-compiles (``cache=True``: compiled once per machine into ``__pycache__``, then loaded).
-numba is imported lazily, at the first call of a compiled kernel, so ``import graspqp`` and
-the CLI stay fast. Without numba (not installed, or ``GRASPQP_NUMBA=0`` in the
-environment) :func:`compiled` returns None and callers use their numpy twins, which give
-the same answers (tested to 1e-12 on recorded inputs) at numpy's speed.
+Every compiled kernel (the collision rows' plane kernels in :mod:`graspqp.limits`, the
+free-contact loop in :mod:`graspqp.refinement.compiled_free`) has a numpy twin that gives
+the same answers (tested to 1e-12 on recorded inputs). The twins run when numba is not
+installed or when the environment variable ``GRASPQP_NO_JIT`` is set to anything but ""
+or "0". numba is imported lazily, at the first kernel a run needs, so ``import graspqp``
+and the CLI stay fast; ``cache=True`` compiles each kernel once per machine.
 """
 
 from __future__ import annotations
@@ -13,17 +13,22 @@ from __future__ import annotations
 import os
 from typing import Any, Callable
 
-__all__ = ["NUMBA_SWITCH", "compiled", "numba_enabled"]
+__all__ = ["JIT_SWITCH", "compiled", "jit_disabled", "numba_enabled"]
 
-#: Set this environment variable to ``0`` to use the numpy twins even with numba installed.
-NUMBA_SWITCH = "GRASPQP_NUMBA"
+#: Set this environment variable to anything but "" or "0" to run the numpy twins even with numba installed.
+JIT_SWITCH = "GRASPQP_NO_JIT"
 
 _COMPILED: dict[Callable[..., Any], Callable[..., Any]] = {}
 
 
+def jit_disabled() -> bool:
+    """Whether the user switched the compiled kernels off (``GRASPQP_NO_JIT``)."""
+    return os.environ.get(JIT_SWITCH, "").strip() not in ("", "0")
+
+
 def numba_enabled() -> bool:
     """Whether compiled kernels are in use: numba importable and not switched off."""
-    if os.environ.get(NUMBA_SWITCH, "1").strip() == "0":
+    if jit_disabled():
         return False
     try:
         import numba  # noqa: F401  (lazy: ~0.4 s, paid only when a kernel is first needed)
