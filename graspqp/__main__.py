@@ -1,7 +1,7 @@
-"""``python -m graspqp``: the ``mesh-grasp`` command (:func:`graspqp.app.cli.main`)."""
+"""``python -m graspqp``: the ``mesh-grasp`` command (:mod:`graspqp.app.entry`, whose signal handlers come first)."""
 
 import sys
 
-from .app.cli import main
+from .app.entry import main
 
 sys.exit(main())

@@ -38,16 +38,17 @@ def check_finite(array: NDArray[np.float64], name: str) -> None:
         )
 
 
-def as_positive(value: float, name: str, *, allow_zero: bool = False) -> float:
-    """Return ``value`` as a float that is > 0 (or >= 0 with ``allow_zero``)."""
+def as_positive(value: float, name: str, *, allow_zero: bool = False, high: float = float("inf")) -> float:
+    """Return ``value`` as a float that is > 0 (or >= 0 with ``allow_zero``) and <= ``high``."""
     if isinstance(value, (bool, np.bool_, str, bytes, complex, np.complexfloating)) or value is None:
         raise InvalidInputError(f"{name} must be a real number, got {value!r}", name)
     try:
         number = float(value)
     except (TypeError, ValueError, OverflowError):
         raise InvalidInputError(f"{name} must be a number, got {value!r}", name) from None
-    if not np.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
+    if not np.isfinite(number) or number < 0 or (number == 0 and not allow_zero) or number > high:
         bound = ">= 0" if allow_zero else "> 0"
+        bound += f" and <= {high:g}" if np.isfinite(high) else ""
         raise InvalidInputError(f"{name} must be finite and {bound}, got {value!r}", name)
     return number
 
@@ -79,6 +80,20 @@ MAX_TOTAL_CONTACTS = 1_000_000
 """Most contacts B·k over all the grasps of one closure call (W is (B, 6, k·g))."""
 MAX_SAMPLES = 10_000_000
 """Most points one ``Surface.sample`` call returns."""
+MAX_STEPS = 10_000_000
+"""Largest step budget ``max_steps`` accepted (histories grow with the steps taken)."""
+MAX_SEED = 2**62
+"""Largest seed accepted (refinement escapes, the command line's --seed, datasets)."""
+TOL_MAX = 1.0
+"""Largest convergence tolerance on ‖f‖ and ‖m‖/L (‖f‖ ≤ k for k unit normals: above 1 most starts count as converged)."""
+STEP_MAX = 1.0
+"""Largest step factor h (Δx* = h · L · u̇; the default is 0.05)."""
+MAX_MOVE_MAX = 1.0
+"""Largest cap on a contact's move per iteration, as a fraction of L."""
+MASS_MIN, MASS_MAX = 1e-6, 1e3
+"""Object masses accepted by the physics validation (kg)."""
+MAX_NOISE_SAMPLES = 10_000
+"""Most pose-noise replays per grasp."""
 
 
 def as_float_array(value: ArrayLike, name: str) -> NDArray[np.float64]:

@@ -44,7 +44,8 @@ from .exits import EXIT_BROKEN_PIPE, EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, Comm
 from .interrupts import handle_signals, raise_if_signalled
 from .loading import DEFAULT_OBJECT
 from .options import (
-    cone_edges, finite_float, nonnegative_float, nonnegative_int, output_path, positive_float, positive_int, trial_indices,
+    BENCH_MAX_LP_GRASPS, BENCH_MAX_PROBLEMS, BENCH_MAX_REPEATS, COUNT, FINGER_RADIUS, FRICTION, HEIGHT, MASS, MAX_STEPS_OPTION,
+    NOISE_DEGREES, NOISE_MM, NOISE_SAMPLES, SEED, TOLERANCE, TRIAL_INDEX, cone_edges, integer_in, output_path, trial_indices,
 )
 
 __all__ = ["COMMANDS", "EXIT_CODES", "CommandError", "build_parser", "command_runner", "attach_point_values", "main"]
@@ -95,7 +96,7 @@ def _object_help() -> str:
 
 def _add_closure_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("force closure")
-    group.add_argument("--mu", type=nonnegative_float, default=DEFAULT_MU, help=f"friction coefficient (default {DEFAULT_MU})")
+    group.add_argument("--mu", type=FRICTION, default=DEFAULT_MU, help=f"friction coefficient (default {DEFAULT_MU})")
     group.add_argument(
         "--contact", choices=("soft", "hard"), default=DEFAULT_CLOSURE.contact,
         help=f"soft: with torsional friction (two-finger closure needs it); hard: point contact (default {DEFAULT_CLOSURE.contact})",
@@ -106,7 +107,7 @@ def _add_closure_options(parser: argparse.ArgumentParser) -> None:
 
 def _add_common_options(parser: argparse.ArgumentParser, plot: bool = True) -> None:
     parser.add_argument(
-        "--finger-radius", type=nonnegative_float, default=DEFAULT_FINGER_RADIUS, metavar="RHO",
+        "--finger-radius", type=FINGER_RADIUS, default=DEFAULT_FINGER_RADIUS, metavar="RHO",
         help=f"fingertip radius rho in metres (default {DEFAULT_FINGER_RADIUS}; 0 for point contacts on a sphere or ellipsoid)",
     )
     parser.add_argument("--json", type=output_path, metavar="PATH", help="write a JSON report (schema: docs/json_schema.md)")
@@ -141,11 +142,11 @@ def _add_refine(commands: Any) -> None:
     refine.add_argument("--law", choices=LAWS, default="exact", help="control law (default exact: the paper's eq. 8)")
     refine.add_argument("--hand", choices=HANDS, default="free", help="free: free-floating contacts (default); gripper: two-finger gripper")
     refine.add_argument("--contacts", type=int, choices=(2, 3), default=2, help="contacts per grasp (default 2)")
-    refine.add_argument("--trials", type=positive_int, default=DEFAULT_TRIALS, help=f"random starts (default {DEFAULT_TRIALS})")
-    refine.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the random starts (default 0)")
+    refine.add_argument("--trials", type=COUNT, default=DEFAULT_TRIALS, help=f"random starts (default {DEFAULT_TRIALS})")
+    refine.add_argument("--seed", type=SEED, default=0, help="seed of the random starts (default 0)")
     refine.add_argument("--solver", metavar="NAME", help="QP backend of the step QP (see mesh-grasp solvers; default: the fastest installed)")
-    refine.add_argument("--max-steps", type=nonnegative_int, default=2000, help="iteration budget per trial (default 2000)")
-    refine.add_argument("--tol", type=positive_float, default=1e-4, help="converged when |f| <= tol and |m|/L <= tol (default 1e-4)")
+    refine.add_argument("--max-steps", type=MAX_STEPS_OPTION, default=2000, help="iteration budget per trial (default 2000)")
+    refine.add_argument("--tol", type=TOLERANCE, default=1e-4, help="converged when |f| <= tol and |m|/L <= tol (default 1e-4)")
     _add_table_options(refine)
     _add_common_options(refine)
     _add_closure_options(refine)
@@ -158,7 +159,7 @@ def _add_refine(commands: Any) -> None:
 def _add_protocol_options(group: Any) -> None:
     group.add_argument("--preset", choices=PRESET_NAMES, default=PRESET_NAMES[0],
                        help="validation protocol: graspqp's (default) or DexGraspBench's settings (docs/physics.md)")
-    group.add_argument("--mass", type=positive_float, metavar="KG",
+    group.add_argument("--mass", type=MASS, metavar="KG",
                        help="the object's mass in kg (default: the preset's, 0.1; forces scale with it)")
 
 
@@ -169,7 +170,7 @@ def _add_table_options(parser: argparse.ArgumentParser) -> None:
         "and the table, from every side above the table, and no hand body may go below the table while it moves.",
     )
     table = group.add_mutually_exclusive_group()
-    table.add_argument("--table-height", type=finite_float, metavar="Z",
+    table.add_argument("--table-height", type=HEIGHT, metavar="Z",
                        help="z of the table in metres, in the object's frame (default: the object's lowest point)")
     table.add_argument("--no-table", action="store_true", help="no table: the gripper may start from any side and go anywhere clear of the object")
 
@@ -188,7 +189,7 @@ def _add_check(commands: Any) -> None:
         "--points-json", type=Path, metavar="FILE",
         help='contacts from JSON: a list of [x, y, z], {"points": [...]}, or a mesh-grasp refine report (its best trial)',
     )
-    check.add_argument("--trial", type=nonnegative_int, help="with a refine report: take this trial's final contacts")
+    check.add_argument("--trial", type=TRIAL_INDEX, help="with a refine report: take this trial's final contacts")
     _add_common_options(check)
     _add_closure_options(check)
 
@@ -210,8 +211,8 @@ def _add_bench(commands: Any) -> None:
         "benchmarks/data the problem sets are generated on the fly (the output says so). The full report: "
         "python benchmarks/solvers.py.",
     )
-    bench.add_argument("--problems", type=positive_int, default=10, metavar="N", help="problems per problem set (default 10)")
-    bench.add_argument("--repeats", type=positive_int, default=3, help="timing passes; per problem the median (default 3)")
+    bench.add_argument("--problems", type=integer_in(1, BENCH_MAX_PROBLEMS), default=10, metavar="N", help="problems per problem set (default 10)")
+    bench.add_argument("--repeats", type=integer_in(1, BENCH_MAX_REPEATS), default=3, help="timing passes; per problem the median (default 3)")
     bench.add_argument(
         "--accuracy", choices=("high_accuracy", "default", "both"), default="high_accuracy",
         help="high_accuracy: graspqp's solver settings (default); default: each solver's own tolerances; both",
@@ -220,10 +221,10 @@ def _add_bench(commands: Any) -> None:
         "--backend", action="append", metavar="NAME",
         help="QP backend to compare (repeat for several; default: every installed one, see mesh-grasp solvers)",
     )
-    bench.add_argument("--lp-grasps", type=nonnegative_int, default=20, metavar="N",
+    bench.add_argument("--lp-grasps", type=integer_in(0, BENCH_MAX_LP_GRASPS), default=20, metavar="N",
                        help="random grasps per contact count for the LP comparison (default 20; 0: no LPs)")
     bench.add_argument("--generate", action="store_true", help="generate the problem sets on the fly even if recorded ones exist")
-    bench.add_argument("--seed", type=nonnegative_int, default=0, help="seed of generated problems and random grasps (default 0)")
+    bench.add_argument("--seed", type=SEED, default=0, help="seed of generated problems and random grasps (default 0)")
     bench.add_argument("--json", type=output_path, metavar="PATH", help="write the comparison as JSON")
     bench.add_argument("--quiet", "-q", action="store_true", help="print only the summary line")
 
@@ -240,12 +241,12 @@ def _add_validate(commands: Any) -> None:
     validate.add_argument("--trials", type=trial_indices, metavar="I,J,...", help="validate only these trials (default: all)")
     _add_protocol_options(validate)
     noise = validate.add_argument_group("pose noise (a success probability per grasp)")
-    noise.add_argument("--noise-samples", type=positive_int, metavar="N", help="replays per grasp with the object's pose perturbed (default: none)")
-    noise.add_argument("--noise-mm", type=nonnegative_float, default=DEFAULT_NOISE_MM, metavar="A",
+    noise.add_argument("--noise-samples", type=NOISE_SAMPLES, metavar="N", help="replays per grasp with the object's pose perturbed (default: none)")
+    noise.add_argument("--noise-mm", type=NOISE_MM, default=DEFAULT_NOISE_MM, metavar="A",
                        help=f"translation noise: each coordinate uniform in [-A, A] mm (default {DEFAULT_NOISE_MM:g})")
-    noise.add_argument("--noise-deg", type=nonnegative_float, default=DEFAULT_NOISE_DEG, metavar="B",
+    noise.add_argument("--noise-deg", type=NOISE_DEGREES, default=DEFAULT_NOISE_DEG, metavar="B",
                        help=f"rotation noise: angle uniform in [-B, B] degrees about a random axis (default {DEFAULT_NOISE_DEG:g})")
-    noise.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the pose noise (default 0)")
+    noise.add_argument("--seed", type=SEED, default=0, help="seed of the pose noise (default 0)")
     validate.add_argument("--quiet", "-q", action="store_true", help="print only the summary line, no table, no progress bar")
 
 

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-from ..dataset.engines import ENGINES, TASKS
+from ..dataset.engines import ENGINES, MAX_RETRIES, MAX_WORKERS, TASKS
 from ..dataset.settings import CONTACT_MODELS, HANDS, LAW_NAMES, VALIDATION_PRESETS, DatasetSettings
+from .options import COUNT, FINGER_RADIUS, FRICTION, MAX_STEPS_OPTION, SEED, TOLERANCE, cone_edges, integer_in
 
 __all__ = ["EXAMPLES", "add_dataset_parser"]
 
@@ -29,42 +30,22 @@ the columns and how to read them (pandas, pyarrow, duckdb): docs/dataset.md.
 """
 
 
-def _integer(minimum: int) -> Callable[[str], int]:
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}")
-        return value
-
-    return parse
-
-
-def _real(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-
-
 def _add_grasp_options(parser: argparse.ArgumentParser) -> None:
     defaults = DatasetSettings()
     group = parser.add_argument_group("grasps (change the rows; --resume needs the same)")
     group.add_argument("--hand", choices=HANDS, default=defaults.hand, help="free contacts (default) or the two-finger gripper")
     group.add_argument("--law", choices=LAW_NAMES, default=defaults.law, help="control law (default exact)")
     group.add_argument("--contacts", type=int, choices=(2, 3), default=defaults.contacts, help="contacts per grasp (default 2)")
-    group.add_argument("--trials", type=_integer(1), default=defaults.trials, help=f"trials per object (default {defaults.trials})")
-    group.add_argument("--seed", type=_integer(0), default=defaults.seed, help="base seed; each trial's seed derives from it, the object id and the trial index")
-    group.add_argument("--max-steps", type=_integer(0), default=defaults.max_steps, help=f"iteration budget per trial (default {defaults.max_steps})")
-    group.add_argument("--tol", type=_real, default=defaults.tol, help=f"convergence tolerance (default {defaults.tol:g})")
-    group.add_argument("--finger-radius", type=_real, default=defaults.finger_radius, metavar="RHO", help=f"fingertip radius in metres (default {defaults.finger_radius:g})")
+    group.add_argument("--trials", type=COUNT, default=defaults.trials, help=f"trials per object (default {defaults.trials})")
+    group.add_argument("--seed", type=SEED, default=defaults.seed, help="base seed; each trial's seed derives from it, the object id and the trial index")
+    group.add_argument("--max-steps", type=MAX_STEPS_OPTION, default=defaults.max_steps, help=f"iteration budget per trial (default {defaults.max_steps})")
+    group.add_argument("--tol", type=TOLERANCE, default=defaults.tol, help=f"convergence tolerance (default {defaults.tol:g})")
+    group.add_argument("--finger-radius", type=FINGER_RADIUS, default=defaults.finger_radius, metavar="RHO", help=f"fingertip radius in metres (default {defaults.finger_radius:g})")
     group.add_argument("--solver", metavar="NAME", help="QP backend of the gripper's step QP (see mesh-grasp solvers)")
-    group.add_argument("--chunk", type=_integer(1), default=defaults.chunk, help=f"trials refined as one batch (default {defaults.chunk})")
-    group.add_argument("--mu", type=_real, default=defaults.mu, help=f"friction coefficient of the closure test (default {defaults.mu:g})")
+    group.add_argument("--chunk", type=COUNT, default=defaults.chunk, help=f"trials refined as one batch (default {defaults.chunk})")
+    group.add_argument("--mu", type=FRICTION, default=defaults.mu, help=f"friction coefficient of the closure test (default {defaults.mu:g})")
     group.add_argument("--contact", choices=CONTACT_MODELS, default=defaults.contact, help="soft (default) or hard contacts")
-    group.add_argument("--edges", type=_integer(3), default=defaults.edges, help=f"friction-cone edges (default {defaults.edges})")
+    group.add_argument("--edges", type=cone_edges, default=defaults.edges, help=f"friction-cone edges (default {defaults.edges})")
     group.add_argument("--validate", action="store_true",
                        help="simulate every final grasp in MuJoCo and fill the validation_* columns (pip install graspqp[physics])")
     group.add_argument("--preset", choices=VALIDATION_PRESETS, default=defaults.preset,
@@ -85,10 +66,10 @@ def add_dataset_parser(commands: Any) -> argparse.ArgumentParser:
     parser.add_argument("--summary", type=Path, metavar="DIR", help="print the per-object summary of the dataset in DIR")
     group = parser.add_argument_group("engine (does not change the rows)")
     group.add_argument("--engine", choices=ENGINES, default="local", help="local: a process pool here (default); ray: a Ray cluster")
-    group.add_argument("--workers", type=_integer(0), help="local: processes (default: one per CPU; 0: in this process); ray: CPUs of the local cluster")
+    group.add_argument("--workers", type=integer_in(0, MAX_WORKERS), help="local: processes (default: one per CPU; 0: in this process); ray: CPUs of the local cluster")
     group.add_argument("--address", metavar="ADDR", help="ray: join this running cluster (auto, ray://head:10001)")
     group.add_argument("--task", choices=TASKS, default="object", help="one task per object (default) or per chunk of trials")
-    group.add_argument("--retries", type=_integer(0), default=2, help="re-runs of a task whose worker died (default 2)")
+    group.add_argument("--retries", type=integer_in(0, MAX_RETRIES), default=2, help="re-runs of a task whose worker died (default 2)")
     _add_grasp_options(parser)
     parser.add_argument("--quiet", "-q", action="store_true", help="print only the summary line, no progress bar")
     return parser

@@ -11,54 +11,118 @@ import argparse
 import math
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
+
+from .._validate import (
+    LENGTH_MAX, MASS_MAX, MASS_MIN, MAX_BATCH, MAX_EDGES, MAX_NOISE_SAMPLES, MAX_SEED, MAX_STEPS, MU_MAX, TOL_MAX,
+)
 
 __all__ = [
-    "finite_float", "positive_float", "nonnegative_float", "positive_int", "nonnegative_int", "cone_edges", "output_path",
-    "trial_indices",
+    "COUNT", "SEED", "MAX_STEPS_OPTION", "TOLERANCE", "FINGER_RADIUS", "FRICTION", "HEIGHT", "MASS", "TRIAL_INDEX",
+    "NOISE_SAMPLES", "NOISE_MM", "NOISE_DEGREES", "BENCH_MAX_PROBLEMS", "BENCH_MAX_REPEATS", "BENCH_MAX_LP_GRASPS",
+    "integer_in", "number_in", "finite_float", "positive_float", "nonnegative_float", "positive_int", "nonnegative_int",
+    "cone_edges", "output_path", "trial_indices",
 ]
 
 
-def _number(text: str, *, minimum: float, strict: bool, integer: bool = False) -> Any:
-    """``text`` as a finite number ``>= minimum`` (``> minimum`` when ``strict``)."""
+def _bounds(low: float, high: float, above: bool) -> str:
+    """">= low and <= high" (">" when ``above``; no upper part for an infinite ``high``)."""
+    text = f"{'>' if above else '>='} {low:g}"
+    return text + (f" and <= {high:g}" if math.isfinite(high) else "")
+
+
+def _number(text: str, *, low: float, high: float = math.inf, above: bool = False, integer: bool = False) -> Any:
+    """``text`` as a finite number with low <= value <= high (low < value when ``above``)."""
     try:
         value = int(text) if integer else float(text)
-    except ValueError:
+    except ValueError:  # also a number of more digits than Python converts (4300)
         raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if integer else 'a number'}") from None
-    bad = not math.isfinite(value) or value < minimum or (strict and value == minimum)
-    if bad:
-        raise argparse.ArgumentTypeError(f"{text!r} must be finite and {'>' if strict else '>='} {minimum:g}")
+    if not math.isfinite(value) or not low <= value <= high or (above and value == low):
+        kind = "an integer" if integer else "finite and"  # "finite and >= 0", "an integer >= 1 and <= 100"
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        raise argparse.ArgumentTypeError(f"{shown!r} must be {kind} {_bounds(low, high, above)}")
     return value
 
 
+def integer_in(low: int, high: int) -> Callable[[str], int]:
+    """An option type: an integer with low <= value <= high."""
+
+    def parse(text: str) -> int:
+        return _number(text, low=low, high=high, integer=True)
+
+    parse.__name__ = f"integer {_bounds(low, high, False)}"
+    return parse
+
+
+def number_in(low: float, high: float, *, above: bool = False) -> Callable[[str], float]:
+    """An option type: a finite number with low <= value <= high (low < value when ``above``)."""
+
+    def parse(text: str) -> float:
+        return _number(text, low=low, high=high, above=above)
+
+    parse.__name__ = f"number {_bounds(low, high, above)}"
+    return parse
+
+
 def finite_float(text: str) -> float:
-    """A finite number (of either sign: a height in metres)."""
-    return _number(text, minimum=-math.inf, strict=False)
+    """A finite number (of either sign)."""
+    return _number(text, low=-math.inf)
 
 
 def positive_float(text: str) -> float:
     """A finite number > 0."""
-    return _number(text, minimum=0.0, strict=True)
+    return _number(text, low=0.0, above=True)
 
 
 def nonnegative_float(text: str) -> float:
     """A finite number >= 0."""
-    return _number(text, minimum=0.0, strict=False)
+    return _number(text, low=0.0)
 
 
 def positive_int(text: str) -> int:
     """An integer >= 1."""
-    return _number(text, minimum=1, strict=False, integer=True)
+    return _number(text, low=1, integer=True)
 
 
 def nonnegative_int(text: str) -> int:
     """An integer >= 0."""
-    return _number(text, minimum=0, strict=False, integer=True)
+    return _number(text, low=0, integer=True)
 
 
 def cone_edges(text: str) -> int:
-    """A friction-cone edge count, an integer >= 3."""
-    return _number(text, minimum=3, strict=False, integer=True)
+    """A friction-cone edge count, an integer 3 ... MAX_EDGES."""
+    return _number(text, low=3, high=MAX_EDGES, integer=True)
+
+
+# The options' valid ranges (README "Valid ranges"): the library's own limits
+# (graspqp/_validate.py), checked here too so that a value outside them is a usage error
+# naming the option (exit 2) before anything is loaded.
+COUNT = integer_in(1, MAX_BATCH)
+"""--trials of refine and dataset, dataset's --chunk: 1 ... 100,000."""
+SEED = integer_in(0, MAX_SEED)
+"""Every --seed: 0 ... 2^62."""
+MAX_STEPS_OPTION = integer_in(0, MAX_STEPS)
+"""--max-steps: 0 ... 10^7."""
+TOLERANCE = number_in(0.0, TOL_MAX, above=True)
+"""--tol: 0 < tol <= 1."""
+FINGER_RADIUS = number_in(0.0, LENGTH_MAX)
+"""--finger-radius: 0 ... 10^3 m."""
+FRICTION = number_in(0.0, MU_MAX)
+"""--mu: 0 ... 10^3."""
+HEIGHT = number_in(-LENGTH_MAX, LENGTH_MAX)
+"""--table-height: within ±10^3 m."""
+MASS = number_in(MASS_MIN, MASS_MAX)
+"""--mass: 10^-6 ... 10^3 kg."""
+TRIAL_INDEX = integer_in(0, MAX_BATCH - 1)
+"""check's --trial, each of validate's --trials."""
+NOISE_SAMPLES = integer_in(1, MAX_NOISE_SAMPLES)
+"""--noise-samples: 1 ... 10,000 replays per grasp."""
+NOISE_MM = number_in(0.0, 1000.0)
+"""--noise-mm: 0 ... 1000 mm."""
+NOISE_DEGREES = number_in(0.0, 180.0)
+"""--noise-deg: 0 ... 180 degrees."""
+BENCH_MAX_PROBLEMS, BENCH_MAX_REPEATS, BENCH_MAX_LP_GRASPS = 1000, 100, 10_000
+"""bench's --problems, --repeats and --lp-grasps at most (a quick comparison stays quick)."""
 
 
 def output_path(text: str) -> Path:
@@ -74,7 +138,7 @@ def trial_indices(text: str) -> list[int]:
     parts = [part.strip() for part in text.split(",") if part.strip()]
     if not parts:
         raise argparse.ArgumentTypeError(f"{text!r} names no trial; give i,j,... (from 0)")
-    indices = [nonnegative_int(part) for part in parts]
+    indices = [TRIAL_INDEX(part) for part in parts]
     if len(set(indices)) != len(indices):
         raise argparse.ArgumentTypeError(f"{text!r} names a trial twice")
     return indices

@@ -7,7 +7,7 @@ import json
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from .._validate import as_positive
+from .._validate import LENGTH_MAX, MAX_BATCH, MAX_EDGES, MAX_SEED, MAX_STEPS, MU_MAX, TOL_MAX, as_positive
 from ..errors import InvalidInputError, UnknownNameError
 
 #: The hands a dataset can be made with: free-floating contacts, the two-finger gripper.
@@ -68,13 +68,14 @@ class DatasetSettings:
             raise InvalidInputError(f"contacts must be 2 or 3, got {self.contacts!r}", "contacts")
         if self.hand == "gripper" and self.contacts != 2:
             raise InvalidInputError("the gripper has two fingers: contacts must be 2", "contacts")
-        for name, minimum in (("trials", 1), ("seed", 0), ("max_steps", 0), ("edges", 3), ("chunk", 1)):
+        for name, low, high in (("trials", 1, MAX_BATCH), ("seed", 0, MAX_SEED), ("max_steps", 0, MAX_STEPS),
+                                ("edges", 3, MAX_EDGES), ("chunk", 1, MAX_BATCH)):
             value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
-                raise InvalidInputError(f"{name} must be an integer >= {minimum}, got {value!r}", name)
-        as_positive(self.tol, "tol")
-        as_positive(self.finger_radius, "finger_radius", allow_zero=True)
-        as_positive(self.mu, "mu", allow_zero=True)
+            if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
+                raise InvalidInputError(f"{name} must be an integer >= {low} and <= {high}, got {value!r}", name)
+        as_positive(self.tol, "tol", high=TOL_MAX)
+        as_positive(self.finger_radius, "finger_radius", allow_zero=True, high=LENGTH_MAX)
+        as_positive(self.mu, "mu", allow_zero=True, high=MU_MAX)
         if not isinstance(self.validate, bool):
             raise InvalidInputError(f"validate must be True or False, got {self.validate!r}", "validate")
 

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from .._validate import MASS_MAX, MASS_MIN, MAX_NOISE_SAMPLES
 from ..errors import InvalidInputError, UnknownNameError
 
 __all__ = [
@@ -156,6 +157,8 @@ class ProtocolSettings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise InvalidInputError(f"{name} must be a finite number > 0, got {value!r}", name)
+        if not MASS_MIN <= self.mass <= MASS_MAX:  # MuJoCo's integration goes unstable far outside
+            raise InvalidInputError(f"mass must be within [{MASS_MIN:g}, {MASS_MAX:g}] kg, got {self.mass!r}", "mass")
         for name in ("mu", "damping_ratio", "approach", "max_penetration", "force_factor", "torque_arm", "ramp"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
@@ -188,9 +191,9 @@ class PoseNoise:
     the hand moves by the inverse). Samples are drawn from ``numpy.random.default_rng(seed)``.
 
     Attributes:
-        samples: N replays.
-        translation: a, metres.
-        rotation: b, degrees.
+        samples: N replays, 1 ... MAX_NOISE_SAMPLES = 10⁴.
+        translation: a, metres, 0 ... 1.
+        rotation: b, degrees, 0 ... 180.
         seed: the generator's seed.
     """
 
@@ -200,12 +203,13 @@ class PoseNoise:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if int(self.samples) != self.samples or self.samples < 1:
-            raise InvalidInputError(f"samples must be a positive integer, got {self.samples!r}", "samples")
-        for name in ("translation", "rotation"):
+        if int(self.samples) != self.samples or not 1 <= self.samples <= MAX_NOISE_SAMPLES:
+            raise InvalidInputError(f"samples must be an integer within [1, {MAX_NOISE_SAMPLES}], got {self.samples!r}",
+                                    "samples")
+        for name, high in (("translation", 1.0), ("rotation", 180.0)):  # at most a metre, half a turn
             value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}", name)
+            if not (math.isfinite(value) and 0 <= value <= high):
+                raise InvalidInputError(f"{name} must be a finite number within [0, {high:g}], got {value!r}", name)
 
 
 #: graspqp's own protocol, and one matching DexGraspBench's published force-closure test

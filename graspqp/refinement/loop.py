@@ -49,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._linalg import norm
-from .._validate import as_count, as_positive
+from .._validate import MAX_MOVE_MAX, MAX_SEED, MAX_STEPS, STEP_MAX, TOL_MAX, as_count, as_positive
 from ..errors import InvalidInputError
 from ..laws import Law
 from ..residuals import Residuals
@@ -82,8 +82,6 @@ DEFAULT_STEP = 0.05
 DEFAULT_MAX_MOVE = 0.05
 DEFAULT_TOL = 1e-4
 DEFAULT_MAX_STEPS = 2000
-MAX_STEPS = 10_000_000
-"""Largest step budget ``max_steps`` accepted."""
 MAX_ESCAPES = 1000
 """Most escapes per stalled grasp accepted."""
 DEFAULT_STEP_RULE = "trust"
@@ -101,9 +99,9 @@ class LoopSettings:
     """The loop's step size and stopping rule, validated on construction.
 
     Attributes:
-        step: h > 0, dimensionless; each iteration moves contacts by h · L · u̇.
-        max_move: > 0, cap on each contact's move per iteration, as a fraction of L.
-        tol: > 0; converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
+        step: 0 < h ≤ STEP_MAX = 1, dimensionless; each iteration moves contacts by h · L · u̇.
+        max_move: 0 < max_move ≤ MAX_MOVE_MAX = 1, cap on each contact's move per iteration, as a fraction of L.
+        tol: 0 < tol ≤ TOL_MAX = 1; converged when ‖f‖ ≤ tol and ‖m‖ / L ≤ tol.
         max_steps: iteration budget, an integer 0 ≤ max_steps ≤ MAX_STEPS = 10⁷ (histories
             grow with the steps taken, so a large budget costs nothing until it is used).
         step_rule: "trust" (default), "fixed", or a :class:`~graspqp.refinement.step_rule.StepRule`.
@@ -111,7 +109,7 @@ class LoopSettings:
         seed: seeds each grasp's escape generator (grasp i uses ``seed + i``), an integer 0 … 2⁶².
 
     Raises:
-        InvalidInputError: a non-positive step, max_move or tol, or a max_steps or escapes
+        InvalidInputError: a step, max_move or tol outside its range, or a max_steps or escapes
             or seed that is not an integer within its range.
         UnknownNameError: an unknown step rule name.
     """
@@ -125,12 +123,12 @@ class LoopSettings:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        as_positive(self.step, "step")
-        as_positive(self.max_move, "max_move")
-        as_positive(self.tol, "tol")
+        as_positive(self.step, "step", high=STEP_MAX)
+        as_positive(self.max_move, "max_move", high=MAX_MOVE_MAX)
+        as_positive(self.tol, "tol", high=TOL_MAX)
         object.__setattr__(self, "max_steps", as_count(self.max_steps, "max_steps", high=MAX_STEPS))
         object.__setattr__(self, "escapes", as_count(self.escapes, "escapes", high=MAX_ESCAPES))
-        object.__setattr__(self, "seed", as_count(self.seed, "seed", high=2**62))
+        object.__setattr__(self, "seed", as_count(self.seed, "seed", high=MAX_SEED))
         get_step_rule(self.step_rule)  # an unknown name fails here, not mid-run
 
 

@@ -95,5 +95,5 @@ def test_the_old_entry_points_still_run_the_command(tmp_path: Path) -> None:
 def test_the_installed_command_is_the_new_main() -> None:
     tomllib = pytest.importorskip("tomllib")
     project = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))["project"]
-    assert project["scripts"]["mesh-grasp"] == "graspqp.app.cli:main"
+    assert project["scripts"]["mesh-grasp"] == "graspqp.app.entry:main"  # its signal handlers come first
     assert any(requirement.startswith("tqdm") for requirement in project["dependencies"])

@@ -22,8 +22,25 @@ EXPECTED = {signal.SIGINT: (EXIT_INTERRUPTED, "interrupted"), signal.SIGTERM: (E
 
 def _start(directory: Path, argv: list[str]) -> subprocess.Popen[str]:
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    return subprocess.Popen([sys.executable, "-m", "graspqp.app.cli", *argv], cwd=directory, env=env,
+    # python -m graspqp: graspqp.app.entry, as the console script (its handlers come first)
+    return subprocess.Popen([sys.executable, "-m", "graspqp", *argv], cwd=directory, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_handlers(process: subprocess.Popen[str]) -> subprocess.Popen[str]:
+    """The process once graspqp.app.entry's handlers are in (SIGTERM caught), while it still imports numpy and the core."""
+    while process.poll() is None and not _catches(process.pid, signal.SIGTERM):
+        time.sleep(0.002)
+    return process
+
+
+def _catches(pid: int, number: signal.Signals) -> bool:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    caught = next(int(line.split()[1], 16) for line in status.splitlines() if line.startswith("SigCgt:"))
+    return bool(caught >> (int(number) - 1) & 1)
 
 
 def _wait_for_refinement(directory: Path) -> subprocess.Popen[str]:
@@ -45,11 +62,14 @@ def _refining(process: subprocess.Popen[str]) -> bool:
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc to see the run refining")
 @pytest.mark.parametrize("number", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("moment", ["right after start", "during refinement"])
+@pytest.mark.parametrize("moment", ["as the entry's handlers install", "inside the imports", "during refinement"])
 def test_a_signal_stops_the_run_with_one_line_and_no_files(tmp_path: Path, number: signal.Signals, moment: str) -> None:
-    process = _start(tmp_path, LONG_RUN) if moment == "right after start" else _wait_for_refinement(tmp_path)
-    if moment == "right after start":
-        time.sleep(0.3)  # past the interpreter's start-up: inside main's imports
+    if moment == "during refinement":
+        process = _wait_for_refinement(tmp_path)
+    else:
+        process = _wait_for_handlers(_start(tmp_path, LONG_RUN))
+        if moment == "inside the imports":
+            time.sleep(0.1)  # numpy, the core, main's own handlers going in: wherever it is now
     process.send_signal(number)
     try:
         _, stderr = process.communicate(timeout=60)

@@ -10,7 +10,8 @@ import argparse
 import time
 from typing import Any, Sequence, TextIO
 
-from ..exits import EXIT_OK, EXIT_SOLVER, EXIT_USAGE, CommandError
+from ..backends import check_backend
+from ..exits import EXIT_OK
 from ..outputs import check_output_paths, print_written, write_outputs
 from ..records import report_header
 
@@ -19,13 +20,8 @@ __all__ = ["check_backends", "summary_line", "run"]
 
 def check_backends(names: Sequence[str] | None) -> None:
     """Raise CommandError unless every ``--backend`` is a known (EXIT_USAGE), installed (EXIT_SOLVER) QP backend."""
-    from ...solvers import available_solvers, backend_names
-
     for name in names or ():
-        if name not in backend_names():
-            raise CommandError(f"unknown --backend {name!r}; choose one of: {', '.join(backend_names())}", EXIT_USAGE)
-        if name not in available_solvers():
-            raise CommandError(f"--backend {name!r} is not installed here (see mesh-grasp solvers)", EXIT_SOLVER)
+        check_backend(name, "--backend")
 
 
 def summary_line(result: Any, wall: float) -> str:

@@ -10,6 +10,7 @@ import argparse
 from typing import Any, Sequence, TextIO
 
 from ...dataset.settings import DatasetSettings
+from ..backends import check_backend
 from ..exits import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 
 def _settings(args: argparse.Namespace) -> DatasetSettings:
@@ -43,6 +44,8 @@ def _run(args: argparse.Namespace, argv: Sequence[str], err: TextIO) -> Any:
 
     if not args.inputs or args.out is None:
         return _fail(err, "dataset needs INPUT... and --out DIR (or --summary DIR)", EXIT_USAGE)
+    if args.solver is not None:
+        check_backend(args.solver, "--solver")  # CommandError: exit 2 (unknown) or 4 (not installed)
     try:
         settings = _settings(args)
         options = EngineOptions(args.engine, args.workers, args.address, args.task, args.retries)

@@ -26,6 +26,7 @@ from typing import Any, Callable, Sequence, TextIO
 import numpy as np
 
 from ...errors import InvalidInputError
+from ..backends import check_backend
 from ..exits import EXIT_INPUT, EXIT_OK, EXIT_SOLVER, EXIT_USAGE, CommandError
 from ..loading import LoadedObject, default_object, load_object
 from ..outputs import check_output_paths, print_written, write_outputs
@@ -76,16 +77,11 @@ def table_of(args: argparse.Namespace, surface: Any, hand: Any) -> tuple[float |
 
 def check_solver(args: argparse.Namespace, hand: Any, stream: TextIO) -> str | None:
     """The QP backend name the run uses (None for free contacts, which pose no QP)."""
-    from ...solvers import available_solvers, backend_names, default_solver
+    from ...solvers import default_solver
 
     if args.solver is None:
         return None if hand is None else default_solver()
-
-    if args.solver not in backend_names():
-        choices = ", ".join(backend_names())
-        raise CommandError(f"unknown --solver {args.solver!r}; choose one of: {choices} (see mesh-grasp solvers)", EXIT_USAGE)
-    if args.solver not in available_solvers():
-        raise CommandError(f"--solver {args.solver!r} is not installed here (see mesh-grasp solvers)", EXIT_SOLVER)
+    check_backend(args.solver, "--solver")
     if hand is None:
         if not args.quiet:
             print(f"mesh-grasp: note: --solver {args.solver} has no effect with --hand free (free contacts pose no QP)", file=stream)

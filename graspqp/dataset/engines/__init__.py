@@ -16,6 +16,10 @@ from ..worker import UnitFailure, UnitResult, WorkUnit
 
 ENGINES = ("local", "ray")
 TASKS = ("object", "chunk")
+MAX_WORKERS = 1024
+"""Most worker processes (or Ray CPUs) asked for."""
+MAX_RETRIES = 100
+"""Most re-runs of a unit whose worker died."""
 
 
 @dataclass(frozen=True)
@@ -24,12 +28,13 @@ class EngineOptions:
 
     Attributes:
         engine: "local" or "ray".
-        workers: local: pool processes (0: in this process; None: one per CPU); ray: the CPUs
-            of the local cluster it starts (None: all; ignored with ``address``).
+        workers: local: pool processes (0: in this process; None: one per CPU; at most
+            MAX_WORKERS = 1024); ray: the CPUs of the local cluster it starts (None: all;
+            ignored with ``address``).
         address: ray only: join this running cluster ("auto", "ray://head:10001").
         task: "object" (one task per object) or "chunk" (one per chunk of trials).
         retries: re-runs of a unit whose worker died (local: of the broken pool's unfinished
-            units; ray: the task's ``max_retries``).
+            units; ray: the task's ``max_retries``), 0 ... MAX_RETRIES = 100.
     """
 
     engine: str = "local"
@@ -43,10 +48,11 @@ class EngineOptions:
             raise UnknownNameError("engine", self.engine, ENGINES)
         if self.task not in TASKS:
             raise UnknownNameError("task", self.task, TASKS)
-        if self.workers is not None and (not isinstance(self.workers, int) or self.workers < 0):
-            raise InvalidInputError(f"workers must be an integer >= 0, got {self.workers!r}", "workers")
-        if not isinstance(self.retries, int) or self.retries < 0:
-            raise InvalidInputError(f"retries must be an integer >= 0, got {self.retries!r}", "retries")
+        for name, value, high in (("workers", self.workers, MAX_WORKERS), ("retries", self.retries, MAX_RETRIES)):
+            if value is None and name == "workers":
+                continue
+            if not isinstance(value, int) or isinstance(value, bool) or not 0 <= value <= high:
+                raise InvalidInputError(f"{name} must be an integer >= 0 and <= {high}, got {value!r}", name)
         if self.address is not None and self.engine != "ray":
             raise InvalidInputError("address joins a Ray cluster: it needs engine 'ray'", "address")
 
