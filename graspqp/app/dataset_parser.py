@@ -7,12 +7,11 @@ Registering them costs no import of pyarrow, ray or the refinement, so ``--help`
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from ..dataset.engines import ENGINES, MAX_RETRIES, MAX_WORKERS, TASKS
 from ..dataset.settings import CONTACT_MODELS, HANDS, LAW_NAMES, VALIDATION_PRESETS, DatasetSettings
-from .options import COUNT, FINGER_RADIUS, FRICTION, MAX_STEPS_OPTION, SEED, TOLERANCE, cone_edges, integer_in
+from .options import COUNT, folder_path, FINGER_RADIUS, FRICTION, MAX_STEPS_OPTION, SEED, TOLERANCE, cone_edges, integer_in
 
 __all__ = ["EXAMPLES", "add_dataset_parser"]
 
@@ -61,9 +60,9 @@ def add_dataset_parser(commands: Any) -> argparse.ArgumentParser:
                      "to DIR. A mesh that cannot be used is recorded with its reason and skipped."),
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("inputs", nargs="*", metavar="INPUT", help="mesh file, folder, manifest (.csv/.json) or spec")
-    parser.add_argument("--out", type=Path, metavar="DIR", help="the dataset directory (new or empty, or with --resume)")
+    parser.add_argument("--out", type=folder_path, metavar="DIR", help="the dataset directory (new or empty, or with --resume)")
     parser.add_argument("--resume", action="store_true", help="continue the dataset in DIR: keep complete objects, run the rest")
-    parser.add_argument("--summary", type=Path, metavar="DIR", help="print the per-object summary of the dataset in DIR")
+    parser.add_argument("--summary", type=folder_path, metavar="DIR", help="print the per-object summary of the dataset in DIR")
     group = parser.add_argument_group("engine (does not change the rows)")
     group.add_argument("--engine", choices=ENGINES, default="local", help="local: a process pool here (default); ray: a Ray cluster")
     group.add_argument("--workers", type=integer_in(0, MAX_WORKERS), help="local: processes (default: one per CPU; 0: in this process); ray: CPUs of the local cluster")

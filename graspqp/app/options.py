@@ -21,14 +21,15 @@ __all__ = [
     "COUNT", "SEED", "MAX_STEPS_OPTION", "TOLERANCE", "FINGER_RADIUS", "FRICTION", "HEIGHT", "MASS", "TRIAL_INDEX",
     "NOISE_SAMPLES", "NOISE_MM", "NOISE_DEGREES", "BENCH_MAX_PROBLEMS", "BENCH_MAX_REPEATS", "BENCH_MAX_LP_GRASPS",
     "integer_in", "number_in", "finite_float", "positive_float", "nonnegative_float", "positive_int", "nonnegative_int",
-    "cone_edges", "output_path", "trial_indices",
+    "cone_edges", "output_path", "folder_path", "trial_indices",
 ]
 
 
 def _bounds(low: float, high: float, above: bool) -> str:
-    """">= low and <= high" (">" when ``above``; no upper part for an infinite ``high``)."""
-    text = f"{'>' if above else '>='} {low:g}"
-    return text + (f" and <= {high:g}" if math.isfinite(high) else "")
+    """">= low and <= high" (">" when ``above``; an infinite bound is left out)."""
+    parts = [f"{'>' if above else '>='} {low:g}"] if math.isfinite(low) else []
+    parts += [f"<= {high:g}"] if math.isfinite(high) else []
+    return " and ".join(parts)
 
 
 def _number(text: str, *, low: float, high: float = math.inf, above: bool = False, integer: bool = False) -> Any:
@@ -37,20 +38,23 @@ def _number(text: str, *, low: float, high: float = math.inf, above: bool = Fals
         value = int(text) if integer else float(text)
     except ValueError:  # also a number of more digits than Python converts (4300)
         raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if integer else 'a number'}") from None
-    if not math.isfinite(value) or not low <= value <= high or (above and value == low):
-        kind = "an integer" if integer else "finite and"  # "finite and >= 0", "an integer >= 1 and <= 100"
+    finite = integer or math.isfinite(value)  # an int of 400 digits has no float: compare it as an int
+    if not finite or not low <= value <= high or (above and value == low):
+        bounds = _bounds(low, high, above)
+        kind = "an integer" if integer else ("finite and" if bounds else "finite")  # "finite and >= 0", "an integer >= 1 and <= 100"
         shown = text if len(text) <= 40 else text[:37] + "..."
-        raise argparse.ArgumentTypeError(f"{shown!r} must be {kind} {_bounds(low, high, above)}")
+        raise argparse.ArgumentTypeError(f"{shown!r} must be {kind} {bounds}".rstrip())
     return value
 
 
-def integer_in(low: int, high: int) -> Callable[[str], int]:
-    """An option type: an integer with low <= value <= high."""
+def integer_in(low: float, high: float) -> Callable[[str], int]:
+    """An option type: an integer with low <= value <= high (``parse.bounds`` says so)."""
 
     def parse(text: str) -> int:
         return _number(text, low=low, high=high, integer=True)
 
     parse.__name__ = f"integer {_bounds(low, high, False)}"
+    parse.bounds = (low, high, False, True)  # type: ignore[attr-defined]  (low, high, above, integer)
     return parse
 
 
@@ -61,37 +65,22 @@ def number_in(low: float, high: float, *, above: bool = False) -> Callable[[str]
         return _number(text, low=low, high=high, above=above)
 
     parse.__name__ = f"number {_bounds(low, high, above)}"
+    parse.bounds = (low, high, above, False)  # type: ignore[attr-defined]
     return parse
 
 
-def finite_float(text: str) -> float:
-    """A finite number (of either sign)."""
-    return _number(text, low=-math.inf)
-
-
-def positive_float(text: str) -> float:
-    """A finite number > 0."""
-    return _number(text, low=0.0, above=True)
-
-
-def nonnegative_float(text: str) -> float:
-    """A finite number >= 0."""
-    return _number(text, low=0.0)
-
-
-def positive_int(text: str) -> int:
-    """An integer >= 1."""
-    return _number(text, low=1, integer=True)
-
-
-def nonnegative_int(text: str) -> int:
-    """An integer >= 0."""
-    return _number(text, low=0, integer=True)
-
-
-def cone_edges(text: str) -> int:
-    """A friction-cone edge count, an integer 3 ... MAX_EDGES."""
-    return _number(text, low=3, high=MAX_EDGES, integer=True)
+finite_float = number_in(-math.inf, math.inf)
+"""A finite number (of either sign)."""
+positive_float = number_in(0.0, math.inf, above=True)
+"""A finite number > 0."""
+nonnegative_float = number_in(0.0, math.inf)
+"""A finite number >= 0."""
+positive_int = integer_in(1, math.inf)
+"""An integer >= 1."""
+nonnegative_int = integer_in(0, math.inf)
+"""An integer >= 0."""
+cone_edges = integer_in(3, MAX_EDGES)
+"""A friction-cone edge count, an integer 3 ... MAX_EDGES = 64."""
 
 
 # The options' valid ranges (README "Valid ranges"): the library's own limits
@@ -131,6 +120,13 @@ def output_path(text: str) -> Path:
     if os.path.isdir(path):  # os.path: a name too long is not a directory (checked later, exit 5)
         raise argparse.ArgumentTypeError(f"{text!r} is a directory; give a file name")
     return path
+
+
+def folder_path(text: str) -> Path:
+    """A folder name (dataset's --out, --summary): not empty, which would silently mean the current folder."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} names no folder; give a folder name (. for this one)")
+    return Path(text)
 
 
 def trial_indices(text: str) -> list[int]:
