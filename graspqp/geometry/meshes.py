@@ -18,6 +18,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validate import LENGTH_MAX
 from ..errors import GraspQPWarning, MeshError
 from .solids import SPEC_KINDS
 
@@ -53,6 +54,15 @@ def _check_mesh_file(file: Path) -> str:
     where = str(file)
     if any(len(os.fsencode(part)) > 255 for part in file.parts):  # would be OSError: File name too long
         raise MeshError(f"mesh file name longer than 255 bytes: {where[:60]}...", where[:60])
+    try:
+        os.stat(file)
+    except PermissionError:  # os.path.exists would say "missing"
+        raise MeshError(f"cannot reach {where}: permission denied (a folder on its path is not searchable)",
+                        where) from None
+    except (FileNotFoundError, NotADirectoryError):
+        pass  # said below, with the bundled names and specs
+    except OSError as error:
+        raise MeshError(f"cannot reach {where}: {error.strerror or error}", where) from None
     if not os.path.exists(file):
         names = ", ".join(sorted(bundled_meshes())) or "none found"
         raise MeshError(
@@ -83,6 +93,26 @@ def _refuse_non_finite(mesh: Any, where: str) -> None:
             f"{vertices[bad[0]].tolist()}); the file is corrupt: re-export it",
             where,
         )
+    largest = float(np.abs(vertices).max()) if vertices.size else 0.0
+    if largest > LENGTH_MAX:  # sums and cross products of such coordinates overflow
+        raise MeshError(
+            f"{where} has vertex coordinates up to {largest:.3g}, outside the valid ±{LENGTH_MAX:g} m (graspqp works "
+            "in metres); scale the mesh",
+            where,
+        )
+
+
+def _refuse_flat(mesh: Any, where: str) -> None:
+    """MeshError for a mesh whose vertices all lie in one plane (or on one line): a sheet, not a solid.
+
+    Measured by the singular values σ₁ ≥ σ₂ ≥ σ₃ of the centred vertices: flat when σ₃ ≤ 10⁻⁹ σ₁.
+    Repairing such a mesh would "close" it into a solid of zero volume.
+    """
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    spread = np.linalg.svd(vertices - vertices.mean(axis=0), compute_uv=False) if len(vertices) >= 3 else np.zeros(3)
+    if spread.size < 3 or spread[-1] <= 1e-9 * max(float(spread[0]), np.finfo(float).tiny):
+        raise MeshError(f"{where} is flat: all its {len(vertices)} vertices lie in one plane (a sheet, not a solid "
+                        "object); give a closed mesh of the object", where)
 
 
 def load_mesh(path: str | os.PathLike[str]) -> Any:
@@ -95,13 +125,19 @@ def load_mesh(path: str | os.PathLike[str]) -> Any:
 
     Raises:
         MeshError: the file is missing, has an unsupported extension, cannot be parsed,
-            holds no triangles, or has non-finite vertices. ``error.path`` is the path.
+            holds no triangles, has non-finite vertices or coordinates beyond ±10³ m, or is
+            flat (every vertex in one plane). ``error.path`` is the path.
     """
     import trimesh
 
     file = Path(path)
     where = str(file)
     suffix = _check_mesh_file(file)
+    try:
+        with open(file, "rb"):
+            pass
+    except OSError as error:  # trimesh would report it as a file it could not parse
+        raise MeshError(f"cannot read {where}: {error.strerror or error}", where) from None
     try:
         # process=False: trimesh's processing drops NaN/inf vertices (and their faces), so a
         # corrupt file would turn into another object; check the raw vertices first.
@@ -128,6 +164,7 @@ def load_mesh(path: str | os.PathLike[str]) -> Any:
         raise MeshError(f"{where} holds an empty mesh (no triangles); re-export it with its geometry", where)
     if not np.all(np.isfinite(loaded.vertices)):
         raise MeshError(f"{where} has NaN or infinite vertex coordinates; re-export it", where)
+    _refuse_flat(loaded, where)
     loaded.metadata["file_name"] = where
     extent = float(np.max(loaded.extents))
     if extent > SUSPICIOUSLY_LARGE:

@@ -26,7 +26,7 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import check_finite
+from .._validate import MAX_BATCH, as_float_array, check_finite
 from ..errors import InvalidInputError, UnknownNameError
 
 __all__ = ["Body", "Hand", "BODY_KINDS"]
@@ -227,17 +227,22 @@ class Hand(ABC):
     # ------------------------------------------------------------------ helpers
 
     def check_configuration(self, q: ArrayLike, name: str = "q") -> Array:
-        """q as a float (n,) array, or (B, n) batch; InvalidInputError on a wrong shape or NaN."""
-        try:
-            array = np.asarray(q, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"{name} must be a numeric array of length {self.dof}", name) from None
+        """q as a float (n,) array, or (B, n) batch of at most MAX_BATCH = 10⁵ configurations.
+
+        Raises:
+            InvalidInputError: complex, string or object input, a wrong shape, a batch over
+                MAX_BATCH (checked before anything is allocated), NaN or inf.
+        """
+        array = as_float_array(q, name)
         if array.ndim not in (1, 2) or array.shape[-1] != self.dof:
             raise InvalidInputError(
                 f"{name} must have shape ({self.dof},) or (B, {self.dof}) for {type(self).__name__}, "
                 f"got {array.shape}",
                 name,
             )
+        if array.ndim == 2 and array.shape[0] > MAX_BATCH:
+            raise InvalidInputError(f"{name}: at most {MAX_BATCH} configurations per call (MAX_BATCH), got "
+                                    f"{array.shape[0]}", name)
         check_finite(array, name)
         return array
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import MAX_BATCH, as_float_array, check_finite
+from .._validate import MAX_BATCH, MAX_CONTACTS, as_float_array, check_finite
 from ..errors import InvalidInputError
 from .loop import Stepper
 
@@ -25,6 +25,9 @@ def initial_points(initial: ArrayLike) -> NDArray[np.float64]:
         raise InvalidInputError(f"initial contacts must have shape (k, 3) or (B, k, 3), got {array.shape}", "initial")
     if array.shape[1] < 2:
         raise InvalidInputError(f"a grasp needs at least two contacts, got {array.shape[1]}", "initial")
+    if array.shape[1] > MAX_CONTACTS:
+        raise InvalidInputError(f"at most {MAX_CONTACTS} contacts per grasp (MAX_CONTACTS), got {array.shape[1]}",
+                                "initial")
     if array.shape[0] > MAX_BATCH:
         raise InvalidInputError(f"at most {MAX_BATCH} grasps per call (MAX_BATCH), got {array.shape[0]}", "initial")
     check_finite(array, "initial")

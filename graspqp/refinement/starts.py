@@ -25,6 +25,7 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validate import MAX_BATCH, MAX_CONTACTS, as_count
 from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..surfaces.base import Surface
@@ -36,6 +37,7 @@ __all__ = [
     "START_MARGIN",
     "Placer",
     "bottle_starts",
+    "check_start_count",
     "clear_gripper_starts",
     "clear_of_obstacles",
     "free_contact_starts",
@@ -72,8 +74,20 @@ Placer = Callable[[Any, Array, Array, np.random.Generator, Callable[[Array], boo
 
 
 def free_contact_starts(surface: Surface, count: int, contacts: int = 2, seed: Seed = 0) -> Array:
-    """(count, contacts, 3) contacts sampled on ``surface``: ``surface.sample(count * contacts, rng=seed)``."""
+    """(count, contacts, 3) contacts sampled on ``surface``: ``surface.sample(count * contacts, rng=seed)``.
+
+    Raises:
+        InvalidInputError: ``count`` not an integer 0 ... MAX_BATCH = 10⁵ or ``contacts`` not
+            2 ... MAX_CONTACTS = 128 (checked before anything is drawn; the error names the limit).
+    """
+    count = check_start_count(count)
+    contacts = as_count(contacts, "contacts", low=2, high=MAX_CONTACTS)
     return surface.sample(count * contacts, rng=seed).reshape(count, contacts, 3)
+
+
+def check_start_count(count: object, low: int = 0) -> int:
+    """``count`` of starts as an int ``low`` ... MAX_BATCH = 10⁵ (the largest batch refined at once), else InvalidInputError."""
+    return as_count(count, "count", low=low, high=MAX_BATCH)
 
 
 def gripper_starts(surface: Surface, hand: Any, count: int, seed: Seed = 0) -> Array:
@@ -87,9 +101,10 @@ def gripper_starts(surface: Surface, hand: Any, count: int, seed: Seed = 0) -> A
     centroid), so a start does not begin with the palm inside a convex object.
 
     Raises:
-        InvalidInputError: too few pairs fit the aperture range (object too large or too
-            small for the hand).
+        InvalidInputError: ``count`` not an integer 1 ... MAX_BATCH = 10⁵ (before any draw),
+            or too few pairs fit the aperture range (object too large or too small for the hand).
     """
+    count = check_start_count(count, low=1)
     low, high = hand.aperture_range
     generator = np.random.default_rng(seed)
     starts: list[Array] = []
@@ -256,7 +271,7 @@ def clear_gripper_starts(
     ``numpy.random.default_rng(seed)`` in a fixed order: a seed gives the same starts.
 
     Raises:
-        InvalidInputError: fewer than ``count`` of the first :data:`MAX_START_REDRAWS` ·
+        InvalidInputError: ``count`` not an integer 1 ... MAX_BATCH = 10⁵ (before any draw); fewer than ``count`` of the first :data:`MAX_START_REDRAWS` ·
             count pairs within the aperture range (the object is too large or too small
             for the hand), a table above the reach of every fingertip, or fewer than
             ``count`` collision-free starts in :data:`MAX_DRAWS_PER_START` · count draws
@@ -264,6 +279,7 @@ def clear_gripper_starts(
     """
     from ..limits import DEFAULT_SAFETY_DISTANCE, CollisionLimit, ObjectObstacle, TablePlane
 
+    count = check_start_count(count, low=1)
     obstacles: list[Any] = [ObjectObstacle(surface)]
     if table_height is not None:
         obstacles.append(TablePlane(table_height))

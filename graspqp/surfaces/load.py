@@ -39,7 +39,7 @@ def parse_spec(text: str, fingertip_radius: float = 0.0) -> Surface:
 
     Spelling: the kind is case-insensitive (``Sphere:0.05``) and must be followed directly
     by the colon (``sphere :0.05`` is refused); spaces around the whole spec and around the
-    numbers are ignored. Every number is a length within [10⁻⁶, 10³] m.
+    numbers are ignored. Every number is a plain decimal (``0.05``, ``5e-2``), a length within [10⁻⁶, 10³] m.
 
     Raises:
         UnknownNameError: unknown kind.
@@ -68,10 +68,11 @@ def parse_spec(text: str, fingertip_radius: float = 0.0) -> Surface:
             f"({meaning}, metres), got {len(parts)} in {text!r}",
             "spec",
         )
-    try:
-        values = [float(part) for part in parts]
-    except ValueError:
-        raise InvalidInputError(f"{text!r}: {kind}:{numbers_text} must be numbers ({meaning}, metres)", "spec") from None
+    # Plain decimals only: float() would also take "1_0" (10).
+    if not all(_NUMBER_PATTERN.fullmatch(part) for part in parts):
+        raise InvalidInputError(f"{text!r}: {kind}:{numbers_text} must be numbers ({meaning}, metres; plain decimals "
+                                f"such as 0.05 or 5e-2)", "spec")
+    values = [float(part) for part in parts]
     if not all(np.isfinite(value) and value > 0 for value in values):
         raise InvalidInputError(f"{text!r}: every number ({meaning}) must be finite and > 0", "spec")
     if kind == "sphere":
@@ -87,6 +88,8 @@ def parse_spec(text: str, fingertip_radius: float = 0.0) -> Surface:
 
 
 _KIND_PATTERN = re.compile(r"[A-Za-z_]+")
+# nan and inf pass here to be refused as "not finite" below.
+_NUMBER_PATTERN = re.compile(r"[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|inf(inity)?|nan)", re.IGNORECASE)
 _SPEC_PATTERN = re.compile(r"^\s*([A-Za-z_]+)\s*:")
 
 
