@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._linalg import cross, norm
-from ._validate import as_positive, check_finite
+from ._validate import as_float_array, as_positive, check_finite
 from .errors import InvalidInputError
 from .surfaces.base import SurfacePoint
 
@@ -126,16 +126,26 @@ class Residuals:
         return (pairs @ self.tangents)[:, :, 0]
 
 
+def _contact_vectors(value: ArrayLike, name: str, like: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """(…, k, 3) finite real vectors (shaped as ``like`` if given), else InvalidInputError naming ``name``."""
+    array = as_float_array(value, name)
+    if array.ndim < 2 or array.shape[-1] != 3 or (like is not None and array.shape != like.shape):
+        expected = "(k, 3) or (B, k, 3)" if like is None else f"{like.shape}, as points"
+        raise InvalidInputError(f"{name} must have shape {expected}, got {array.shape}", name)
+    check_finite(array, name)
+    return array
+
+
 def force_residual(normals: ArrayLike) -> NDArray[np.float64]:
     """f = Σᵢ n̂ᵢ for (k, 3) or (B, k, 3) normals."""
-    return np.sum(np.asarray(normals, dtype=np.float64), axis=-2)
+    return np.sum(_contact_vectors(normals, "normals"), axis=-2)
 
 
 def moment_residual(points: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
     """m = Σᵢ (pᵢ − p̄) × n̂ᵢ, about the contact centroid p̄, for (…, k, 3) inputs."""
-    points = np.asarray(points, dtype=np.float64)
+    points = _contact_vectors(points, "points")
     positions = points - points.mean(axis=-2, keepdims=True)
-    return np.sum(cross(positions, np.asarray(normals, dtype=np.float64)), axis=-2)
+    return np.sum(cross(positions, _contact_vectors(normals, "normals", points)), axis=-2)
 
 
 def compute_residuals(
@@ -158,11 +168,12 @@ def compute_residuals(
     Raises:
         InvalidInputError: fewer than two contacts, mismatched shapes or non-finite values.
     """
-    arrays = [np.asarray(value, dtype=np.float64) for value in (points, normals, tangent1, tangent2)]
+    arrays = [as_float_array(value, name) for value, name in zip((points, normals, tangent1, tangent2),
+                                                                  ("points", "normals", "tangent1", "tangent2"))]
     if arrays[0].ndim == 2:
         arrays = [array[None] for array in arrays]
         if curvature is not None:
-            curvature = np.asarray(curvature, dtype=np.float64)[None]
+            curvature = as_float_array(curvature, "curvature")[None]
     shape = arrays[0].shape
     names = ("points", "normals", "tangent1", "tangent2")
     for name, array in zip(names, arrays):
@@ -174,7 +185,7 @@ def compute_residuals(
     if curvature is None:
         curvature_array = np.zeros(shape[:2] + (2, 2))
     else:
-        curvature_array = np.asarray(curvature, dtype=np.float64)
+        curvature_array = as_float_array(curvature, "curvature")
         if curvature_array.shape != shape[:2] + (2, 2):
             raise InvalidInputError(
                 f"curvature must have shape {shape[:2] + (2, 2)}, got {curvature_array.shape}", "curvature"

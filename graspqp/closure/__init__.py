@@ -17,6 +17,8 @@ arrays and its re-check are :mod:`graspqp.optim`; its solvers :mod:`graspqp.solv
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from typing import Any
 
 # Loaded on first use: ``ClosureSettings`` (the command line's defaults) must not pull in
@@ -66,6 +68,20 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
+
+
+class _LazyPackage(types.ModuleType):
+    """Keeps ``force_closure`` the function: importing the submodule of that name (as
+    ``quality`` does) would otherwise bind the module over it, and ``graspqp.force_closure``
+    would then be a module, depending on what was used first."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            return  # the import system binding a submodule: sys.modules still has it
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _LazyPackage
 
 
 __all__ = [

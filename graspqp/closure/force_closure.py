@@ -41,8 +41,8 @@ def as_wrench_stack(wrenches: ArrayLike, name: str = "wrench") -> NDArray[np.flo
     w = as_float_array(wrenches, name)
     if w.ndim == 2:
         w = w[None]
-    if w.ndim != 3 or w.shape[1] < 1 or w.shape[2] < 1:
-        raise InvalidInputError(f"{name} must have shape (d, M) or (B, d, M), got {w.shape}", name)
+    if w.ndim != 3 or w.shape[1] < 2 or w.shape[2] < 1:  # d >= 2: qhull has no 1-D hull
+        raise InvalidInputError(f"{name} must have shape (d, M) or (B, d, M) with d >= 2, got {w.shape}", name)
     if not np.all(np.isfinite(w)):
         raise InvalidInputError(f"{name} contains NaN or inf", name)
     return w

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validate import LENGTH_MAX
-from ..errors import GraspQPWarning, MeshError
+from ..errors import GraspQPWarning, InvalidInputError, MeshError
 from .solids import SPEC_KINDS
 
 __all__ = ["MESH_FORMATS", "MeshEdges", "bundled_meshes", "convex_pieces", "degenerate_faces", "load_mesh", "mesh_edges"]
@@ -127,9 +127,12 @@ def load_mesh(path: str | os.PathLike[str]) -> Any:
         MeshError: the file is missing, has an unsupported extension, cannot be parsed,
             holds no triangles, has non-finite vertices or coordinates beyond ±10³ m, or is
             flat (every vertex in one plane). ``error.path`` is the path.
+        InvalidInputError: ``path`` is not a str or os.PathLike.
     """
     import trimesh
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidInputError(f"path must be a file name (str or os.PathLike), got {type(path).__name__}", "path")
     file = Path(path)
     where = str(file)
     suffix = _check_mesh_file(file)

@@ -50,7 +50,19 @@ def default_limits(
     * with ``collisions``: a :class:`CollisionLimit` against the object of ``surface``
       (for hands with a palm or links) and a :class:`TablePlane` at ``table_height`` (for
       every hand body, fingertips included), for whichever of the two is given.
+
+    Raises:
+        InvalidInputError: a ``hand`` that is not a :class:`graspqp.hands.Hand`, or a
+            ``surface`` that is not a :class:`graspqp.surfaces.Surface` (or None).
     """
+    from ..errors import InvalidInputError
+    from ..hands.base import Hand
+    from ..surfaces.base import Surface
+
+    if not isinstance(hand, Hand):
+        raise InvalidInputError(f"hand must be a Hand, got {type(hand).__name__}", "hand")
+    if surface is not None and not isinstance(surface, Surface):
+        raise InvalidInputError(f"surface must be a Surface or None, got {type(surface).__name__}", "surface")
     # Step bounds well above the law's own per-step move (0.05 L by default), so that they
     # only catch outliers: 0.2 L per length coordinate, 0.2 rad per angle.
     length = 0.2 * float(surface.characteristic_length) if surface is not None else 0.02

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validate import as_float_array
 from ..errors import InvalidInputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -56,8 +57,10 @@ class Constraint:
     info: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        G = np.asarray(self.G, dtype=np.float64)
-        h = np.asarray(self.h, dtype=np.float64).reshape(-1)
+        if isinstance(self.labels, (str, bytes)) or not hasattr(self.labels, "__len__"):
+            raise InvalidInputError(f"labels must be a sequence of row names, got {type(self.labels).__name__}", "labels")
+        G = as_float_array(self.G, "G")
+        h = as_float_array(self.h, "h").reshape(-1)
         if G.ndim != 2 or G.shape[0] != h.shape[0] or len(self.labels) != h.shape[0]:
             raise InvalidInputError(
                 f"a constraint needs G (m, n), h (m,) and m labels; got G {G.shape}, h {h.shape}, "

@@ -77,6 +77,9 @@ class CollisionLimit(Limit):
         safety_distance: float | Mapping[str, float] | None = None,
         detection_distance: float = 0.03,
     ) -> None:
+        if isinstance(obstacles, (str, bytes)) or not hasattr(obstacles, "__iter__"):
+            raise InvalidInputError(f"obstacles must be a sequence of Obstacle instances, got {type(obstacles).__name__}",
+                                    "obstacles")
         self.obstacles = tuple(obstacles)
         if not self.obstacles or not all(isinstance(o, Obstacle) for o in self.obstacles):
             raise InvalidInputError("obstacles must be a non-empty sequence of Obstacle instances", "obstacles")

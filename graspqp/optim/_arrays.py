@@ -41,6 +41,9 @@ def identity(n: int) -> Array:
 
 def as_numeric(value: ArrayLike, name: str) -> Array:
     """``value`` as a float64 array (InvalidInputError naming ``name`` if it is not numeric)."""
+    kind = getattr(getattr(value, "dtype", None), "kind", "f")  # an attribute read: this runs every step
+    if kind not in "biuf":  # complex would lose its imaginary part (with a warning), strings would be parsed
+        raise InvalidInputError(f"{name} must be a real numeric array, got dtype {value.dtype}", name)  # type: ignore[union-attr]
     try:
         return np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):

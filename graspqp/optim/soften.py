@@ -146,7 +146,13 @@ def soften(
 
     Returns:
         (the softened problem over z = (x, s), the :class:`SlackMap` that reads it back).
+
+    Raises:
+        InvalidInputError: ``problem`` not a QPProblem or without inequality rows, unknown
+            rows, a penalty out of range.
     """
+    if not isinstance(problem, QPProblem):
+        raise InvalidInputError(f"problem must be a QPProblem, got {type(problem).__name__}", "problem")
     if problem.G is None or problem.n_ineq == 0:
         raise InvalidInputError("the problem has no inequality rows to soften", "problem")
     for name, value, allow_zero in (("penalty", penalty, False), ("linear_penalty", linear_penalty, True)):

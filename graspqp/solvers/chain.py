@@ -64,6 +64,9 @@ class SolverChain:
     def __init__(self, backends: Sequence[str | Backend], tolerance: Any = None) -> None:
         if isinstance(backends, (str, Backend)):
             backends = [backends]
+        if not isinstance(backends, (list, tuple)):
+            raise InvalidInputError(f"backends must be a name, a Backend or a list of them, got {type(backends).__name__}",
+                                    "backends")
         if not backends:
             raise InvalidInputError(f"a {type(self).__name__} needs at least one backend", "backends")
         self.tolerance = self.tolerance_type.of(tolerance)

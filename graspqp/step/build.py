@@ -201,8 +201,10 @@ def build_step(
         as built; :func:`graspqp.step.solve_step` relaxes it first.
 
     Raises:
-        InvalidInputError: shapes that do not match the hand, NaN, bad settings.
+        InvalidInputError: a hand that is not a Hand, shapes that do not match it, NaN, bad settings.
     """
+    if not isinstance(hand, Hand):
+        raise InvalidInputError(f"hand must be a Hand, got {type(hand).__name__}", "hand")
     settings = settings or StepSettings()
     config = hand.check_configuration(q)
     if config.ndim != 1:

@@ -14,6 +14,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..limits.base import Limit
 from ..optim import QPProblem
@@ -92,8 +93,13 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
 
     Raises:
         NoSolutionFound: no backend's answer passed the re-check.
+        InvalidInputError: ``problem`` is not a QPProblem or ``metadata`` not a StepMetadata.
     """
     from ..solvers import solve_qp
+
+    for name, value, kind in (("problem", problem, QPProblem), ("metadata", metadata, StepMetadata)):
+        if not isinstance(value, kind):
+            raise InvalidInputError(f"{name} must be a {kind.__name__}, got {type(value).__name__}", name)
 
     slack: dict[str, float] = {}
     relaxation_time = 0.0
