@@ -5,9 +5,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .options import nonnegative_float, nonnegative_int, positive_int
+from .options import FINGER_RADIUS, MAX_STEPS_OPTION, SEED, integer_in
 
 __all__ = ["add_hand_parser"]
+
+#: A check refines a few grasps on a sphere: more than this is a benchmark, not a check.
+HAND_CHECK_TRIALS = integer_in(1, 100)
 
 EXAMPLES = """examples:
   mesh-grasp hand check barrett                                 the bundled Barrett-like hand, 2 contacts
@@ -31,11 +34,11 @@ def add_hand_parser(commands: Any) -> argparse.ArgumentParser:
     check.add_argument("hand", metavar="MODEL", help="barrett, or a hand model file (.xml, .mjcf, .urdf)")
     check.add_argument("--fingertips", metavar="NAME,NAME[,NAME]",
                        help="fingertip sites, geoms or bodies, one per contact (A+B: a virtual finger)")
-    check.add_argument("--fingertip-radius", type=nonnegative_float, metavar="R",
+    check.add_argument("--fingertip-radius", type=FINGER_RADIUS, metavar="R",
                        help="fingertip radius in metres (default: the sphere sites' radius)")
     check.add_argument("--contacts", type=int, choices=(2, 3), default=None,
                        help="contacts (default: 2 for barrett, else the number of --fingertips)")
-    check.add_argument("--trials", type=positive_int, default=3, help="refinements on the sphere (default 3)")
-    check.add_argument("--max-steps", type=nonnegative_int, default=400, help="steps per refinement (default 400)")
-    check.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the starts (default 0)")
+    check.add_argument("--trials", type=HAND_CHECK_TRIALS, default=3, help="refinements on the sphere (default 3)")
+    check.add_argument("--max-steps", type=MAX_STEPS_OPTION, default=400, help="steps per refinement (default 400)")
+    check.add_argument("--seed", type=SEED, default=0, help="seed of the starts (default 0)")
     return parser

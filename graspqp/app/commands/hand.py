@@ -102,4 +102,10 @@ def run(args: argparse.Namespace, argv: Sequence[str], out: TextIO, err: TextIO)
         print(f"WARNING: {warning}", file=out)
         print(f"mesh-grasp: WARNING: {warning}", file=err)
     describe_hand(hand, out)
-    return EXIT_OK if check_sphere(hand, args.trials, args.max_steps, args.seed, out) else EXIT_INPUT
+    if check_sphere(hand, args.trials, args.max_steps, args.seed, out):
+        return EXIT_OK
+    from ..exits import CommandError
+
+    # The listing above says why; stderr gets the one line every failed command ends with.
+    raise CommandError(f"hand check: {args.hand} reached no equilibrium grasp on the sphere "
+                       f"({args.trials} trials, {args.max_steps} steps)", EXIT_INPUT)

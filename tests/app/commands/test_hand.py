@@ -50,6 +50,8 @@ def test_a_fingertip_that_cannot_reach_is_reported_not_crashed(files, tmp_path):
                                      "--max-steps", "30"])
     assert code == EXIT_INPUT, err
     assert "FAILED" in out and "Traceback" not in err
+    assert [line for line in err.splitlines() if line.strip()] == [line for line in err.splitlines() if "error:" in line]
+    assert "reached no equilibrium grasp" in err
 
 
 @pytest.mark.parametrize("argv, message", [
