@@ -19,7 +19,6 @@ from ..laws import LawLike, get_law
 from ..limits.base import Limit
 from ..step import StepSettings
 from ..surfaces.base import Surface
-from ..surfaces.offset import OffsetSurface
 from .closure import ClosureSettings, evaluate_closure
 from .free import FreeContactStepper, initial_points
 from .hand import QPStepper
@@ -130,12 +129,10 @@ def refine_batch(
         step_rule: how far to go along the law's direction (:mod:`graspqp.refinement.step_rule`):
             "trust" (the step shrinks when progress stops, stalls are detected, creases of the
             offset surface treated, stalled free contacts escape) or "fixed" (the paper's fixed
-            step). Default (None): "trust" on a mesh's offset surface (:class:`OffsetSurface`),
-            "fixed" on the analytic surfaces, which are smooth and convex as the theorems
-            require (there the trust rule cannot help, and on the slow linear tails of
-            three-contact ellipsoid runs its stall tests cost convergence: measured on
-            Experiment 1's three-contact starts, approximate 56/100 and switching 0/100 against
-            100/100 with the fixed step).
+            step). Default (None): "trust" on every surface. Its progress tests are
+            judged on the motion (a short patience where moves cross creases of the offset
+            surface, reverse, or barely move; a long one on a smooth flow), so the slow tails
+            of Experiment 1's runs keep τ = 1 and are those of the fixed step, bit for bit.
         escapes: escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
 
     Returns:
@@ -157,7 +154,7 @@ def refine_batch(
     if not isinstance(surface, Surface):
         raise InvalidInputError(f"surface must be a graspqp Surface, got {type(surface).__name__}", "surface")
     if step_rule is None:
-        step_rule = DEFAULT_STEP_RULE if isinstance(surface, OffsetSurface) else "fixed"
+        step_rule = DEFAULT_STEP_RULE
     settings = LoopSettings(step, max_move, tol, max_steps, step_rule, escapes)
     scale = surface.characteristic_length if length_scale is None else as_length(length_scale, "length_scale")
     law_instance = get_law(law)

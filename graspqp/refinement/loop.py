@@ -244,7 +244,7 @@ def run_refinement(
     scale = surface.characteristic_length if length_scale is None else length_scale
     batch, count, tol = state.shape[0], stepper.contact_count, settings.tol
     rule = get_step_rule(settings.step_rule, hand=not stepper.projects, max_steps=settings.max_steps)
-    rule.start(batch, tol)
+    rule.start(batch, tol, settings.step * scale)
     log = RunLog(batch, settings.max_steps, count, state.shape[1], stepper.contact_tolerance_for(scale))
     sheets = SheetMemory(batch, count, surface, 2e-4 * scale) if rule.creases else None
     can_escape = settings.escapes > 0 and stepper.projects
@@ -289,6 +289,7 @@ def run_refinement(
             crossed = crossed_crease(now.residuals.points, trial.residuals.points, now.residuals.normals,
                                      trial.residuals.normals, sheets.radius) & accept[:, None]
             sheets.remember(active, crossed, iteration + 1)
+            rule.crossed(active, crossed.any(axis=1))
         now = trial if bool(np.all(accept)) else now.merge(accept, trial)
         stalled = rule.stalled(active)
         if not np.any(stalled):
@@ -316,7 +317,8 @@ def _decide(rule: StepRule, stepper: Stepper, active: NDArray[np.int64], now: It
         return rule.decide(active, current, trial_pair)
     depth = np.maximum(-now.distance, 0.0).max(axis=1)
     # A step that restores a violated limit moves the hand whatever Δx* is: it is not judged
-    # by how deep it leaves a fingertip (shrinking τ would not change it).
+    # by how deep it leaves a fingertip (shrinking τ would not change it, and rejecting it
+    # would leave the hand in the violation: e.g. a palm started below the table).
     trial_depth = np.where(stepper.relaxing(active), 0.0, np.maximum(-trial.distance, 0.0).max(axis=1))
     return rule.decide(active, current, trial_pair, depth, trial_depth)
 

@@ -46,13 +46,18 @@ class StepRule:
     creases: bool = field(default=False, init=False)
     classifies: bool = field(default=False, init=False)
 
-    def start(self, batch: int, tol: float) -> None:
-        """Reset the per-grasp state for a run of ``batch`` grasps with tolerance ``tol``."""
+    def start(self, batch: int, tol: float, unit: float = 1.0) -> None:
+        """Reset the per-grasp state for a run of ``batch`` grasps with tolerance ``tol``;
+        ``unit`` = h · L (m), the move per unit of the law's u̇ at τ = 1."""
+        self.unit = unit
         self.scale = np.ones(batch)
         self.since_mark = np.zeros(batch, dtype=np.int64)
 
     def observe(self, indices: NDArray[np.int64], lengths: Array, points: Array) -> None:
         """Tell the rule the (b,) largest desired contact move and the (b, k, 3) current contacts."""
+
+    def crossed(self, indices: NDArray[np.int64], crossed: NDArray[np.bool_]) -> None:
+        """Tell the rule which of these grasps' accepted moves crossed a crease of the offset surface."""
 
     def decide(self, indices: NDArray[np.int64], current: Array, trial: Array,
                penetration: Array | None = None, trial_penetration: Array | None = None) -> NDArray[np.bool_]:
@@ -92,17 +97,29 @@ class ProgressTrust(StepRule):
     """Accept every trial (hands: unless it sinks a fingertip); shrink τ when progress stops.
 
     Progress is measured on Φ = max(‖f‖, ‖m‖/L), floored at ``floor`` · tol. A *mark* is set at
-    the start and moved to Φ whenever Φ < (1 − ``improvement``) · mark. After ``window``
-    iterations without a new mark, τ_progress ← ``shrink`` · τ_progress, so a grasp chattering
-    across a crease of the offset surface (amplitude ∝ τ) is damped geometrically;
-    τ_progress < ``min_scale`` (two shrinks: 200 iterations without Φ halving) is *stalled*.
-    A law displacement ≤ ``stationary`` (m) while not converged — a stationary point of the
-    law, e.g. both contacts on one face: f = 2n̂, Ĵ_fᵀf = 0, m = 0 — stalls at once, and so
-    does a grasp that has gone ``oscillation_window`` iterations without a new mark while some
-    contact travelled more than ``oscillation_ratio`` × its net displacement over them.
+    the start and moved to Φ whenever Φ < (1 − ``improvement``) · mark. How long a grasp may go
+    without a new mark depends on what its motion has met since the last one:
+
+    * *rough* — an accepted move crossed a crease of the offset surface (the normal turned more
+      than a convex feature of S_ρ allows, :func:`graspqp.surfaces.creases.crossed_crease`), or
+      at least ``reversal_share`` of the accepted moves reversed the previous one
+      (Δxₜ · Δxₜ₋₁ < 0 over the whole grasp: the step overshoots the local feature): after
+      ``window`` iterations τ_progress ← ``shrink`` · τ_progress, so a chattering grasp
+      (amplitude ∝ τ) is damped geometrically;
+    * *smooth* — otherwise: the same after ``smooth_window`` iterations. A smooth flow whose Φ
+      falls slowly (linear tails of three contacts on the ellipsoid: Φ halves within 429
+      iterations in all of Experiment 1's runs, moves reversing in ≤ 1 % of any 100) keeps τ = 1
+      and is never stalled, while a chattering one is caught as fast as before.
+
+    τ_progress < ``min_scale`` (two shrinks) is *stalled*. A law displacement ≤ ``stationary``
+    (m) while not converged — a stationary point of the law, e.g. both contacts on one face:
+    f = 2n̂, Ĵ_fᵀf = 0, m = 0 — stalls at once, and so does a rough grasp that has gone
+    ``oscillation_window`` iterations without a new mark while some contact travelled more than
+    ``oscillation_ratio`` × its net displacement over them.
 
     Feasibility (hands): a trial leaving a fingertip deeper than ``max_penetration`` inside
-    the object, and deeper than it was, is rejected; τ_feasible halves and doubles back (≤ 1)
+    the object is rejected (unless the current iterate is deeper still and the trial strictly
+    shallower), so every accepted iterate of a grasp that starts within it stays within it; τ_feasible halves and doubles back (≤ 1)
     with every accepted trial. τ = τ_progress · τ_feasible; only τ_progress counts for stalling.
 
     With the defaults no Experiment 1 run loses a mark before converging (Φ halves at least
@@ -111,6 +128,9 @@ class ProgressTrust(StepRule):
     """
 
     window: int = 100
+    smooth_window: int = 500
+    reversal_share: float = 0.1
+    slow_ratio: float = 0.02
     oscillation_window: int = 80
     oscillation_ratio: float = 10.0
     improvement: float = 0.5
@@ -123,11 +143,11 @@ class ProgressTrust(StepRule):
     def __post_init__(self) -> None:
         self.name = "trust"
         self.creases = self.classifies = True
-        for name in ("window", "oscillation_window"):
+        for name in ("window", "smooth_window", "oscillation_window"):
             value = getattr(self, name)
             if int(value) != value or value < 1:
                 raise InvalidInputError(f"{name} must be a positive integer, got {value!r}", name)
-        for name in ("improvement", "shrink"):
+        for name in ("improvement", "shrink", "reversal_share"):
             if not 0.0 < getattr(self, name) < 1.0:
                 raise InvalidInputError(f"{name} must be in (0, 1), got {getattr(self, name)!r}", name)
         as_positive(self.floor, "floor", allow_zero=True)
@@ -140,10 +160,10 @@ class ProgressTrust(StepRule):
         A hand cannot escape, so stalling it early only loses trials a limit holds for a while
         (measured on the research branch: 1–3 of the 58 towel-roll trials).
         """
-        return cls(window=max_steps + 1, oscillation_window=max_steps + 1)
+        return cls(window=max_steps + 1, smooth_window=max_steps + 1, oscillation_window=max_steps + 1)
 
-    def start(self, batch: int, tol: float) -> None:
-        super().start(batch, tol)
+    def start(self, batch: int, tol: float, unit: float = 1.0) -> None:
+        super().start(batch, tol, unit)
         self.mark = np.full(batch, np.inf)
         self.since = np.zeros(batch, dtype=np.int64)
         self.still = np.zeros(batch, dtype=bool)
@@ -153,9 +173,20 @@ class ProgressTrust(StepRule):
         self.stale = np.zeros(batch, dtype=np.int64)
         self.track: Array | None = None
         self.phi_floor = self.floor * tol
+        # Since the last mark: crease crossings, reversed moves, moves; the last move.
+        self.creased = np.zeros(batch, dtype=np.int64)
+        self.reversed = np.zeros(batch, dtype=np.int64)
+        self.moves = np.zeros(batch, dtype=np.int64)
+        self.slow = np.zeros(batch, dtype=np.int64)
+        self.phi = np.full(batch, np.inf)
+        self.last_points: Array | None = None
+        self.last_move: Array | None = None
 
     def observe(self, indices: NDArray[np.int64], lengths: Array, points: Array) -> None:
         self.still[indices] = lengths <= self.stationary
+        phi = self.phi[indices]
+        self.slow[indices] += np.isfinite(phi) & (lengths < self.slow_ratio * self.unit * phi)
+        self._count_reversals(indices, points)
         span = self.oscillation_window + 1
         if self.track is None:
             self.track = np.full((self.scale.shape[0], span) + points.shape[1:], np.nan)
@@ -169,12 +200,37 @@ class ProgressTrust(StepRule):
         ring = self.track[rows[:, None], order]  # (r, span, k, 3), oldest first
         path = np.linalg.norm(np.diff(ring, axis=1), axis=-1).sum(axis=1)
         net = np.linalg.norm(ring[:, -1] - ring[:, 0], axis=-1)
-        self.shaking[rows] = np.max(path / np.maximum(net, 1e-15), axis=1) > self.oscillation_ratio
+        self.shaking[rows] = (np.max(path / np.maximum(net, 1e-15), axis=1) > self.oscillation_ratio) & self._rough(rows)
+
+    def _count_reversals(self, indices: NDArray[np.int64], points: Array) -> None:
+        """Count the accepted moves (whole grasp, (k·3,) vectors) and those that reverse the previous one."""
+        flat = points.reshape(points.shape[0], -1)
+        if self.last_points is None:
+            self.last_points = np.full((self.scale.shape[0], flat.shape[1]), np.nan)
+            self.last_move = np.zeros_like(self.last_points)
+        move = flat - self.last_points[indices]
+        moved = np.isfinite(move).all(axis=1) & (np.abs(np.nan_to_num(move)).max(axis=1) > 0.0)
+        move = np.where(moved[:, None], move, 0.0)
+        self.moves[indices] += moved
+        self.reversed[indices] += moved & (np.sum(move * self.last_move[indices], axis=1) < 0.0)
+        self.last_move[indices] = np.where(moved[:, None], move, self.last_move[indices])
+        self.last_points[indices] = flat
+
+    def crossed(self, indices, crossed):
+        self.creased[indices] += crossed
+
+    def _rough(self, indices: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """(b,) whether the motion since the last mark met non-smooth geometry (see the class docstring)."""
+        share = self.reversal_share * np.maximum(self.moves[indices], 1)
+        slow = self.slow[indices] >= 0.5 * np.maximum(self.since_mark[indices], 1)
+        return (self.creased[indices] > 0) | (self.reversed[indices] >= share) | slow
 
     def decide(self, indices, current, trial, penetration=None, trial_penetration=None):
         accept = np.ones(indices.shape[0], dtype=bool)
         if trial_penetration is not None and penetration is not None:
-            accept = (trial_penetration <= self.max_penetration) | (trial_penetration <= penetration)
+            # Strict: no accepted iterate has a fingertip deeper than max_penetration, unless the
+            # grasp already was (a start inside the object) and the trial is strictly shallower.
+            accept = (trial_penetration <= self.max_penetration) | (trial_penetration < penetration)
             # Backtrack on a sinking trial (its own factor, restored as trials pass again).
             self.feasible[indices] = np.where(accept, np.minimum(1.0, 2.0 * self.feasible[indices]),
                                               self.shrink * self.feasible[indices])
@@ -183,7 +239,11 @@ class ProgressTrust(StepRule):
         self.mark[indices] = np.where(improved, phi, self.mark[indices])
         self.since[indices] = np.where(improved, 0, self.since[indices] + 1)
         self.since_mark[indices] = np.where(improved, 0, self.since_mark[indices] + 1)
-        tired = self.since[indices] >= self.window
+        self.phi[indices] = phi
+        for counter in (self.reversed, self.moves, self.slow):
+            counter[indices] = np.where(improved, 0, counter[indices])
+        patience = np.where(self._rough(indices), self.window, self.smooth_window)
+        tired = self.since[indices] >= patience
         self.progress[indices] = np.where(tired, self.shrink * self.progress[indices], self.progress[indices])
         self.since[indices] = np.where(tired, 0, self.since[indices])
         self.scale[indices] = self.progress[indices] * self.feasible[indices]
@@ -197,6 +257,11 @@ class ProgressTrust(StepRule):
         self.progress[index] = self.feasible[index] = 1.0
         self.mark[index] = np.inf
         self.since[index] = self.since_mark[index] = self.stale[index] = 0
+        self.creased[index] = self.reversed[index] = self.moves[index] = self.slow[index] = 0
+        self.phi[index] = np.inf
+        if self.last_points is not None:
+            self.last_points[index] = np.nan
+            self.last_move[index] = 0.0
         self.still[index] = self.shaking[index] = False
 
 

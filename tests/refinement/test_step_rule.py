@@ -6,6 +6,7 @@ import trimesh
 
 import graspqp as gq
 from graspqp.errors import InvalidInputError, UnknownNameError
+from graspqp.refinement import free_contact_starts
 from graspqp.refinement.step_rule import FixedStep, ProgressTrust, get_step_rule
 
 
@@ -13,7 +14,7 @@ def test_get_step_rule_names():
     assert isinstance(get_step_rule("trust"), ProgressTrust)
     assert isinstance(get_step_rule("fixed"), FixedStep)
     hand_rule = get_step_rule("trust", hand=True, max_steps=50)
-    assert hand_rule.window == 51 and hand_rule.oscillation_window == 51
+    assert hand_rule.window == 51 and hand_rule.oscillation_window == 51 and hand_rule.smooth_window == 51
     with pytest.raises(UnknownNameError):
         get_step_rule("nope")
     with pytest.raises(InvalidInputError):
@@ -25,10 +26,12 @@ def test_get_step_rule_names():
 
 
 def test_progress_trust_shrinks_without_progress_and_stalls():
+    """A rough grasp (its moves crossed a crease) loses τ after ``window`` iterations without Φ halving."""
     rule = ProgressTrust(window=3, min_scale=0.3)
     rule.start(1, 1e-4)
     index = np.array([0])
     pair = np.array([[0.5, 0.5]])
+    rule.crossed(index, np.array([True]))
     scales = []
     for _ in range(7):
         rule.decide(index, pair, pair)
@@ -40,6 +43,31 @@ def test_progress_trust_shrinks_without_progress_and_stalls():
     assert rule.scale[0] == 1.0 and not rule.stalled(index)[0]
 
 
+def test_progress_trust_is_patient_with_a_smooth_flow():
+    """No crease crossed, no reversed move, the law's move ≈ h·L·Φ: τ is kept for ``smooth_window``
+    iterations; the same grasp barely moving (a near-stationary point of the law) is rough."""
+    rule = ProgressTrust(window=3, smooth_window=8)
+    rule.start(2, 1e-4, unit=1.0)
+    index, pair = np.array([0, 1]), np.array([[0.5, 0.5], [0.5, 0.5]])
+    for step in range(9):
+        points = np.array([[[step * 1e-3, 0, 0], [0, 0, 0]], [[step * 1e-3, 0, 0], [0, 0, 0]]])
+        rule.observe(index, np.array([0.5, 1e-4]), points)
+        rule.decide(index, pair, pair)
+        if step == 4:
+            assert rule.scale[0] == 1.0 and rule.scale[1] == 0.5
+    assert rule.scale[0] == 0.5
+
+
+def test_progress_trust_reversing_moves_are_rough():
+    rule = ProgressTrust(window=3, smooth_window=50)
+    rule.start(1, 1e-4)
+    index, pair = np.array([0]), np.array([[0.5, 0.5]])
+    for step in range(5):
+        rule.observe(index, np.array([0.5]), np.array([[[(step % 2) * 1e-3, 0, 0], [0, 0, 0]]]))
+        rule.decide(index, pair, pair)
+    assert rule.scale[0] == 0.5
+
+
 def test_progress_trust_rejects_sinking_trials_and_recovers():
     rule = ProgressTrust()
     rule.start(1, 1e-4)
@@ -48,6 +76,11 @@ def test_progress_trust_rejects_sinking_trials_and_recovers():
     assert rule.scale[0] == 0.5
     assert rule.decide(index, pair, pair, np.array([0.0]), np.array([1e-4]))[0]
     assert rule.scale[0] == 1.0
+    # Strict bound: a trial past 0.5 mm is rejected even from an iterate just below it ...
+    assert not rule.decide(index, pair, pair, np.array([4.9e-4]), np.array([5.08e-4]))[0]
+    # ... and a start deeper than the bound may only get shallower.
+    assert rule.decide(index, pair, pair, np.array([2e-3]), np.array([1.5e-3]))[0]
+    assert not rule.decide(index, pair, pair, np.array([2e-3]), np.array([2e-3]))[0]
 
 
 @pytest.mark.parametrize("law", ["exact", "approximate", "switching"])
@@ -66,12 +99,19 @@ def test_trust_rule_leaves_experiment1_runs_unchanged(law):
         assert b.best is not None and b.best.step == b.steps
 
 
-def test_default_step_rule_is_fixed_on_analytic_surfaces_and_trust_on_meshes():
-    """Three-contact ellipsoid runs decay slowly and linearly: the trust rule's stall tests would cost them."""
+@pytest.mark.parametrize("law", ["approximate", "switching"])
+def test_default_step_rule_is_trust_and_keeps_slow_three_contact_tails(law):
+    """Three-contact ellipsoid runs decay slowly (Φ halves only every ~400 iterations): a smooth
+    flow, so τ stays 1 and the default (trust) runs are the fixed step's, bit for bit."""
     surface = gq.Ellipsoid((1.0, 2.0, 3.0))
-    starts = surface.sample(18, rng=5).reshape(6, 3, 3)
-    default = gq.refine_batch(surface, starts, "switching", closure=None)
-    assert all(result.outcome.step_rule == "fixed" and result.converged for result in default)
+    starts = free_contact_starts(surface, 6, 3, 1)
+    default = gq.refine_batch(surface, starts, law, closure=None)
+    fixed = gq.refine_batch(surface, starts, law, closure=None, step_rule="fixed")
+    for a, b in zip(default, fixed):
+        assert a.outcome.step_rule == "trust" and a.converged and a.outcome.escapes == 0
+        assert a.steps == b.steps
+        np.testing.assert_array_equal(a.history, b.history)
+    assert np.median([a.steps for a in default]) > 500
     mesh = _box()
     (result,) = gq.refine_batch(mesh, mesh.sample(2, rng=0)[None], "exact", closure=None, max_steps=50)
     assert result.outcome.step_rule == "trust"
