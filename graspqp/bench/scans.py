@@ -140,7 +140,10 @@ def gripper_row(surface: Any, gripper: Any, trials: int, max_steps: int, seed: i
     row = scan_row(results, time.perf_counter() - begin)
     watcher = CollisionLimit([ObjectObstacle(surface), TablePlane(table)], safety_distance=0.0, detection_distance=1e-3)
     traces = [clearance_trace(gripper, watcher, result.configuration) for result in results]
-    depths = [max(0.0, -float(surface.signed_distance(result.trajectory.reshape(-1, 3)).min())) for result in results]
+    # The hand's own fingertip centres (``trajectory`` holds their projections onto S_ρ).
+    depths = [max(0.0, -float(surface.signed_distance(
+        np.concatenate([gripper.fingertips(q) for q in result.configuration]).reshape(-1, 3)).min()))
+        for result in results]
     row.update({
         "table_height": table,
         "penetrations_object": sum(bool(trace["object"].min() < 0) for trace in traces),
