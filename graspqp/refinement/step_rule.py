@@ -7,7 +7,7 @@ the refinement loop (:mod:`graspqp.refinement.loop`) turns it into the trial dis
 
 and asks the rule whether to accept the queried trial. :class:`FixedStep` keeps τ = 1 and
 accepts everything (the paper's rule, graspqp's default before issue 9; ``step_rule="fixed"``).
-:class:`ProgressTrust` (``step_rule="trust"``, the default) is the rule below.
+:class:`ProgressTrust` (``step_rule="trust"``, the default on every surface) is the rule below.
 
 Why not backtracking on a merit function: on the ellipsoid of Experiment 1 the laws'
 V = ½‖f‖² + ½‖m/L‖² rises in 32 / 82 / 175 of ~21,000 steps (exact / approximate /
@@ -100,10 +100,13 @@ class ProgressTrust(StepRule):
     the start and moved to Φ whenever Φ < (1 − ``improvement``) · mark. How long a grasp may go
     without a new mark depends on what its motion has met since the last one:
 
-    * *rough* — an accepted move crossed a crease of the offset surface (the normal turned more
-      than a convex feature of S_ρ allows, :func:`graspqp.surfaces.creases.crossed_crease`), or
-      at least ``reversal_share`` of the accepted moves reversed the previous one
-      (Δxₜ · Δxₜ₋₁ < 0 over the whole grasp: the step overshoots the local feature): after
+    * *rough* — an accepted move of the attempt (since the start or the last escape) crossed a
+      crease of the offset surface (the normal turned more than a convex feature of S_ρ allows,
+      :func:`graspqp.surfaces.creases.crossed_crease`); or, since the last mark, at least
+      ``reversal_share`` of the accepted moves reversed the previous one (Δxₜ · Δxₜ₋₁ < 0 over
+      the whole grasp: the step overshoots the local feature), or on at least half the
+      iterations the law's move was below ``slow_ratio`` · h · L · Φ (a near-stationary point
+      of the law that is not an equilibrium, e.g. a crawl on a scan's flat): after
       ``window`` iterations τ_progress ← ``shrink`` · τ_progress, so a chattering grasp
       (amplitude ∝ τ) is damped geometrically;
     * *smooth* — otherwise: the same after ``smooth_window`` iterations. A smooth flow whose Φ
@@ -122,9 +125,10 @@ class ProgressTrust(StepRule):
     shallower), so every accepted iterate of a grasp that starts within it stays within it; τ_feasible halves and doubles back (≤ 1)
     with every accepted trial. τ = τ_progress · τ_feasible; only τ_progress counts for stalling.
 
-    With the defaults no Experiment 1 run loses a mark before converging (Φ halves at least
-    every 80 iterations on the ellipsoid, checked in the tests), so τ ≡ 1 there and the
-    analytic runs are bit-identical to :class:`FixedStep`.
+    With the defaults no Experiment 1 run is rough (two contacts: Φ halves at least every 80
+    iterations; three contacts: every ≤ 429, a smooth flow), so τ ≡ 1 there and the analytic
+    runs are bit-identical to :class:`FixedStep` (checked in the tests); that is why "trust" can
+    be the default on every surface.
     """
 
     window: int = 100
