@@ -122,8 +122,8 @@ class ProgressTrust(StepRule):
 
     Feasibility (hands): a trial leaving a fingertip deeper than ``max_penetration`` inside
     the object is rejected (unless the current iterate is deeper still and the trial strictly
-    shallower), so every accepted iterate of a grasp that starts within it stays within it; τ_feasible halves and doubles back (≤ 1)
-    with every accepted trial. τ = τ_progress · τ_feasible; only τ_progress counts for stalling.
+    shallower), so every accepted iterate of a grasp that starts within it stays within it;
+    τ_feasible halves and doubles back (≤ 1) with every accepted trial. τ = τ_progress · τ_feasible; only τ_progress counts for stalling.
 
     With the defaults no Experiment 1 run is rough (two contacts: Φ halves at least every 80
     iterations; three contacts: every ≤ 429, a smooth flow), so τ ≡ 1 there and the analytic
@@ -177,7 +177,8 @@ class ProgressTrust(StepRule):
         self.stale = np.zeros(batch, dtype=np.int64)
         self.track: Array | None = None
         self.phi_floor = self.floor * tol
-        # Since the last mark: crease crossings, reversed moves, moves; the last move.
+        # Crease crossings since the attempt began; reversed moves, moves, and slow iterations
+        # (law move < slow_ratio · h · L · Φ) since the last mark; Φ now; the last move.
         self.creased = np.zeros(batch, dtype=np.int64)
         self.reversed = np.zeros(batch, dtype=np.int64)
         self.moves = np.zeros(batch, dtype=np.int64)
@@ -204,7 +205,8 @@ class ProgressTrust(StepRule):
         ring = self.track[rows[:, None], order]  # (r, span, k, 3), oldest first
         path = np.linalg.norm(np.diff(ring, axis=1), axis=-1).sum(axis=1)
         net = np.linalg.norm(ring[:, -1] - ring[:, 0], axis=-1)
-        self.shaking[rows] = (np.max(path / np.maximum(net, 1e-15), axis=1) > self.oscillation_ratio) & self._rough(rows)
+        ratio = np.max(path / np.maximum(net, 1e-15), axis=1)
+        self.shaking[rows] = (ratio > self.oscillation_ratio) & self._rough(rows)
 
     def _count_reversals(self, indices: NDArray[np.int64], points: Array) -> None:
         """Count the accepted moves (whole grasp, (k·3,) vectors) and those that reverse the previous one."""
