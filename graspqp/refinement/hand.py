@@ -150,8 +150,8 @@ class QPStepper(Stepper):
     def contact_tolerance_for(self, length_scale: float) -> float:
         return CONTACT_TOLERANCE * length_scale if self.contact_tolerance is None else self.contact_tolerance
 
-    def relaxing(self, indices: NDArray[np.int64]) -> NDArray[np.bool_]:
-        return np.array([any(amount > 0 for amount in (self._log(int(i)).slack or [{}])[-1].values())
+    def relaxing(self, indices: NDArray[np.int64], above: float = 0.0) -> NDArray[np.bool_]:
+        return np.array([any(amount > above for amount in (self._log(int(i)).slack or [{}])[-1].values())
                          for i in indices], dtype=bool)
 
     def binding(self, index: int) -> tuple[tuple[str, ...], ...]:

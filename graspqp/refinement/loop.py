@@ -189,8 +189,9 @@ class Stepper(ABC):
         """Per step taken so far, the labels of the limits binding for grasp ``index`` (none by default)."""
         return ()
 
-    def relaxing(self, indices: NDArray[np.int64]) -> NDArray[np.bool_]:
-        """(b,) whose last step relaxed a violated limit row (its motion restores a limit; none by default)."""
+    def relaxing(self, indices: NDArray[np.int64], above: float = 0.0) -> NDArray[np.bool_]:
+        """(b,) whose last step relaxed a violated limit row by more than ``above`` (its motion
+        restores a limit; none by default)."""
         return np.zeros(indices.shape[0], dtype=bool)
 
     def finish(self, index: int, result: RefineResult, surface: Surface) -> RefineResult:
@@ -316,10 +317,12 @@ def _decide(rule: StepRule, stepper: Stepper, active: NDArray[np.int64], now: It
     if stepper.projects:
         return rule.decide(active, current, trial_pair)
     depth = np.maximum(-now.distance, 0.0).max(axis=1)
-    # A step that restores a violated limit moves the hand whatever Δx* is: it is not judged
-    # by how deep it leaves a fingertip (shrinking τ would not change it, and rejecting it
-    # would leave the hand in the violation: e.g. a palm started below the table).
-    trial_depth = np.where(stepper.relaxing(active), 0.0, np.maximum(-trial.distance, 0.0).max(axis=1))
+    # A step that restores a limit violated by more than the depth bound moves the hand whatever
+    # Δx* is: it is not judged by how deep it leaves a fingertip (shrinking τ would not change it,
+    # and rejecting it would leave the hand in the violation: e.g. a palm started below the
+    # table). A step relaxing a row by microns (a linearization error) is the law's step: judged.
+    bound = float(getattr(rule, "max_penetration", 0.0))
+    trial_depth = np.where(stepper.relaxing(active, bound), 0.0, np.maximum(-trial.distance, 0.0).max(axis=1))
     return rule.decide(active, current, trial_pair, depth, trial_depth)
 
 
