@@ -122,7 +122,8 @@ class ProgressTrust(StepRule):
 
     Feasibility (hands): a trial leaving a fingertip deeper than ``max_penetration`` inside
     the object is rejected (unless the current iterate is deeper still and the trial strictly
-    shallower), so every accepted iterate of a grasp that starts within it stays within it;
+    shallower; the loop exempts only steps restoring a limit violated by more than the bound),
+    so every accepted iterate of a grasp that starts within it stays within it;
     τ_feasible halves and doubles back (≤ 1) with every accepted trial. τ = τ_progress · τ_feasible; only τ_progress counts for stalling.
 
     With the defaults no Experiment 1 run is rough (two contacts: Φ halves at least every 80
