@@ -132,11 +132,12 @@ def refine_batch(
             "trust" (the step shrinks when progress stops, stalls are detected, creases of the
             offset surface treated, stalled free contacts escape) or "fixed" (the paper's fixed
             step). Default (None): "trust" on a mesh's offset surface (:class:`OffsetSurface`),
-            "fixed" on the analytic surfaces, which are smooth and convex as the theorems
-            require (there the trust rule cannot help, and on the slow linear tails of
-            three-contact ellipsoid runs its stall tests cost convergence: measured on
-            Experiment 1's three-contact starts, approximate 56/100 and switching 0/100 against
-            100/100 with the fixed step).
+            "fixed" on the analytic surfaces. Trust's progress tests are judged on the motion
+            (a short patience where moves cross creases of the offset surface, reverse, or
+            barely move; a long one on a smooth flow), so on the smooth, convex analytic
+            surfaces it keeps τ = 1 and gives the fixed step's runs bit for bit (every
+            Experiment 1 history); the fixed step stays their default because it runs in the
+            compiled loop (:mod:`graspqp.refinement.compiled_free`), ~100x faster.
         escapes: escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
 
     Returns:
