@@ -19,9 +19,8 @@ from ..laws import LawLike, get_law
 from ..limits.base import Limit
 from ..step import StepSettings
 from ..surfaces.base import Surface
-from ..surfaces.offset import OffsetSurface
 from .closure import ClosureSettings, evaluate_closure
-from .compiled_free import compiled_free_refinement
+from .compiled_free import COMPILED_SURFACES, compiled_free_refinement
 from .free import FreeContactStepper, initial_points
 from .hand import QPStepper
 from .loop import (
@@ -131,13 +130,13 @@ def refine_batch(
         step_rule: how far to go along the law's direction (:mod:`graspqp.refinement.step_rule`):
             "trust" (the step shrinks when progress stops, stalls are detected, creases of the
             offset surface treated, stalled free contacts escape) or "fixed" (the paper's fixed
-            step). Default (None): "trust" on a mesh's offset surface (:class:`OffsetSurface`),
-            "fixed" on the analytic surfaces. Trust's progress tests are judged on the motion
-            (a short patience where moves cross creases of the offset surface, reverse, or
-            barely move; a long one on a smooth flow), so on the smooth, convex analytic
-            surfaces it keeps τ = 1 and gives the fixed step's runs bit for bit (every
-            Experiment 1 history); the fixed step stays their default because it runs in the
-            compiled loop (:mod:`graspqp.refinement.compiled_free`), ~100x faster.
+            step). Default (None): "trust", except for free contacts on a sphere or an
+            ellipsoid, which get "fixed". Trust's progress tests are judged on the motion (a
+            short patience where moves cross creases of the offset surface, reverse, or barely
+            move; a long one on a smooth flow), so there it keeps τ = 1 and gives the fixed
+            step's runs bit for bit (every Experiment 1 history), and the fixed step runs in
+            the compiled loop (:mod:`graspqp.refinement.compiled_free`), ~100x faster. With a
+            hand, trust's fingertip bound (≤ 0.5 mm inside the object) applies on every surface.
         escapes: escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
 
     Returns:
@@ -159,7 +158,10 @@ def refine_batch(
     if not isinstance(surface, Surface):
         raise InvalidInputError(f"surface must be a graspqp Surface, got {type(surface).__name__}", "surface")
     if step_rule is None:
-        step_rule = DEFAULT_STEP_RULE if isinstance(surface, OffsetSurface) else "fixed"
+        # Free contacts on a sphere or an ellipsoid: trust would give the fixed step's runs bit
+        # for bit (a smooth flow keeps τ = 1), and the fixed step runs compiled.
+        free = hand is None and limits is None and solver is None
+        step_rule = "fixed" if free and type(surface) in COMPILED_SURFACES else DEFAULT_STEP_RULE
     settings = LoopSettings(step, max_move, tol, max_steps, step_rule, escapes)
     scale = surface.characteristic_length if length_scale is None else as_length(length_scale, "length_scale")
     law_instance = get_law(law)

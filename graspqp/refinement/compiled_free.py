@@ -35,12 +35,15 @@ from .outcomes import Grasp, Outcome
 from .result import RefineResult
 from .step_rule import FixedStep, get_step_rule
 
-__all__ = ["DISABLE_VARIABLE", "compiled_free_refinement", "jit_available", "load_kernels"]
+__all__ = ["COMPILED_SURFACES", "DISABLE_VARIABLE", "compiled_free_refinement", "jit_available", "load_kernels"]
 
 Array = NDArray[np.float64]
 
 #: Set to anything but "" or "0" to run the numpy loop even where numba is installed.
 DISABLE_VARIABLE = JIT_SWITCH
+
+#: The surfaces the compiled loop computes (exact types: a subclass may change the query).
+COMPILED_SURFACES: tuple[type, ...] = (Ellipsoid, Sphere)
 
 _LAW_TYPES: dict[type, str] = {ForceResidual: "force", MomentResidual: "moment", ExactNullSpace: "exact",
                                ApproximateNullSpace: "approximate", Switching: "switching"}
@@ -94,7 +97,7 @@ def compiled_free_refinement(surface: Surface, stepper: Stepper, state: Array, l
     law_code = _law_parameter(law)
     # Decide on the run first: numba is imported only for a run the kernels compute (a mesh's
     # first step must not pay for it).
-    if (law_code is None or type(stepper) is not FreeContactStepper or type(surface) not in (Ellipsoid, Sphere)
+    if (law_code is None or type(stepper) is not FreeContactStepper or type(surface) not in COMPILED_SURFACES
             or type(get_step_rule(settings.step_rule)) is not FixedStep):
         return None
     kernels = load_kernels()

@@ -7,7 +7,7 @@ the refinement loop (:mod:`graspqp.refinement.loop`) turns it into the trial dis
 
 and asks the rule whether to accept the queried trial. :class:`FixedStep` keeps τ = 1 and
 accepts everything (the paper's rule, graspqp's default before issue 9; ``step_rule="fixed"``).
-:class:`ProgressTrust` (``step_rule="trust"``, the default on meshes) is the rule below.
+:class:`ProgressTrust` (``step_rule="trust"``, the default) is the rule below.
 
 Why not backtracking on a merit function: on the ellipsoid of Experiment 1 the laws'
 V = ½‖f‖² + ½‖m/L‖² rises in 32 / 82 / 175 of ~21,000 steps (exact / approximate /
@@ -128,8 +128,8 @@ class ProgressTrust(StepRule):
 
     With the defaults no Experiment 1 run is rough (two contacts: Φ halves at least every 80
     iterations; three contacts: every ≤ 429, a smooth flow), so τ ≡ 1 there and the analytic
-    runs are bit-identical to :class:`FixedStep` (checked in the tests); the analytic surfaces
-    still default to the fixed step, which runs compiled.
+    runs are bit-identical to :class:`FixedStep` (checked in the tests); free contacts on a sphere
+    or an ellipsoid still default to the fixed step, which runs compiled.
     """
 
     window: int = 100

@@ -108,7 +108,7 @@ def test_trust_rule_leaves_experiment1_runs_unchanged(law, monkeypatch):
 def test_trust_keeps_slow_three_contact_tails_and_defaults_by_surface(law, monkeypatch):
     """Three-contact ellipsoid runs decay slowly (Φ halves only every ~400 iterations): a smooth
     flow, so τ stays 1 and trust's runs are the fixed step's, bit for bit. The default is the
-    fixed step on analytic surfaces (it runs compiled) and trust on a mesh."""
+    fixed step for free contacts on an ellipsoid (it runs compiled) and trust on a mesh."""
     surface = gq.Ellipsoid((1.0, 2.0, 3.0))
     starts = free_contact_starts(surface, 6, 3, 1)
     default = gq.refine_batch(surface, starts, law, closure=None)
