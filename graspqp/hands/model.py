@@ -82,8 +82,11 @@ class ModelHand(Hand):
             label = str(model)
             compiled = load_model(model)
             self.name = name or Path(model).name
-        else:
+        elif type(model).__name__ == "MjModel":  # by name: mujoco is imported only when a file is loaded
             label, compiled, self.name = name or "model", model, name or "model"
+        else:
+            raise InvalidInputError("model must be the path of an MJCF or URDF file or a mujoco.MjModel, "
+                                    f"got {type(model).__name__}", "model")
         self.description: ModelDescription = describe_model(compiled, fixed_joints)
         for problem in self.description.unsupported:
             if strict:
