@@ -69,6 +69,12 @@ def _add_grasp_options(parser: argparse.ArgumentParser) -> None:
                        help="simulate every final grasp in MuJoCo and fill the validation_* columns (pip install graspqp[physics])")
     group.add_argument("--preset", choices=VALIDATION_PRESETS, default=defaults.preset,
                        help="validation protocol (default graspqp; docs/physics.md); a manifest's mass replaces the preset's")
+    table = group.add_mutually_exclusive_group()
+    table.add_argument("--table-height", type=_real, metavar="Z",
+                       help="--hand gripper: z of the table in metres, in the object's frame (default: the object's "
+                       "lowest point); the hand starts clear of it and never goes below it")
+    table.add_argument("--no-table", action="store_true",
+                       help="--hand gripper: no table: the gripper may start from any side and go anywhere clear of the object")
 
 
 def add_dataset_parser(commands: Any) -> argparse.ArgumentParser:

@@ -16,7 +16,7 @@ from .errors import DatasetError
 from .extras import require_pyarrow
 
 #: Bumped when a column changes meaning, type or position.
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: table_height (the gripper's starts and limits above a table)
 
 POINTS = "list<list<double>>"
 VECTOR = "list<double>"
@@ -50,6 +50,9 @@ COLUMNS: tuple[Column, ...] = (
     Column("mass", "double", True, "the object's mass in kg, from the manifest (null: not given)"),
     Column("hand", "string", False, "free (free-floating contacts) or gripper (two-finger gripper)"),
     Column("law", "string", False, "control law: exact, approximate, switching, force, moment"),
+    Column("table_height", "double", True,
+           "gripper: z (m) of the table the hand started above and stayed above (default the object's lowest "
+           "point); null: no table (free contacts, or no_table)"),
     Column("trial", "int32", False, "trial index 0..N-1 within the object"),
     Column("seed", "int64", False, "the trial's seed, from (base seed, object id, trial) only; see docs/dataset.md"),
     Column("status", "string", False,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -17,6 +18,10 @@ LAW_NAMES = ("exact", "approximate", "switching", "force", "moment")
 CONTACT_MODELS = ("soft", "hard")
 #: graspqp.physics.PRESETS by name (spelled out: the settings are read without importing graspqp.physics).
 VALIDATION_PRESETS = ("graspqp", "dexgraspbench")
+#: Bumped when the same settings start giving other rows (2: the gripper's starts are
+#: collision-free above a table, ``clear_gripper_starts``, and the table is a limit; 1 drew
+#: ``gripper_starts`` with no table). Part of the fingerprint, so ``--resume`` never mixes them.
+SETTINGS_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,10 @@ class DatasetSettings:
             the physics extra) and fill the ``validation_*`` columns; False leaves them null.
         preset: the validation protocol (a name of graspqp.physics.PRESETS); the object's
             manifest ``mass``, when given, replaces the preset's.
+        table_height: gripper only: z (m, object frame) of the table the hand starts above and
+            never goes below; None puts it at the object's lowest point (as ``mesh-grasp
+            refine --table-height``).
+        no_table: gripper only: no table (``--no-table``): starts from every side.
     """
 
     hand: str = "free"
@@ -58,6 +67,8 @@ class DatasetSettings:
     chunk: int = 10
     validate: bool = False
     preset: str = "graspqp"
+    table_height: float | None = None
+    no_table: bool = False
 
     def __post_init__(self) -> None:
         for name, value, choices in (("hand", self.hand, HANDS), ("law", self.law, LAW_NAMES),
@@ -75,13 +86,37 @@ class DatasetSettings:
         as_positive(self.tol, "tol")
         as_positive(self.finger_radius, "finger_radius", allow_zero=True)
         as_positive(self.mu, "mu", allow_zero=True)
-        if not isinstance(self.validate, bool):
-            raise InvalidInputError(f"validate must be True or False, got {self.validate!r}", "validate")
+        for name in ("validate", "no_table"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}", name)
+        self._check_table()
+
+    def _check_table(self) -> None:
+        """The table options are the gripper's (free contacts have no hand body to keep above a table)."""
+        if self.table_height is not None:
+            if self.no_table:
+                raise InvalidInputError("table_height and no_table exclude each other", "table_height")
+            if isinstance(self.table_height, bool) or not math.isfinite(float(self.table_height)):
+                raise InvalidInputError(f"table_height must be a finite number, got {self.table_height!r}", "table_height")
+            object.__setattr__(self, "table_height", float(self.table_height))
+        if self.hand == "free" and (self.table_height is not None or self.no_table):
+            option = "no_table" if self.no_table else "table_height"
+            raise InvalidInputError(f"{option} needs hand 'gripper' (free contacts have no hand body to keep above a "
+                                    "table)", option)
+
+    @property
+    def table(self) -> str:
+        """Where the gripper's table is: "object_base" (default), "given" or "none" (and free contacts)."""
+        if self.hand == "free" or self.no_table:
+            return "none"
+        return "object_base" if self.table_height is None else "given"
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """Every setting, with ``settings_version`` (:data:`SETTINGS_VERSION`) and ``table``."""
+        return {**asdict(self), "table": self.table, "settings_version": SETTINGS_VERSION}
 
     def fingerprint(self) -> str:
-        """A short hash of every setting: a partition written with other settings is not reused."""
+        """A short hash of every setting and the settings version: a partition written with
+        other settings, or by a version whose settings made other rows, is not reused."""
         text = json.dumps(self.to_dict(), sort_keys=True)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]

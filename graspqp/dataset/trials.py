@@ -8,10 +8,13 @@ graspqp's public face is re-pointed in one place:
   ``graspqp.load_surface`` (repair, offset by the fingertip radius); a mesh that cannot be
   used raises a :class:`~graspqp.errors.GraspQPError` whose message is the recorded reason.
 - :func:`run_trials` — per trial the seeded start (free contacts:
-  ``surface.sample(k, rng=numpy.random.default_rng(seed))``; the gripper:
-  ``graspqp.refinement.starts.gripper_starts(surface, hand, 1, seed)``), then one
+  ``surface.sample(k, rng=numpy.random.default_rng(seed))``; the gripper, as ``mesh-grasp
+  refine --hand gripper``: ``graspqp.refinement.starts.clear_gripper_starts(surface, hand, 1,
+  seed, table_height=z)``, collision-free above the table at z, by default the object's lowest
+  point ``object_base_height(surface)``, none with ``no_table``), then one
   ``graspqp.refine_batch(surface, starts, law, hand=, limits=, solver=, closure=)`` per
-  chunk (the hand ``graspqp.TwoFingerGripper``, its limits ``graspqp.default_limits``),
+  chunk (the hand ``graspqp.TwoFingerGripper``, its limits
+  ``graspqp.default_limits(hand, surface, table_height=z)``: no body below the table),
   which scores every final grasp (``.closure``, ``.quality``); returns one row dict per trial
   (columns: :mod:`.schema`).
 - :func:`bundled_mesh_paths` — ``graspqp.bundled_meshes`` (names accepted as inputs).
@@ -195,22 +198,35 @@ def _failed_fields(status: str, message: str) -> dict[str, Any]:
     return {**fields, "status": status, "converged": False, "message": " ".join(message.split())}
 
 
-def _starts(surface: Any, hand: Any, seeds: Sequence[int], contacts: int) -> list[Any]:
-    """Per seed the start (free: (k, 3) points; gripper: (n,) configuration), or the reason there is none."""
+def table_height_of(surface: Any, settings: DatasetSettings) -> float | None:
+    """z of the gripper's table (m): ``settings.table_height``, else the object's lowest point; None without one."""
+    if settings.table == "none":
+        return None
+    if settings.table_height is not None:
+        return settings.table_height
+    from ..refinement.starts import object_base_height
+
+    return float(object_base_height(surface))
+
+
+def _starts(surface: Any, hand: Any, seeds: Sequence[int], contacts: int, table_height: float | None) -> list[Any]:
+    """Per seed the start (free: (k, 3) points; gripper: (n,) collision-free configuration
+    above the table at ``table_height``), or the reason there is none."""
     if hand is None:
         return [surface.sample(contacts, rng=np.random.default_rng(seed)) for seed in seeds]
-    from ..refinement.starts import gripper_starts
+    from ..refinement.starts import clear_gripper_starts
 
     starts: list[Any] = []
     for seed in seeds:
         try:
-            starts.append(gripper_starts(surface, hand, 1, seed)[0])
+            starts.append(clear_gripper_starts(surface, hand, 1, seed, table_height=table_height)[0])
         except GraspQPError as error:
             starts.append(str(error))
     return starts
 
 
-def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: DatasetSettings) -> list[Any]:
+def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: DatasetSettings,
+            table_height: float | None) -> list[Any]:
     """graspqp.refine_batch over ``starts``; a GraspQPError is returned in place of the results."""
     from ..closure.settings import ClosureSettings
     from ..limits import default_limits
@@ -218,7 +234,8 @@ def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: Dataset
 
     options: dict[str, Any] = {}
     if hand is not None:
-        options = {"hand": hand, "limits": default_limits(hand, surface), "solver": settings.solver}
+        options = {"hand": hand, "limits": default_limits(hand, surface, table_height=table_height),
+                   "solver": settings.solver}
     closure = ClosureSettings(mu=settings.mu, contact=settings.contact, edges=settings.edges)
     try:
         return refine_batch(surface, np.stack(starts), settings.law, max_steps=settings.max_steps,
@@ -227,7 +244,7 @@ def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: Dataset
         if len(starts) == 1:
             return [error]
         # Which trial failed? Refine one by one (deterministic: the same chunk fails the same way).
-        return [outcome for start in starts for outcome in _refine(surface, hand, [start], settings)]
+        return [outcome for start in starts for outcome in _refine(surface, hand, [start], settings, table_height)]
 
 
 def run_trials(loaded: LoadedObject, spec: ObjectSpec, content_hash: str | None, settings: DatasetSettings,
@@ -239,11 +256,12 @@ def run_trials(loaded: LoadedObject, spec: ObjectSpec, content_hash: str | None,
     surface = loaded.surface
     hand = TwoFingerGripper(fingertip_radius=settings.finger_radius) if settings.hand == "gripper" else None
     seeds = [trial_seed(settings.seed, spec.id, trial) for trial in trials]
-    starts = _starts(surface, hand, seeds, settings.contacts)
+    table_height = table_height_of(surface, settings)
+    starts = _starts(surface, hand, seeds, settings.contacts, table_height)
     ready = [index for index, start in enumerate(starts) if not isinstance(start, str)]
     outcomes: list[Any] = list(starts)
     if ready:
-        for index, outcome in zip(ready, _refine(surface, hand, [starts[i] for i in ready], settings)):
+        for index, outcome in zip(ready, _refine(surface, hand, [starts[i] for i in ready], settings, table_height)):
             outcomes[index] = outcome
     refined = [index for index, outcome in enumerate(outcomes) if not isinstance(outcome, (str, GraspQPError))]
     validations = dict(zip(refined, validation_fields(surface, [outcomes[i] for i in refined], spec, settings, hand)))
@@ -256,9 +274,10 @@ def run_trials(loaded: LoadedObject, spec: ObjectSpec, content_hash: str | None,
             fields = _failed_fields("error", f"{type(outcome).__name__}: {outcome}")
         else:
             fields = _result_fields(surface, outcome, validations[index])
+        # The object's columns last: a failed trial's fields null every nullable column.
         rows.append({
-            "object_id": spec.id, "mesh_sha256": content_hash, "source": spec.source, "scale": spec.scale,
-            "mass": spec.mass, "hand": settings.hand, "law": settings.law, "trial": int(trial), "seed": seed,
-            **fields, "time_load_s": loaded.load_time, "time_trial_s": share,
+            **fields, "object_id": spec.id, "mesh_sha256": content_hash, "source": spec.source, "scale": spec.scale,
+            "mass": spec.mass, "hand": settings.hand, "law": settings.law, "table_height": table_height,
+            "trial": int(trial), "seed": seed, "time_load_s": loaded.load_time, "time_trial_s": share,
         })
     return rows
