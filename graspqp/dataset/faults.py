@@ -4,7 +4,7 @@ A run is started as a real ``mesh-grasp dataset`` process in its own process gro
 (:func:`start_run`); :func:`wait_for_partition` waits until it has written an object;
 :func:`kill_run` kills the driver and its workers (a killed job), :func:`pool_workers`
 finds the pool processes to kill one (a killed worker), :func:`ray_task_workers` the Ray
-workers running a task. Linux only (``/proc``).
+workers running a task, :func:`descendants` a process tree. Linux only (``/proc``).
 """
 
 from __future__ import annotations
@@ -66,6 +66,21 @@ def _processes() -> list[tuple[int, int, str]]:
         except (OSError, IndexError, ValueError):
             continue
         found.append((int(stat.parent.name), parent_pid, cmdline))
+    return found
+
+
+def descendants(root: int) -> set[int]:
+    """Pids of the children of ``root``, their children, and so on."""
+    children: dict[int, list[int]] = {}
+    for pid, parent_pid, _ in _processes():
+        children.setdefault(parent_pid, []).append(pid)
+    found: set[int] = set()
+    stack = [root]
+    while stack:
+        for child in children.get(stack.pop(), []):
+            if child not in found:
+                found.add(child)
+                stack.append(child)
     return found
 
 

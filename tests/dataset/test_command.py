@@ -35,6 +35,8 @@ def test_a_run_prints_its_totals_and_records_a_missing_mesh(tmp_path: Path, caps
     (["dataset", "--summary", "x", "--out", "y"], "give no INPUT and no --out"),
     (["dataset", "sphere:0.05", "--out", "y", "--hand", "gripper", "--contacts", "3"], "two fingers"),
     (["dataset", "sphere:0.05", "--out", "y", "--address", "auto"], "needs engine 'ray'"),
+    (["dataset", "sphere:0.05", "--out", "y", "--table-height", "0"], "table_height needs hand 'gripper'"),
+    (["dataset", "sphere:0.05", "--out", "y", "--no-table"], "no_table needs hand 'gripper'"),
 ])
 def test_bad_usage_is_one_line_and_exit_code_2(argv: list[str], message: str, capsys) -> None:
     code, _, err = run(argv, capsys)

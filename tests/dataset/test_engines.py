@@ -18,15 +18,32 @@ def test_a_local_pool_writes_the_rows_of_the_reference(workers: int, task: str, 
     assert comparable_rows(tmp_path / "data") == comparable_rows(reference)
 
 
-def test_a_local_ray_cluster_writes_the_rows_of_the_reference(inputs, reference, tmp_path: Path) -> None:
+def test_a_local_ray_cluster_writes_the_rows_of_the_reference_and_listens_on_loopback_only(
+        inputs, reference, tmp_path: Path) -> None:
     ray = pytest.importorskip("ray", reason="ray is not installed (pip install 'graspqp[ray]'): the Ray engine is not tested")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    from graspqp.dataset.engines.ray_engine import start_local_cluster
+    from graspqp.dataset.listeners import is_loopback, tree_listeners
+
+    start_local_cluster(2)
     try:
         report = run_dataset(inputs, tmp_path / "data", SETTINGS, EngineOptions(engine="ray", task="chunk"))
+        listeners = tree_listeners()  # the driver, GCS, raylet, workers: all still up
     finally:
         ray.shutdown()
     assert report.status == "complete"
     assert comparable_rows(tmp_path / "data") == comparable_rows(reference)
+    assert listeners and [entry for entry in listeners if not is_loopback(entry[1])] == []
+
+
+@pytest.mark.parametrize("address, loopback", [
+    ("0100007F:1F90", "127.0.0.1:8080"), ("0000000000000000FFFF00000100007F:0050", "[::ffff:127.0.0.1]:80"),
+    ("00000000000000000000000001000000:0016", "[::1]:22"), ("020200C0:0016", "192.0.2.2:22"),
+    ("00000000:0016", "0.0.0.0:22")])
+def test_proc_net_addresses_are_read_and_judged(address: str, loopback: str) -> None:
+    from graspqp.dataset.listeners import is_loopback, proc_address
+
+    assert proc_address(address) == loopback
+    assert is_loopback(loopback) == loopback.startswith(("127.", "[::ffff:127.", "[::1]"))
 
 
 def test_resuming_a_complete_dataset_on_a_pool_runs_nothing(reference, inputs, tmp_path: Path) -> None:

@@ -1,7 +1,8 @@
 """The distributed engine: one Ray task per unit, on a local or an existing Ray cluster.
 
 Without ``address`` a local cluster of ``workers`` CPUs is started for the run (and shut
-down after); with it the run joins that cluster (every node needs graspqp installed and the
+down after), listening on loopback (127.0.0.1) only (:func:`start_local_cluster`); with it
+the run joins that cluster (every node needs graspqp installed and the
 mesh paths readable). When this process is already connected (``ray.init`` was called),
 that connection is used and left open. Each task takes one CPU and is retried
 ``retries`` times (Ray's ``max_retries``) when its worker dies; at most twice as many tasks
@@ -11,11 +12,59 @@ of objects.
 
 from __future__ import annotations
 
+import contextlib
+import os
 from typing import Any, Iterator, Sequence
 
 from ..extras import require_ray
 from ..worker import UnitFailure, UnitResult, WorkUnit, run_unit
 from . import EngineOptions
+
+
+#: Ray's switch between a node that serves a cluster and one that serves this machine alone.
+#: Set to "0" a node advertises and binds 127.0.0.1 only, as Ray does on macOS and Windows
+#: (``ray._private.services.get_node_ip_address``). Otherwise Ray (2.61 measured) finds the
+#: machine's interface address by routing towards 8.8.8.8 and listens on it and on every
+#: interface, even with ``ray.init(_node_ip_address="127.0.0.1")`` or RAY_NODE_IP_ADDRESS
+#: (a loopback node address is "resolved" to the interface's).
+SINGLE_MACHINE_VARIABLE = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+
+
+@contextlib.contextmanager
+def loopback_only() -> Iterator[None]:
+    """While inside, a Ray node started by this process binds and advertises 127.0.0.1 only.
+
+    Ray reads :data:`SINGLE_MACHINE_VARIABLE` into ``ray_constants.ENABLE_RAY_CLUSTER`` when it
+    is imported, and the node's processes (GCS, raylet, workers) inherit the environment when
+    they start; both are set here and restored after, so that a later ``ray.init(address=)``
+    in this process joins clusters as usual.
+    """
+    from ray._private import ray_constants  # the flag Ray read at import; public knob: the variable
+
+    saved_variable = os.environ.get(SINGLE_MACHINE_VARIABLE)
+    saved_flag = getattr(ray_constants, "ENABLE_RAY_CLUSTER", None)
+    os.environ[SINGLE_MACHINE_VARIABLE] = "0"
+    ray_constants.ENABLE_RAY_CLUSTER = False
+    try:
+        yield
+    finally:
+        if saved_variable is None:
+            os.environ.pop(SINGLE_MACHINE_VARIABLE, None)
+        else:
+            os.environ[SINGLE_MACHINE_VARIABLE] = saved_variable
+        if saved_flag is not None:
+            ray_constants.ENABLE_RAY_CLUSTER = saved_flag
+
+
+def start_local_cluster(cpus: int | None = None) -> Any:
+    """``ray.init`` a local cluster of ``cpus`` CPUs (None: all) listening on 127.0.0.1 only; return ``ray``.
+
+    No dashboard, workers' output not forwarded. Stop it with ``ray.shutdown()``.
+    """
+    ray = require_ray()
+    with loopback_only():
+        ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False)
+    return ray
 
 
 def _connect(ray: Any, options: EngineOptions) -> bool:
@@ -25,7 +74,7 @@ def _connect(ray: Any, options: EngineOptions) -> bool:
     if options.address is not None:
         ray.init(address=options.address, log_to_driver=False)
     else:
-        ray.init(num_cpus=options.workers or None, include_dashboard=False, log_to_driver=False)
+        start_local_cluster(options.workers or None)
     return True
 
 
