@@ -217,6 +217,9 @@ def markdown(data: dict[str, Any]) -> str:
         lines += faults_markdown(data["faults"])
     if data.get("memory"):
         lines += memory_markdown(data["memory"])
+    for entry in data.get("earlier", []):
+        if entry["sections"]:
+            lines += ["", f"Sections {', '.join(entry['sections'])} measured earlier by `{entry['command']}` (kept with `--update`)."]
     return "\n".join(lines) + "\n"
 
 
@@ -233,7 +236,27 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--memory-objects", default="4,16,64", help="object counts of the memory phase")
     parser.add_argument("--memory-trials", type=int, default=2)
     parser.add_argument("--full", type=Path, metavar="DIR", help="also report the full-size datasets DIR/free, DIR/gripper")
+    parser.add_argument("--update", action="store_true",
+                        help="keep the sections of benchmarks/results/dataset.json that this run does not measure")
     return parser.parse_args(argv)
+
+
+def earlier_sections(data: dict[str, Any]) -> None:
+    """Fill ``data`` with the earlier results' sections it lacks (``--update``); their commands are kept."""
+    import json
+
+    from graspqp.bench.report import RESULTS_DIRECTORY
+
+    try:
+        earlier = json.loads((RESULTS_DIRECTORY / "dataset.json").read_text())
+    except (OSError, ValueError):
+        return
+    kept = [key for key in ("full", "faults", "memory") if key not in data and earlier.get(key)]
+    if not data["hands"] and earlier.get("hands"):
+        kept.append("hands")
+        data.update({key: earlier[key] for key in ("objects", "all_objects", "trials", "max_steps", "inputs")})
+    data.update({key: earlier[key] for key in kept})
+    data["earlier"] = [*earlier.get("earlier", []), {"command": earlier.get("command"), "sections": kept}]
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
@@ -263,6 +286,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             counts = [int(count) for count in args.memory_objects.split(",")]
             data["memory"] = memory_runs(ycb_scans(4), counts, args.memory_trials, 200, scratch, pythonpath)
     data["load_end"] = load()
+    if args.update:
+        earlier_sections(data)
     write_results("dataset", data, markdown(data))
     return data
 

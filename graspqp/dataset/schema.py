@@ -56,7 +56,8 @@ COLUMNS: tuple[Column, ...] = (
     Column("trial", "int32", False, "trial index 0..N-1 within the object"),
     Column("seed", "int64", False, "the trial's seed, from (base seed, object id, trial) only; see docs/dataset.md"),
     Column("status", "string", False,
-           "converged, max_steps, off_surface, solver_failed (as mesh-grasp refine), no_start (no start found), error"),
+           "the refinement's (as mesh-grasp refine): converged, stalled, held_by_limit, oscillating, diverging, "
+           "max_steps, solver_failed, off_surface; or no_start (no start found), error"),
     Column("converged", "bool", False, "‖f‖ ≤ tol and ‖m‖/L ≤ tol reached within max_steps"),
     Column("message", "string", True, "why a trial has status no_start or error (null otherwise)"),
     Column("steps", "int32", True, "iterations taken"),

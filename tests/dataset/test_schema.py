@@ -33,3 +33,11 @@ def test_a_table_that_differs_is_refused_with_every_difference_named() -> None:
 def test_the_documentation_shows_every_column() -> None:
     assert schema_markdown() in DOCS.read_text(encoding="utf-8")
     assert len(schema_markdown().splitlines()) == len(COLUMNS) + 2
+
+
+def test_the_status_column_names_every_refinement_status() -> None:
+    from graspqp.dataset.schema import COLUMNS
+    from graspqp.refinement.outcomes import STATUSES
+
+    description = next(column.description for column in COLUMNS if column.name == "status")
+    assert [status for status in STATUSES if status not in description] == []
