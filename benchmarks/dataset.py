@@ -84,6 +84,9 @@ def engines(inputs: list[str], settings: DatasetSettings, scratch: Path) -> dict
     runs = [timed(inputs, scratch / f"{hand}-local1", settings, EngineOptions(workers=1), "local, 1 worker"),
             timed(inputs, scratch / f"{hand}-local2", settings, EngineOptions(workers=2), "local, 2 workers")]
     began = time.perf_counter()
+    # Ray renices its workers by +15 (RAY_worker_niceness); the pool's workers keep the
+    # driver's niceness. Equal here, so that on a shared machine both get the same share.
+    os.environ["RAY_worker_niceness"] = "0"
     ray = start_local_cluster(2)
     startup = time.perf_counter() - began
     listeners: set[str] = set()
