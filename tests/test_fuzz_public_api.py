@@ -1,6 +1,6 @@
-"""Every public callable of ``graspqp.__all__`` x hostile argument values.
+"""Every public callable of ``graspqp.__all__`` and of each subpackage's ``__all__`` x hostile argument values.
 
-Read from ``__all__`` itself, so a new public function is fuzzed without a change here:
+Read from the ``__all__`` lists themselves (subpackages found with pkgutil), so a new public function is fuzzed without a change here:
 each required positional argument gets the same hostile value (None, a string, NaN, a
 complex array, a negative or an 85-digit number, a ragged list, an arbitrary object), and
 the call must raise the package's own error (a GraspQPError) — never a bare numpy/Python
@@ -10,8 +10,10 @@ not validated) are left out by name, and so is what a hostile value may legitima
 
 from __future__ import annotations
 
+import importlib
 import inspect
 import math
+import pkgutil
 import warnings
 
 import numpy as np
@@ -30,24 +32,115 @@ RECORDS = {
     "QualityBatch", "QualityResult", "RefineResult", "Residuals", "RobustnessResult", "SettleOutcome", "SlackMap",
     "StepRecords", "SurfacePoint", "ValidationResult",
 }
+#: Records of the subpackages (same reason), named by their dotted path.
+SUBPACKAGE_RECORDS = {
+    "graspqp.bench.BackendRow", "graspqp.bench.BenchReport", "graspqp.bench.ClosureLPs", "graspqp.bench.Failure",
+    "graspqp.bench.GraspSet", "graspqp.bench.LPAnswers", "graspqp.bench.Outcome", "graspqp.bench.ProblemSet",
+    "graspqp.closure.ClosureLP", "graspqp.closure.LPProblem", "graspqp.closure.LPResiduals",
+    "graspqp.dataset.ObjectSpec", "graspqp.dataset.RunReport", "graspqp.limits.Box", "graspqp.limits.Proximity",
+    "graspqp.optim.Attempt", "graspqp.optim.LPCheck", "graspqp.optim.LPProblem", "graspqp.optim.LPResiduals",
+    "graspqp.optim.LPSolution", "graspqp.optim.SoftRowViolation", "graspqp.optim.Solution", "graspqp.optim.StackedRows",
+    "graspqp.physics.ConvexParts", "graspqp.solvers.BackendAnswer", "graspqp.solvers.BatchResult",
+    "graspqp.step.StepMetadata", "graspqp.step.StepOutcome",
+}
+#: Not part of this fuzz: the command-line layer (fuzzed through its own CLI tests) and deprecated shims.
+SKIPPED_SUBPACKAGES = {"graspqp.app", "graspqp.cli", "graspqp.report", "graspqp.plots", "graspqp.objects", "graspqp.qp"}
+#: Public names that do not yet check their arguments at the boundary (issue 10, still open).
+#: Listed, not skipped silently: each is expected to FAIL the fuzz (the test says when one starts
+#: passing, so it is taken off), and any public name not listed here must pass.
+NOT_YET_CHECKED: set[str] = {
+    # benchmark drivers and table formatters (internal tooling behind benchmarks/, fed by the package's own records)
+    "graspqp.bench.NaiveQpsolvers", "graspqp.bench.backend_settings", "graspqp.bench.backend_table",
+    "graspqp.bench.bottle_surface", "graspqp.bench.clearance_trace", "graspqp.bench.closure_comparison",
+    "graspqp.bench.closure_fractions", "graspqp.bench.closure_lps", "graspqp.bench.closure_markdown",
+    "graspqp.bench.compare_backends", "graspqp.bench.daqp_references", "graspqp.bench.default_tolerances",
+    "graspqp.bench.drifting_problems", "graspqp.bench.end_axis", "graspqp.bench.enumerate_solution",
+    "graspqp.bench.experiment1_speed", "graspqp.bench.final_grasps", "graspqp.bench.fingertip_angle",
+    "graspqp.bench.format_rate", "graspqp.bench.format_sci", "graspqp.bench.format_table", "graspqp.bench.format_us",
+    "graspqp.bench.free_row", "graspqp.bench.gripper_row", "graspqp.bench.hand_run_fields",
+    "graspqp.bench.law_evaluation", "graspqp.bench.limit_sets", "graspqp.bench.load_problems",
+    "graspqp.bench.lp_grasp_sets", "graspqp.bench.lp_reference_order", "graspqp.bench.machine_markdown",
+    "graspqp.bench.measure_backend", "graspqp.bench.measure_trajectory", "graspqp.bench.median_time",
+    "graspqp.bench.naive_refine", "graspqp.bench.object_throughput", "graspqp.bench.padded_histories",
+    "graspqp.bench.polish", "graspqp.bench.problem_set_from_runs", "graspqp.bench.qp_comparison",
+    "graspqp.bench.random_grasp_arrays", "graspqp.bench.random_grasps", "graspqp.bench.random_problem",
+    "graspqp.bench.random_walk", "graspqp.bench.record_bottles", "graspqp.bench.record_experiment1",
+    "graspqp.bench.record_problem_sets", "graspqp.bench.record_towel_roll", "graspqp.bench.reference_margins",
+    "graspqp.bench.reference_solutions", "graspqp.bench.row_from_outcomes", "graspqp.bench.run_scans",
+    "graspqp.bench.save_problem_set", "graspqp.bench.save_problems", "graspqp.bench.scan_summary",
+    "graspqp.bench.scan_surface", "graspqp.bench.scans_markdown", "graspqp.bench.select_step_problems",
+    "graspqp.bench.set_slowdowns", "graspqp.bench.shifted_geometric_mean", "graspqp.bench.solve_closure_lps",
+    "graspqp.bench.speed_problem_sets", "graspqp.bench.summarize_free_run", "graspqp.bench.summarize_gripper_run",
+    "graspqp.bench.three_contact_report", "graspqp.bench.towel_roll_configurations",
+    "graspqp.bench.towel_roll_step_problems", "graspqp.bench.towel_roll_surface", "graspqp.bench.write_results",
+    # graspqp.closure
+    "graspqp.closure.ContactModel", "graspqp.closure.build_closure_lp", "graspqp.closure.wrench_rank",
+    # graspqp.dataset
+    "graspqp.dataset.check_schema", "graspqp.dataset.read_dataset", "graspqp.dataset.read_summaries",
+    "graspqp.dataset.resolve_inputs", "graspqp.dataset.run_dataset", "graspqp.dataset.trial_seed",
+    # graspqp.optim
+    "graspqp.optim.check_lp_batch", "graspqp.optim.check_qp", "graspqp.optim.lp_accepted",
+    "graspqp.optim.lp_residuals",
+    # graspqp.physics
+    "graspqp.physics.HandBody", "graspqp.physics.PhysicsObject", "graspqp.physics.convex_parts",
+    "graspqp.physics.get_preset", "graspqp.physics.grasp_from_arrays", "graspqp.physics.run_protocol",
+    # graspqp.refinement
+    "graspqp.refinement.FreeContactStepper", "graspqp.refinement.bottle_starts",
+    "graspqp.refinement.check_near_surface", "graspqp.refinement.evaluate_closure",
+    "graspqp.refinement.grasp_closure", "graspqp.refinement.hand_starts", "graspqp.refinement.run_refinement",
+    "graspqp.refinement.towel_roll_starts",
+    # graspqp.solvers
+    "graspqp.solvers.LPSolver", "graspqp.solvers.SolverChain", "graspqp.solvers.backend_order",
+    "graspqp.solvers.get_backend", "graspqp.solvers.is_installed", "graspqp.solvers.register_backend",
+    "graspqp.solvers.unregister_backend",
+    # graspqp.step
+    "graspqp.step.binding_labels", "graspqp.step.build_relaxation", "graspqp.step.build_step_unchecked",
+    "graspqp.step.check_limits", "graspqp.step.relaxed_step", "graspqp.step.take_step",
+    # graspqp.surfaces
+    "graspqp.surfaces.tangent_frame",
+}
 #: Accepted on purpose: a backend name is looked up when the chain first solves (NoSolutionFound names it).
 ACCEPTED = {("QPSolver", "str")}
 
 
+def _subpackages() -> list[str]:
+    return sorted(info.name for info in pkgutil.iter_modules(graspqp.__path__, "graspqp.")
+                  if info.ispkg and info.name not in SKIPPED_SUBPACKAGES)
+
+
+def _required_count(value: object) -> int:
+    try:
+        signature = inspect.signature(value)
+    except (TypeError, ValueError):
+        return 0
+    return len([p for p in signature.parameters.values()
+                if p.default is p.empty and p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)])
+
+
+def _is_entry_point(value: object) -> bool:
+    return callable(value) and not (inspect.isclass(value) and issubclass(value, BaseException))
+
+
 def _entry_points() -> list[tuple[str, object, int]]:
-    found = []
+    """(name, callable, required positional count): the top level by bare name, then each
+    subpackage's names by dotted path, skipping a callable already reached at the top level."""
+    found, seen = [], set()
     for name in graspqp.__all__:
         value = getattr(graspqp, name)
-        if name in RECORDS or not callable(value) or (inspect.isclass(value) and issubclass(value, BaseException)):
-            continue
-        try:
-            signature = inspect.signature(value)
-        except (TypeError, ValueError):
-            continue
-        required = [p for p in signature.parameters.values()
-                    if p.default is p.empty and p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
-        if required:
-            found.append((name, value, len(required)))
+        seen.add(id(value))
+        count = _required_count(value) if name not in RECORDS and _is_entry_point(value) else 0
+        if count:
+            found.append((name, value, count))
+    for package_name in _subpackages():
+        package = importlib.import_module(package_name)
+        for name in getattr(package, "__all__", ()):
+            value, dotted = getattr(package, name), f"{package_name}.{name}"
+            if id(value) in seen or dotted in SUBPACKAGE_RECORDS or not _is_entry_point(value):
+                continue
+            seen.add(id(value))
+            count = _required_count(value)
+            if count:
+                found.append((dotted, value, count))
     return found
 
 
@@ -59,10 +152,15 @@ def test_the_public_face_is_covered() -> None:
     assert {"refine", "refine_batch", "force_closure_from_wrench", "ferrari_canny_from_wrench", "load_mesh", "parse_spec", "Sphere",
             "default_limits", "build_step", "solve_step", "compute_residuals"} <= names
     assert RECORDS <= set(graspqp.__all__)  # a record renamed away is not silently a new exclusion
+    for dotted in SUBPACKAGE_RECORDS | NOT_YET_CHECKED:
+        package_name, _, name = dotted.rpartition(".")
+        assert name in importlib.import_module(package_name).__all__, dotted
+    assert {"graspqp.optim.check_qp", "graspqp.refinement.run_refinement", "graspqp.solvers.backend_order",
+            "graspqp.surfaces.tangent_frame", "graspqp.dataset.run_dataset"} <= names
+    assert NOT_YET_CHECKED <= names
 
 
-@pytest.mark.parametrize("name,function,count", ENTRY_POINTS, ids=[name for name, _, _ in ENTRY_POINTS])
-def test_hostile_values_raise_the_packages_own_error(name: str, function, count: int) -> None:
+def _raises_the_packages_own_error(name: str, function, count: int) -> None:
     for label, value in HOSTILE.items():
         if (name, label) in ACCEPTED:
             continue
@@ -72,3 +170,16 @@ def test_hostile_values_raise_the_packages_own_error(name: str, function, count:
             with pytest.raises(GraspQPError) as caught:
                 function(*[value] * count)
         assert str(caught.value), (name, label)  # a message that says what is wrong
+
+
+@pytest.mark.parametrize("name,function,count", ENTRY_POINTS, ids=[name for name, _, _ in ENTRY_POINTS])
+def test_hostile_values_raise_the_packages_own_error(name: str, function, count: int, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)  # whatever a bad call might write lands here, and must not
+    if name in NOT_YET_CHECKED:
+        try:
+            _raises_the_packages_own_error(name, function, count)
+        except BaseException:  # noqa: BLE001 - any escape (a bare error, a warning, no error) is the known gap
+            return
+        pytest.fail(f"{name} now checks its arguments: take it off NOT_YET_CHECKED")
+    _raises_the_packages_own_error(name, function, count)
+    assert not any(tmp_path.iterdir()), f"{name} wrote {sorted(p.name for p in tmp_path.iterdir())} for bad input"
