@@ -178,3 +178,25 @@ def as_workspace(workspace: object) -> tuple[NDArray[np.float64], NDArray[np.flo
     if np.any(np.isnan(lower)) or np.any(np.isnan(upper)) or np.any(lower >= upper):
         raise InvalidInputError(f"workspace needs lower < upper, got {lower} and {upper}", "workspace")
     return lower, upper
+
+
+def as_name(value: object, name: str) -> str:
+    """``value`` as a non-empty string (a backend, kind or label name); anything else refused."""
+    if not isinstance(value, str) or not value:
+        raise InvalidInputError(f"{name} must be a non-empty string, got {value!r}", name)
+    return value
+
+
+def as_callable(value: object, name: str, *, optional: bool = False) -> object:
+    """``value`` if it is callable (or None with ``optional``); anything else refused."""
+    if (value is None and optional) or callable(value):
+        return value
+    raise InvalidInputError(f"{name} must be callable, got {type(value).__name__}", name)
+
+
+def as_instance(value: object, kind: type | tuple[type, ...], name: str) -> object:
+    """``value`` if it is an instance of ``kind``, else InvalidInputError naming ``name`` and the type wanted."""
+    if isinstance(value, kind):
+        return value
+    wanted = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
+    raise InvalidInputError(f"{name} must be a {wanted}, got {type(value).__name__}", name)

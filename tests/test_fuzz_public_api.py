@@ -73,8 +73,6 @@ NOT_YET_CHECKED: set[str] = {
     "graspqp.bench.speed_problem_sets", "graspqp.bench.summarize_free_run", "graspqp.bench.summarize_gripper_run",
     "graspqp.bench.three_contact_report", "graspqp.bench.towel_roll_configurations",
     "graspqp.bench.towel_roll_step_problems", "graspqp.bench.towel_roll_surface", "graspqp.bench.write_results",
-    # graspqp.closure
-    "graspqp.closure.ContactModel", "graspqp.closure.build_closure_lp", "graspqp.closure.wrench_rank",
     # graspqp.dataset
     "graspqp.dataset.check_schema", "graspqp.dataset.read_dataset", "graspqp.dataset.read_summaries",
     "graspqp.dataset.resolve_inputs", "graspqp.dataset.run_dataset", "graspqp.dataset.trial_seed",
@@ -89,18 +87,14 @@ NOT_YET_CHECKED: set[str] = {
     "graspqp.refinement.check_near_surface", "graspqp.refinement.evaluate_closure",
     "graspqp.refinement.grasp_closure", "graspqp.refinement.hand_starts", "graspqp.refinement.run_refinement",
     "graspqp.refinement.towel_roll_starts",
-    # graspqp.solvers
-    "graspqp.solvers.LPSolver", "graspqp.solvers.SolverChain", "graspqp.solvers.backend_order",
-    "graspqp.solvers.get_backend", "graspqp.solvers.is_installed", "graspqp.solvers.register_backend",
-    "graspqp.solvers.unregister_backend",
     # graspqp.step
     "graspqp.step.binding_labels", "graspqp.step.build_relaxation", "graspqp.step.build_step_unchecked",
     "graspqp.step.check_limits", "graspqp.step.relaxed_step", "graspqp.step.take_step",
-    # graspqp.surfaces
-    "graspqp.surfaces.tangent_frame",
 }
-#: Accepted on purpose: a backend name is looked up when the chain first solves (NoSolutionFound names it).
-ACCEPTED = {("QPSolver", "str")}
+#: Accepted on purpose: a (1, 2) list is a valid one-row wrench matrix (its LP, its rank 1), and
+#: unregistering a name that is not registered is documented as doing nothing.
+ACCEPTED = {("graspqp.closure.build_closure_lp", "ragged"), ("graspqp.closure.wrench_rank", "ragged"),
+            ("graspqp.solvers.unregister_backend", "str")}
 
 
 def _subpackages() -> list[str]:
@@ -118,7 +112,8 @@ def _required_count(value: object) -> int:
 
 
 def _is_entry_point(value: object) -> bool:
-    return callable(value) and not (inspect.isclass(value) and issubclass(value, BaseException))
+    """Callable, and neither an exception type nor an abstract base class (which no one can instantiate)."""
+    return callable(value) and not (inspect.isclass(value) and (issubclass(value, BaseException) or inspect.isabstract(value)))
 
 
 def _entry_points() -> list[tuple[str, object, int]]:
@@ -155,8 +150,8 @@ def test_the_public_face_is_covered() -> None:
     for dotted in SUBPACKAGE_RECORDS | NOT_YET_CHECKED:
         package_name, _, name = dotted.rpartition(".")
         assert name in importlib.import_module(package_name).__all__, dotted
-    assert {"graspqp.optim.check_qp", "graspqp.refinement.run_refinement", "graspqp.solvers.backend_order",
-            "graspqp.surfaces.tangent_frame", "graspqp.dataset.run_dataset"} <= names
+    assert {"graspqp.optim.check_qp", "graspqp.refinement.run_refinement",
+            "graspqp.dataset.run_dataset"} <= names
     assert NOT_YET_CHECKED <= names
 
 

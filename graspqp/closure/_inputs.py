@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._linalg import cross, dot, norm
 from .._validate import LENGTH_MAX, LENGTH_MIN, MAX_BATCH, MAX_CONTACTS, MAX_TOTAL_CONTACTS, as_float_array, check_finite
 from ..errors import InvalidInputError
-from ..surfaces.base import tangent_frame
+from ..surfaces.base import tangent_frame_unchecked as tangent_frame
 
 # A normal (or a projected tangent) shorter than this has no direction.
 _MIN_DIRECTION = 1e-9

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validate import as_float_array, as_number, check_finite
 from ..errors import InvalidInputError
 from ..optim.lp import LPProblem
 
@@ -51,11 +52,10 @@ ClosureLP = LPProblem
 
 def build_closure_lp(wrench: NDArray[np.float64]) -> LPProblem:
     """The LP "max t s.t. W λ = 0, 1ᵀλ = 1, λ ≥ t" for an (r, M) wrench matrix W."""
-    w = np.asarray(wrench, dtype=np.float64)
+    w = as_float_array(wrench, "wrench")
     if w.ndim != 2 or w.shape[1] < 1:
         raise InvalidInputError(f"wrench matrix must have shape (r, M), got {w.shape}", "wrench")
-    if not np.all(np.isfinite(w)):
-        raise InvalidInputError("wrench matrix contains NaN or inf", "wrench")
+    check_finite(w, "wrench")
     return LPProblem.from_wrench(w)
 
 
@@ -81,8 +81,16 @@ def wrench_ranks(wrenches: NDArray[np.float64], rtol: float = RANK_RTOL) -> NDAr
 
 
 def wrench_rank(wrench: NDArray[np.float64], rtol: float = RANK_RTOL) -> NDArray[np.int64] | int:
-    """Rank of W (d, M), or ranks of a stack (B, d, M): singular values > rtol · σ_max."""
-    w = np.asarray(wrench, dtype=np.float64)
+    """Rank of W (d, M), or ranks of a stack (B, d, M): singular values > rtol · σ_max.
+
+    Raises:
+        InvalidInputError: W not a finite real (d, M) or (B, d, M) array, rtol not within [0, 1].
+    """
+    w = as_float_array(wrench, "wrench")
+    if w.ndim not in (2, 3) or w.shape[-1] < 1:
+        raise InvalidInputError(f"wrench must have shape (d, M) or (B, d, M), got {w.shape}", "wrench")
+    check_finite(w, "wrench")
+    rtol = as_number(rtol, "rtol", low=0.0, high=1.0)
     ranks = wrench_ranks(w[None] if w.ndim == 2 else w, rtol)
     return int(ranks[0]) if w.ndim == 2 else ranks
 
@@ -98,8 +106,9 @@ def equilibrium_feasible(
     w = np.asarray(wrench, dtype=np.float64)
     ones = np.ones(w.shape[:-2] + (1, w.shape[-1]))
     stacked = np.concatenate([w, ones], axis=-2)
-    feasible = np.asarray(wrench_rank(stacked, rtol)) > np.asarray(wrench_rank(w, rtol))
-    return bool(feasible) if w.ndim == 2 else feasible
+    batch = (lambda m: m[None]) if w.ndim == 2 else (lambda m: m)
+    feasible = wrench_ranks(batch(stacked), rtol) > wrench_ranks(batch(w), rtol)
+    return bool(feasible[0]) if w.ndim == 2 else feasible
 
 
 def equilibrium_feasible_given_rank(

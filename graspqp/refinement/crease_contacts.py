@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from ..laws import Law
 from ..residuals import Residuals, compute_residuals
-from ..surfaces.base import Surface, tangent_frame
+from ..surfaces.base import Surface, tangent_frame_unchecked as tangent_frame
 from ..surfaces.creases import crease_frames, pocket_equilibrium
 from .trace import Iterate, merge_residuals, take_residuals
 

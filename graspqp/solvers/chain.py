@@ -27,7 +27,7 @@ from ..optim.qp import QPProblem
 from ..optim.solution import Attempt, LPSolution, QPSolution, Solution
 from ..optim.tolerance import LPTolerance, Tolerance
 from .base import Backend, BackendAnswer
-from .registry import backend_order, get_backend, make_backend
+from .registry import backend_order, get_backend, make_backend, spec
 
 __all__ = ["BatchResult", "LPSolver", "QPSolver", "SolverChain", "SolverChoice", "make_solver", "solve_qp"]
 
@@ -62,6 +62,8 @@ class SolverChain:
     shared: ClassVar[bool] = False
 
     def __init__(self, backends: Sequence[str | Backend], tolerance: Any = None) -> None:
+        if not hasattr(type(self), "kind"):
+            raise InvalidInputError("SolverChain is abstract: make a QPSolver or an LPSolver", "backends")
         if isinstance(backends, (str, Backend)):
             backends = [backends]
         if not isinstance(backends, (list, tuple)):
@@ -77,6 +79,7 @@ class SolverChain:
                 self._names.append(item.name)
                 self._instances.append(item)
             elif isinstance(item, str):
+                spec(item, self.kind)  # an unknown name fails here, not at the first solve
                 self._names.append(item)
                 self._instances.append(None)
             else:

@@ -33,6 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
+from .._validate import as_callable, as_name
 from ..errors import InvalidInputError, SolverNotAvailable, UnknownNameError
 from .base import PROBLEM_KINDS, Backend
 from .lp.clarabel import ClarabelLPBackend
@@ -130,7 +131,7 @@ PREFERENCE: dict[str, Sequence[str]] = {"qp": DEFAULT_PREFERENCE, "lp": LP_FALLB
 def _kind(kind: str) -> dict[str, BackendSpec]:
     try:
         return _REGISTRY[kind]
-    except KeyError:
+    except (KeyError, TypeError):
         raise UnknownNameError("problem kind", str(kind), tuple(PROBLEM_KINDS)) from None
 
 
@@ -165,8 +166,16 @@ def register_backend(
 
     Raises:
         ValueError: the name is taken (and ``replace`` is False).
+        InvalidInputError: a name that is not a non-empty string, a factory or ``installed``
+            that is not callable, a description or install hint that is not a string.
     """
     backends = _kind(kind)
+    as_name(name, "name")
+    as_callable(factory, "factory")
+    as_callable(installed, "installed", optional=True)
+    for text, label in ((description, "description"), (install, "install")):
+        if not isinstance(text, str):
+            raise InvalidInputError(f"{label} must be a string, got {type(text).__name__}", label)
     if name in backends and not replace:
         raise ValueError(f"a {kind} backend named {name!r} is already registered (pass replace=True)")
     is_backend = isinstance(factory, type) and issubclass(factory, Backend)
@@ -186,7 +195,7 @@ def register_backend(
 
 def unregister_backend(name: str, kind: str = "qp") -> None:
     """Remove a backend (and its place in the fallback order); unknown names are ignored."""
-    _kind(kind).pop(name, None)
+    _kind(kind).pop(as_name(name, "name"), None)
     _forget(kind, name)
     if name in FALLBACK_ORDERS[kind]:
         FALLBACK_ORDERS[kind].remove(name)
@@ -238,7 +247,7 @@ def spec(name: str, kind: str = "qp") -> BackendSpec:
 
 def is_installed(name: str, kind: str = "qp") -> bool:
     """Whether backend ``name``'s packages are installed (asked once per process)."""
-    key = (kind, name)
+    key = (kind, as_name(name, "name"))
     if key not in _INSTALLED:
         _INSTALLED[key] = bool(spec(name, kind).installed())
     return _INSTALLED[key]
@@ -307,7 +316,7 @@ def get_backend(name: str, kind: str = "lp") -> Backend:
     Raises:
         UnknownNameError, SolverNotAvailable: as :func:`make_backend`.
     """
-    key = (kind, name)
+    key = (kind, as_name(name, "name"))
     backend = _SHARED.get(key)
     if backend is None:
         backend = _SHARED[key] = make_backend(name, kind)
@@ -323,8 +332,9 @@ def backend_order(
     left out), False for none, or a list of names. Every name is checked now.
 
     Raises:
-        UnknownNameError: a name is not registered for ``kind``.
+        UnknownNameError: a name is not registered for ``kind`` (or ``kind`` is not a problem kind).
     """
+    _kind(kind)
     first = default_backend(kind) if first is None else first
     if isinstance(first, Backend):
         first_name = first.name
@@ -338,6 +348,9 @@ def backend_order(
         chain += [name for name in FALLBACK_ORDERS[kind]
                   if name != first_name and name in _REGISTRY[kind] and is_installed(name, kind)]
     elif fallback:
+        if not isinstance(fallback, (str, list, tuple)):
+            raise InvalidInputError(f"fallback must be True, False, a name or a list of names, got {fallback!r}",
+                                    "fallback")
         names = [fallback] if isinstance(fallback, str) else list(fallback)
         for name in names:
             spec(name, kind)

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validate import LENGTH_MAX, MAX_SAMPLES, as_count, as_number, as_positive, as_rng
 from ..errors import InvalidInputError
 from ..geometry.solids import BoxSolid, CylinderSolid, EllipsoidSolid, Solid, SphereSolid
-from .base import Surface, SurfacePoint, tangent_frame
+from .base import Surface, SurfacePoint, tangent_frame_unchecked as tangent_frame
 
 __all__ = ["AnalyticSurface", "Box", "Cylinder", "Ellipsoid", "Sphere"]
 

@@ -23,9 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_points
+from .._validate import as_float_array, as_points, check_finite
+from ..errors import InvalidInputError
 
-__all__ = ["Surface", "SurfacePoint", "tangent_frame"]
+__all__ = ["Surface", "SurfacePoint", "tangent_frame", "tangent_frame_unchecked"]
 
 
 @dataclass(frozen=True)
@@ -79,20 +80,35 @@ _AXIS_CROSS = np.array(
 _AXES = np.eye(3)
 
 
-def tangent_frame(normals: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def tangent_frame_unchecked(normals: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Right-handed tangents (t₁, t₂) for (..., 3) unit normals, so that t₁ × t₂ = n̂.
 
     With e the coordinate axis least aligned with n̂ (never degenerate):
     t₁ = e × n̂ / ‖e × n̂‖ and t₂ = n̂ × t₁ = (e − n̂ (n̂·e)) / ‖e × n̂‖, ‖e × n̂‖ = √(1 − (n̂·e)²).
     The control laws and closure tests are invariant to this choice; tests check that.
+    For a finite float (..., 3) array of unit normals (not validated: :func:`tangent_frame` is).
     """
-    normals = np.asarray(normals, dtype=np.float64)
     axis = np.argmin(np.abs(normals), axis=-1)
     along = np.take_along_axis(normals, axis[..., None], axis=-1)
     length = np.sqrt(1.0 - along * along)
     tangent1 = (_AXIS_CROSS[axis] @ normals[..., None])[..., 0] / length
     tangent2 = (_AXES[axis] - normals * along) / length
     return tangent1, tangent2
+
+
+def tangent_frame(normals: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """:func:`tangent_frame_unchecked` after checking ``normals``: a finite real (..., 3) array of unit vectors.
+
+    Raises:
+        InvalidInputError: another shape or dtype, NaN or inf, or a norm off 1 by more than 10⁻³.
+    """
+    array = as_float_array(normals, "normals")
+    if array.ndim < 1 or array.shape[-1] != 3:
+        raise InvalidInputError(f"normals must have shape (..., 3), got {array.shape}", "normals")
+    check_finite(array, "normals")
+    if array.size and np.abs(np.linalg.norm(array, axis=-1) - 1.0).max() > 1e-3:
+        raise InvalidInputError("normals must be unit vectors (norms within 1e-3 of 1)", "normals")
+    return tangent_frame_unchecked(array)
 
 
 class Surface(ABC):
