@@ -200,3 +200,13 @@ def as_instance(value: object, kind: type | tuple[type, ...], name: str) -> obje
         return value
     wanted = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
     raise InvalidInputError(f"{name} must be a {wanted}, got {type(value).__name__}", name)
+
+
+def as_path(value: object, name: str) -> "Path":
+    """``value`` (a non-empty str or an os.PathLike) as a :class:`pathlib.Path`; anything else refused."""
+    import os
+    from pathlib import Path
+
+    if isinstance(value, os.PathLike) or (isinstance(value, str) and value):
+        return Path(value)
+    raise InvalidInputError(f"{name} must be a path (a non-empty string or a Path), got {value!r}", name)

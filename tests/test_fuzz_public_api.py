@@ -73,9 +73,6 @@ NOT_YET_CHECKED: set[str] = {
     "graspqp.bench.speed_problem_sets", "graspqp.bench.summarize_free_run", "graspqp.bench.summarize_gripper_run",
     "graspqp.bench.three_contact_report", "graspqp.bench.towel_roll_configurations",
     "graspqp.bench.towel_roll_step_problems", "graspqp.bench.towel_roll_surface", "graspqp.bench.write_results",
-    # graspqp.dataset
-    "graspqp.dataset.check_schema", "graspqp.dataset.read_dataset", "graspqp.dataset.read_summaries",
-    "graspqp.dataset.resolve_inputs", "graspqp.dataset.run_dataset", "graspqp.dataset.trial_seed",
     # graspqp.optim
     "graspqp.optim.check_lp_batch", "graspqp.optim.check_qp", "graspqp.optim.lp_accepted",
     "graspqp.optim.lp_residuals",

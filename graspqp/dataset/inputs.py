@@ -27,6 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
+from .._validate import as_path
+from ..errors import InvalidInputError
 from .errors import DatasetError
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".glb", ".gltf", ".off")
@@ -158,7 +160,13 @@ def resolve_inputs(inputs: Sequence[str]) -> list[ObjectSpec]:
     Raises:
         DatasetError: no inputs, an empty folder, an unreadable or malformed manifest, or
             two objects with one id (the message names them).
+        InvalidInputError: ``inputs`` is not a list of paths or specs (one string is refused:
+            it would be read as one input per character).
     """
+    if isinstance(inputs, (str, bytes)) or not isinstance(inputs, (list, tuple)):
+        raise InvalidInputError(f"inputs must be a list of paths or specs, got {type(inputs).__name__}", "inputs")
+    for item in inputs:
+        as_path(item, "inputs")
     if not inputs:
         raise DatasetError("no inputs: give mesh files, folders, manifests (.csv/.json) or specs")
     objects: list[ObjectSpec] = []

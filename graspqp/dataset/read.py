@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from .._validate import as_path
 from .errors import DatasetError
 from .extras import require_pyarrow
 from .schema import arrow_schema
@@ -21,7 +22,7 @@ def read_dataset(root: str | Path) -> Any:
         DatasetError: ``root`` holds no dataset.
     """
     pa = require_pyarrow()
-    store = DatasetStore(root)
+    store = DatasetStore(as_path(root, "root"))
     if store.read_manifest() is None:
         raise DatasetError(f"{root} holds no graspqp dataset (no _manifest.json)", str(root))
     files = [str(store.partition_path(object_id)) for object_id, _ in store.partitions()]
@@ -36,7 +37,7 @@ def read_summaries(root: str | Path) -> list[dict[str, Any]]:
     Raises:
         DatasetError: ``root`` holds no dataset.
     """
-    manifest = DatasetStore(root).read_manifest()
+    manifest = DatasetStore(as_path(root, "root")).read_manifest()
     if manifest is None:
         raise DatasetError(f"{root} holds no graspqp dataset (no _manifest.json)", str(root))
     return list(manifest.get("objects", []))

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence, TextIO
 
 from .. import __version__
+from .._validate import as_instance, as_path
 from .engines import EngineOptions, execute
 from .extras import require_pyarrow, require_ray
 from .inputs import ObjectSpec, content_hash, resolve_inputs
@@ -132,7 +133,11 @@ def run_dataset(inputs: Sequence[str], out: str | Path, settings: DatasetSetting
         ExtraNotInstalled: pyarrow (or, for the ray engine, ray) is missing.
         PhysicsNotAvailable: ``settings.validate`` and MuJoCo is missing.
         KeyboardInterrupt: after writing the manifest (status "interrupted").
+        InvalidInputError: an argument of the wrong type (checked before anything is written).
     """
+    as_path(out, "out")
+    as_instance(settings, DatasetSettings, "settings")
+    as_instance(options, EngineOptions, "options")
     require_pyarrow()
     if options.engine == "ray":
         require_ray()  # before anything is written

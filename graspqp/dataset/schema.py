@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..errors import InvalidInputError
 from .errors import DatasetError
 from .extras import require_pyarrow
 
@@ -115,7 +116,13 @@ def check_schema(data: Any) -> None:
     where = None
     if isinstance(data, (str, Path)):
         where = str(data)
-        data = pa.parquet.read_schema(where)
+        try:
+            data = pa.parquet.read_schema(where)
+        except (OSError, pa.ArrowException) as error:  # missing, unreadable or not Parquet
+            raise DatasetError(f"cannot read the schema of {where}: {error}", where) from None
+    if not isinstance(data, (pa.Schema, pa.Table)):
+        raise InvalidInputError(f"data must be a Parquet path, a pyarrow.Table or a pyarrow.Schema, got "
+                                f"{type(data).__name__}", "data")
     schema = data if isinstance(data, pa.Schema) else data.schema
     expected = arrow_schema()
     problems = []

@@ -14,6 +14,8 @@ import hashlib
 
 import numpy as np
 
+from .._validate import MAX_SEED, as_count, as_name
+
 
 def object_key(object_id: str) -> int:
     """h(o): a stable 64-bit integer of the object id."""
@@ -21,8 +23,15 @@ def object_key(object_id: str) -> int:
 
 
 def trial_seed(base_seed: int, object_id: str, trial: int) -> int:
-    """s(o, t) as a non-negative int64 (``numpy.random.default_rng(s)`` reproduces the start)."""
-    sequence = np.random.SeedSequence(entropy=int(base_seed), spawn_key=(object_key(object_id), int(trial)))
+    """s(o, t) as a non-negative int64 (``numpy.random.default_rng(s)`` reproduces the start).
+
+    Raises:
+        InvalidInputError: a seed or trial that is not an integer in [0, MAX_SEED], an id that is not a string.
+    """
+    base_seed = as_count(base_seed, "base_seed", high=MAX_SEED)
+    object_id = as_name(object_id, "object_id")
+    trial = as_count(trial, "trial", high=MAX_SEED)
+    sequence = np.random.SeedSequence(entropy=base_seed, spawn_key=(object_key(object_id), trial))
     low, high = (int(word) for word in sequence.generate_state(2, np.uint32))
     return ((high << 32) | low) & ((1 << 63) - 1)
 
