@@ -73,9 +73,6 @@ NOT_YET_CHECKED: set[str] = {
     "graspqp.bench.speed_problem_sets", "graspqp.bench.summarize_free_run", "graspqp.bench.summarize_gripper_run",
     "graspqp.bench.three_contact_report", "graspqp.bench.towel_roll_configurations",
     "graspqp.bench.towel_roll_step_problems", "graspqp.bench.towel_roll_surface", "graspqp.bench.write_results",
-    # graspqp.optim
-    "graspqp.optim.check_lp_batch", "graspqp.optim.check_qp", "graspqp.optim.lp_accepted",
-    "graspqp.optim.lp_residuals",
     # graspqp.physics
     "graspqp.physics.HandBody", "graspqp.physics.PhysicsObject", "graspqp.physics.convex_parts",
     "graspqp.physics.get_preset", "graspqp.physics.grasp_from_arrays", "graspqp.physics.run_protocol",

@@ -5,7 +5,7 @@ The LP of :mod:`graspqp.closure.lp` for each grasp, built as
 infeasible LPs are decided before any solver and left out), solved by every installed LP
 backend at the settings graspqp ships (1e-10; the LP backends take no settings), and
 accepted only when the backend claims an optimum *and* the answer passes
-:func:`graspqp.optim.kkt.lp_residuals` at ``RECHECK_TOL``. The distance is
+:func:`graspqp.optim.checked.lp_residuals` at ``RECHECK_TOL``. The distance is
 |margin − reference margin| (:func:`graspqp.bench.reference_margins`). The statistics are
 those of every comparison (:func:`graspqp.bench.row_from_outcomes`).
 """

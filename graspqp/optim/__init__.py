@@ -9,7 +9,7 @@
 Solving is :mod:`graspqp.solvers`' job.
 """
 
-from .kkt import check_lp_batch, check_qp, lp_accepted, lp_residuals
+from .checked import check_lp_batch, check_qp, lp_accepted, lp_residuals
 from .lp import LPProblem
 from .qp import QPProblem, StackedRows
 from .soften import SlackMap, SoftRowViolation, soften

@@ -2,7 +2,7 @@
 
 No answer is used because a solver says "solved"; it is used because it passes this test.
 
-**QP** (:func:`check_qp`, called by :meth:`QPProblem.check`: the KKT conditions of a
+**QP** (:func:`check_qp_unchecked`, called by :meth:`QPProblem.check`: the KKT conditions of a
 convex QP, with tolerances). On the stacked rows ``lo ≤ C x ≤ up``
 (:class:`~graspqp.optim.qp.StackedRows`) let ``s = max(1, largest finite |entry| of h, b,
 lb, ub)``. The point passes when it is feasible, ``max violation ≤ tol.primal · s``, and
@@ -66,7 +66,7 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
 
 Array = NDArray[np.float64]
 
-__all__ = ["check_lp_batch", "check_qp", "lp_accepted", "lp_residuals"]
+__all__ = ["check_lp_batch_unchecked", "check_qp_unchecked", "lp_accepted_unchecked", "lp_residuals_unchecked"]
 
 _add_reduce = np.add.reduce
 _HUGE = 1e300  # stands for an infinite slack where 0 · inf would be NaN
@@ -76,8 +76,8 @@ _isfinite = math.isfinite
 # --------------------------------------------------------------------------- the QP
 
 
-def check_qp(problem: "QPProblem", x: ArrayLike | None, duals: QPDuals | None, tol: Tolerance) -> QPCheck:
-    """Re-check a candidate QP solution x (the test in the module docstring).
+def check_qp_unchecked(problem: "QPProblem", x: ArrayLike | None, duals: QPDuals | None, tol: Tolerance) -> QPCheck:
+    """Re-check a candidate QP solution x (the test in the module docstring); :func:`check_qp` without its type checks.
 
     None, a wrong shape or non-finite entries give a failed check, not an exception.
     """
@@ -215,7 +215,7 @@ def _worst_row(problem: "QPProblem", slack_up: Array, slack_lo: Array) -> str:
 # --------------------------------------------------------------------------- the force-closure LP
 
 
-def lp_residuals(
+def lp_residuals_unchecked(
     wrenches: Array, x: Array, duals: Array, tol: float = RECHECK_TOL
 ) -> tuple[Array, Array]:
     """Certified margins (n,) and residuals (n, 6) for n LP answers at once.
@@ -256,7 +256,7 @@ def lp_residuals(
     return margin, residuals
 
 
-def lp_accepted(margin: Array, residuals: Array, tolerance: LPTolerance = DEFAULT_LP_TOLERANCE) -> NDArray[np.bool_]:
+def lp_accepted_unchecked(margin: Array, residuals: Array, tolerance: LPTolerance = DEFAULT_LP_TOLERANCE) -> NDArray[np.bool_]:
     """(n,) which answers certify their verdict (module docstring); NaN residuals fail."""
     feasible = residuals[:, :5].max(axis=1) <= tolerance.residual
     gap = residuals[:, 5]
@@ -265,7 +265,7 @@ def lp_accepted(margin: Array, residuals: Array, tolerance: LPTolerance = DEFAUL
     return feasible & (exact | decided)
 
 
-def check_lp_batch(
+def check_lp_batch_unchecked(
     problems: Sequence["LPProblem"],
     points: Sequence[Array | None],
     duals: Sequence[Array | None],
@@ -285,8 +285,8 @@ def check_lp_batch(
         wrenches = _stack([problems[i].wrench for i in members], (rows, columns), 0.0, pad=True)
         x = _stack([points[i] for i in members], (columns + 1,), np.nan)
         y = _stack([duals[i] for i in members], (columns,), np.nan)
-        margin, residuals = lp_residuals(wrenches, x, y, tolerance.residual)
-        passed = lp_accepted(margin, residuals, tolerance).tolist()
+        margin, residuals = lp_residuals_unchecked(wrenches, x, y, tolerance.residual)
+        passed = lp_accepted_unchecked(margin, residuals, tolerance).tolist()
         for index, ok, value, row in zip(members, passed, margin.tolist(), residuals.tolist()):
             checks[index] = LPCheck(ok, value, tuple(row), tolerance)
     return checks  # type: ignore[return-value]  # every index belongs to one group
@@ -328,3 +328,4 @@ def _dual_residual(fit: Array, yz: Array, s: Array, scale: Array) -> Array:
     return np.maximum.reduce(
         [np.maximum(0.0, -s.min(axis=1)), np.abs(s.sum(axis=1) - 1.0), stationarity]
     )
+

@@ -29,7 +29,7 @@ from typing import ClassVar, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .kkt import check_lp_batch
+from .kkt import check_lp_batch_unchecked
 from .solution import LPCheck
 from .tolerance import DEFAULT_LP_TOLERANCE, LPTolerance
 
@@ -85,7 +85,7 @@ class LPProblem:
         self, x: Array | None, duals: Array | None = None, tolerance: LPTolerance | None = None
     ) -> LPCheck:
         """Re-check one answer: x = (λ, t) and the multipliers of t − λᵢ ≤ 0 (:mod:`graspqp.optim.kkt`)."""
-        return check_lp_batch([self], [x], [duals], tolerance or DEFAULT_LP_TOLERANCE)[0]
+        return check_lp_batch_unchecked([self], [x], [duals], tolerance or DEFAULT_LP_TOLERANCE)[0]
 
     @classmethod
     def check_many(
@@ -95,8 +95,8 @@ class LPProblem:
         duals: Sequence[Array | None],
         tolerance: LPTolerance | None = None,
     ) -> list[LPCheck]:
-        """The checks of many answers in one vectorised pass (:func:`graspqp.optim.kkt.check_lp_batch`)."""
-        return check_lp_batch(problems, points, duals, tolerance or DEFAULT_LP_TOLERANCE)
+        """The checks of many answers in one vectorised pass (:func:`graspqp.optim.checked.check_lp_batch`)."""
+        return check_lp_batch_unchecked(problems, points, duals, tolerance or DEFAULT_LP_TOLERANCE)
 
     def __repr__(self) -> str:
         return f"LPProblem(rows={self.wrench.shape[0]}, wrenches={self.num_wrenches}, dimension={self.dimension})"

@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidInputError
 from ._arrays import as_matrix, as_numeric, as_vector, raise_first_bad, stack_rows
-from .kkt import check_qp
+from .kkt import check_qp_unchecked
 from .solution import QPCheck, QPDuals, binding_labels
 from .tolerance import DEFAULT_TOLERANCE, Tolerance
 
@@ -351,7 +351,7 @@ class QPProblem:
             a :class:`~graspqp.optim.solution.QPCheck`; ``check.passed`` is the verdict,
             ``check.reason`` says why not.
         """
-        return check_qp(self, x, duals, DEFAULT_TOLERANCE if tolerance is None else Tolerance.of(tolerance))
+        return check_qp_unchecked(self, x, duals, DEFAULT_TOLERANCE if tolerance is None else Tolerance.of(tolerance))
 
     @classmethod
     def check_many(

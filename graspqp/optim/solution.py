@@ -117,7 +117,7 @@ def binding_labels(problem: "QPProblem", at_up: NDArray[np.bool_], at_lo: NDArra
 
 @dataclass(eq=False)
 class QPCheck:
-    """graspqp's verdict on a candidate QP solution (see :func:`graspqp.optim.kkt.check_qp`).
+    """graspqp's verdict on a candidate QP solution (see :func:`graspqp.optim.checked.check_qp`).
 
     Attributes:
         passed: feasible within tolerance and satisfies the KKT test.
@@ -232,10 +232,10 @@ class LPResiduals:
 
 @dataclass(eq=False)
 class LPCheck:
-    """graspqp's verdict on one LP answer (see :func:`graspqp.optim.kkt.check_lp_batch`).
+    """graspqp's verdict on one LP answer (see :func:`graspqp.optim.checked.check_lp_batch`).
 
     Attributes:
-        passed: the residuals certify the answer's verdict (:func:`graspqp.optim.kkt.lp_accepted`).
+        passed: the residuals certify the answer's verdict (:func:`graspqp.optim.checked.lp_accepted`).
         margin: the certified margin min λ (NaN without a point).
         row: the six residuals in :data:`RESIDUAL_NAMES` order (``residuals`` names them).
         tolerance: the tolerances applied.

@@ -74,7 +74,7 @@ DEFAULT_TOLERANCE = Tolerance()
 
 @dataclass(frozen=True)
 class LPTolerance:
-    """How the force-closure LP's answers are judged (:func:`graspqp.optim.kkt.lp_accepted`).
+    """How the force-closure LP's answers are judged (:func:`graspqp.optim.checked.lp_accepted`).
 
     Attributes:
         residual: largest accepted residual (:data:`RECHECK_TOL`); the gap is compared
