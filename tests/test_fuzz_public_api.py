@@ -76,11 +76,7 @@ NOT_YET_CHECKED: set[str] = {
     # graspqp.physics
     "graspqp.physics.HandBody", "graspqp.physics.PhysicsObject", "graspqp.physics.convex_parts",
     "graspqp.physics.get_preset", "graspqp.physics.grasp_from_arrays", "graspqp.physics.run_protocol",
-    # graspqp.refinement
-    "graspqp.refinement.FreeContactStepper", "graspqp.refinement.bottle_starts",
-    "graspqp.refinement.check_near_surface", "graspqp.refinement.evaluate_closure",
-    "graspqp.refinement.grasp_closure", "graspqp.refinement.hand_starts", "graspqp.refinement.run_refinement",
-    "graspqp.refinement.towel_roll_starts",
+   
     # graspqp.step
     "graspqp.step.binding_labels", "graspqp.step.build_relaxation", "graspqp.step.build_step_unchecked",
     "graspqp.step.check_limits", "graspqp.step.relaxed_step", "graspqp.step.take_step",
@@ -144,7 +140,7 @@ def test_the_public_face_is_covered() -> None:
     for dotted in SUBPACKAGE_RECORDS | NOT_YET_CHECKED:
         package_name, _, name = dotted.rpartition(".")
         assert name in importlib.import_module(package_name).__all__, dotted
-    assert {"graspqp.optim.check_qp", "graspqp.refinement.run_refinement",
+    assert {"graspqp.optim.check_qp",
             "graspqp.dataset.run_dataset"} <= names
     assert NOT_YET_CHECKED <= names
 

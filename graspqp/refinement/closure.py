@@ -11,7 +11,9 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validate import as_instance
 from ..closure.settings import ClosureSettings
+from ..errors import InvalidInputError
 from ..surfaces.base import Surface
 from .result import RefineResult
 
@@ -32,6 +34,8 @@ def grasp_closure(
     """
     from ..closure import ferrari_canny_batch, force_closure_batch
 
+    as_instance(surface, Surface, "surface")
+    as_instance(settings, ClosureSettings, "settings")  # the arrays are checked by the closure functions
     where = dict(center=surface.centroid, characteristic_length=surface.characteristic_length)
     return (force_closure_batch(contacts, normals, settings, **where),
             ferrari_canny_batch(contacts, normals, settings, **where))
@@ -46,6 +50,12 @@ def evaluate_closure(surface: Surface, results: Sequence[RefineResult], settings
     a result with no feasible grasp gets None ("not in contact"), never a force-closure verdict
     computed at projections of fingertips that hover off the object or sink into it.
     """
+    as_instance(surface, Surface, "surface")
+    as_instance(settings, ClosureSettings, "settings")
+    if not isinstance(results, (list, tuple)):
+        raise InvalidInputError(f"results must be a list of RefineResult, got {type(results).__name__}", "results")
+    for result in results:
+        as_instance(result, RefineResult, "results")
     grasps = []
     for result in results:
         if result.best is not None:

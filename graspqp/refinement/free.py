@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import MAX_BATCH, MAX_CONTACTS, as_float_array, check_finite
+from .._validate import MAX_BATCH, MAX_CONTACTS, as_count, as_float_array, check_finite
 from ..errors import InvalidInputError
 from .loop import Stepper
 
@@ -44,7 +44,7 @@ class FreeContactStepper(Stepper):
     projects = True
 
     def __init__(self, contact_count: int) -> None:
-        self.contact_count = contact_count
+        self.contact_count = as_count(contact_count, "contact_count", low=1, high=MAX_CONTACTS)
 
     def initial_state(self, initial: NDArray[np.float64]) -> NDArray[np.float64]:
         return initial.reshape(initial.shape[0], -1).copy()

@@ -49,7 +49,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._linalg import norm
-from .._validate import MAX_MOVE_MAX, MAX_SEED, MAX_STEPS, STEP_MAX, TOL_MAX, as_count, as_positive
+from .._validate import (
+    MAX_MOVE_MAX, MAX_SEED, MAX_STEPS, STEP_MAX, TOL_MAX, as_count, as_float_array, as_instance, as_length, as_positive,
+    check_finite,
+)
 from ..errors import InvalidInputError
 from ..laws import Law
 from ..residuals import Residuals
@@ -203,8 +206,18 @@ def check_near_surface(
     """Refuse (B, k, 3) starting fingertips farther than MAX_INITIAL_OFFSET · L from the surface.
 
     Raises:
-        InvalidInputError: naming the first such fingertip, its distance, and ``advice``.
+        InvalidInputError: naming the first such fingertip, its distance, and ``advice``; or
+            arguments of the wrong type or shape.
     """
+    as_instance(surface, Surface, "surface")
+    fingertips = as_float_array(fingertips, argument if isinstance(argument, str) else "fingertips")
+    for text, label in ((what, "what"), (advice, "advice"), (argument, "argument")):
+        if not isinstance(text, str):
+            raise InvalidInputError(f"{label} must be a string, got {type(text).__name__}", label)
+    if fingertips.ndim != 3 or fingertips.shape[2] != 3:
+        raise InvalidInputError(f"{argument} must have shape (B, k, 3), got {fingertips.shape}", argument)
+    check_finite(fingertips, argument)
+    scale = as_positive(scale, "scale")
     distance = surface.signed_distance(fingertips.reshape(-1, 3)).reshape(fingertips.shape[:2])
     far = np.abs(distance) > MAX_INITIAL_OFFSET * scale
     if np.any(far):
@@ -239,8 +252,15 @@ def run_refinement(
     (which grasps are active, finishing, escaping); every decision is delegated to the rule,
     the stepper, :mod:`~graspqp.refinement.crease_contacts` and :mod:`~graspqp.refinement.outcomes`.
     """
-    settings = settings or LoopSettings()
-    scale = surface.characteristic_length if length_scale is None else length_scale
+    as_instance(surface, Surface, "surface")
+    as_instance(stepper, Stepper, "stepper")
+    as_instance(law, Law, "law")
+    settings = LoopSettings() if settings is None else as_instance(settings, LoopSettings, "settings")
+    state = as_float_array(state, "state")
+    if state.ndim != 2 or state.shape[0] < 1:
+        raise InvalidInputError(f"state must have shape (B, n) with B >= 1, got {state.shape}", "state")
+    check_finite(state, "state")
+    scale = surface.characteristic_length if length_scale is None else as_length(length_scale, "length_scale")
     batch, count, tol = state.shape[0], stepper.contact_count, settings.tol
     rule = get_step_rule(settings.step_rule, hand=not stepper.projects, max_steps=settings.max_steps)
     rule.start(batch, tol, settings.step * scale)

@@ -27,6 +27,8 @@ from numpy.typing import NDArray
 
 from ..errors import InvalidInputError, NoSolutionFound
 from ..geometry.rotation import log_so3
+from .._validate import as_instance
+from ..hands.base import Hand
 from ..surfaces.base import Surface
 from .starts import MAX_DRAWS_PER_START, START_MARGIN, clear_gripper_starts, clear_of_obstacles
 
@@ -129,6 +131,8 @@ def hand_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, table_he
     """(count, n) collision-free starts of any hand: fingertip pairs placed by ``from_contacts``
     (:func:`~graspqp.refinement.starts.clear_gripper_starts`) for a two-contact hand with an
     aperture range, else :func:`settled_starts`."""
+    as_instance(surface, Surface, "surface")
+    as_instance(hand, Hand, "hand")
     if hand.contact_count == 2 and hand.aperture_range is not None and hasattr(hand, "from_contacts"):
         return clear_gripper_starts(surface, hand, count, seed, table_height=table_height)
     return settled_starts(surface, hand, count, seed, table_height=table_height)

@@ -25,7 +25,7 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validate import MAX_BATCH, MAX_CONTACTS, as_count
+from .._validate import MAX_BATCH, MAX_CONTACTS, as_count, as_instance, as_number
 from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..surfaces.base import Surface
@@ -358,6 +358,14 @@ def roll_side_pair(roll: Any) -> PairSampler:
     return sample
 
 
+def _check_start_arguments(hand: Any, surface: Any, surface_name: str, count: Any, margin: Any) -> None:
+    """The experiments' start samplers: a Hand, a Surface, a start count and a margin (m, >= 0)."""
+    as_instance(hand, Hand, "hand")
+    as_instance(surface, Surface, surface_name)
+    as_count(count, "count", low=1, high=MAX_BATCH)
+    as_number(margin, "margin", low=0.0, high=1.0, unit="m")
+
+
 def towel_roll_starts(
     hand: Any, roll: Any, watcher: Any, count: int, seed: Seed, top_fraction: float = 0.25, margin: float = 0.002,
 ) -> tuple[Array, list[str]]:
@@ -366,6 +374,8 @@ def towel_roll_starts(
     Each is clear of ``watcher``'s obstacles by the default safety distances plus ``margin``
     (:func:`clear_of_obstacles`). Returns (configurations, "top/side" or "side/side" per start).
     """
+    _check_start_arguments(hand, roll, "roll", count, margin)
+    top_fraction = as_number(top_fraction, "top_fraction", low=0.0, high=1.0)
     tops = int(round(top_fraction * count))
     samplers = {top: towel_roll_pair(roll, hand.fingertip_radius, top) for top in (True, False)}
 
@@ -385,6 +395,7 @@ def bottle_starts(
     table at z = 0) and each approaches from its own side (n₁·ŷ ≤ −0.2, n₂·ŷ ≥ 0.2, ŷ the
     fingertip line), then spun clear as for the towel roll. Returns (configurations, "random" each).
     """
+    _check_start_arguments(hand, surface, "surface", count, margin)
     rho = hand.fingertip_radius
 
     def sample(rng: np.random.Generator, accepted: int) -> tuple[Array, Array] | None:
