@@ -43,6 +43,8 @@ SUBPACKAGE_RECORDS = {
     "graspqp.physics.ConvexParts", "graspqp.solvers.BackendAnswer", "graspqp.solvers.BatchResult",
     "graspqp.step.StepMetadata", "graspqp.step.StepOutcome",
 }
+#: Fast paths documented to take arrays their caller has validated (the checked entry point named beside each).
+UNCHECKED_BY_DESIGN = {"graspqp.step.build_step_unchecked"}  # graspqp.build_step checks, then calls it
 #: Not part of this fuzz: the command-line layer (fuzzed through its own CLI tests) and deprecated shims.
 SKIPPED_SUBPACKAGES = {"graspqp.app", "graspqp.cli", "graspqp.report", "graspqp.plots", "graspqp.objects", "graspqp.qp"}
 #: Public names that do not yet check their arguments at the boundary (issue 10, still open).
@@ -77,9 +79,6 @@ NOT_YET_CHECKED: set[str] = {
     "graspqp.physics.HandBody", "graspqp.physics.PhysicsObject", "graspqp.physics.convex_parts",
     "graspqp.physics.get_preset", "graspqp.physics.grasp_from_arrays", "graspqp.physics.run_protocol",
    
-    # graspqp.step
-    "graspqp.step.binding_labels", "graspqp.step.build_relaxation", "graspqp.step.build_step_unchecked",
-    "graspqp.step.check_limits", "graspqp.step.relaxed_step", "graspqp.step.take_step",
 }
 #: Accepted on purpose: a (1, 2) list is a valid one-row wrench matrix (its LP, its rank 1), and
 #: unregistering a name that is not registered is documented as doing nothing.
@@ -120,7 +119,7 @@ def _entry_points() -> list[tuple[str, object, int]]:
         package = importlib.import_module(package_name)
         for name in getattr(package, "__all__", ()):
             value, dotted = getattr(package, name), f"{package_name}.{name}"
-            if id(value) in seen or dotted in SUBPACKAGE_RECORDS or not _is_entry_point(value):
+            if id(value) in seen or dotted in SUBPACKAGE_RECORDS | UNCHECKED_BY_DESIGN or not _is_entry_point(value):
                 continue
             seen.add(id(value))
             count = _required_count(value)
@@ -137,7 +136,7 @@ def test_the_public_face_is_covered() -> None:
     assert {"refine", "refine_batch", "force_closure_from_wrench", "ferrari_canny_from_wrench", "load_mesh", "parse_spec", "Sphere",
             "default_limits", "build_step", "solve_step", "compute_residuals"} <= names
     assert RECORDS <= set(graspqp.__all__)  # a record renamed away is not silently a new exclusion
-    for dotted in SUBPACKAGE_RECORDS | NOT_YET_CHECKED:
+    for dotted in SUBPACKAGE_RECORDS | UNCHECKED_BY_DESIGN | NOT_YET_CHECKED:
         package_name, _, name = dotted.rpartition(".")
         assert name in importlib.import_module(package_name).__all__, dotted
     assert {"graspqp.optim.check_qp",

@@ -108,12 +108,16 @@ def check_limits(limits: Sequence[Any]) -> tuple[Limit, ...]:
     """``limits`` as a tuple, every entry a :class:`~graspqp.limits.Limit`.
 
     Raises:
-        InvalidInputError: naming the first entry that is not a Limit.
+        InvalidInputError: ``limits`` is not a list (or other iterable), or naming the first
+            entry that is not a Limit.
     """
+    if isinstance(limits, (str, bytes)) or not hasattr(limits, "__iter__"):
+        raise InvalidInputError(f"limits must be a list of Limit instances, got {type(limits).__name__}", "limits")
+    limits = tuple(limits)
     for limit in limits:
         if not isinstance(limit, Limit):
             raise InvalidInputError(f"limits must be Limit instances, got {type(limit).__name__}", "limits")
-    return tuple(limits)
+    return limits
 
 
 def build_step_unchecked(

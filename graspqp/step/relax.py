@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._validate import as_instance, as_vector
 from ..errors import InvalidInputError
 from ..optim import QPProblem, SlackMap, soften
 from .build import StepMetadata
@@ -43,8 +44,10 @@ def build_relaxation(problem: QPProblem, metadata: StepMetadata) -> tuple[QPProb
         (the relaxation QP over (Δq, s), the :class:`~graspqp.optim.SlackMap` that reads s).
 
     Raises:
-        InvalidInputError: the step has no violated rows.
+        InvalidInputError: the step has no violated rows, or the arguments are not a QPProblem and its StepMetadata.
     """
+    as_instance(problem, QPProblem, "problem")
+    as_instance(metadata, StepMetadata, "metadata")
     if not metadata.soft_rows:
         raise InvalidInputError("this step has no violated rows to relax", "metadata")
     weight = metadata.settings.relaxation_weight
@@ -57,8 +60,13 @@ def relaxed_step(problem: QPProblem, metadata: StepMetadata, slack: ArrayLike) -
 
     h_i ← h_i + s*_i + 1e-12 + 1e-9 s*_i for every relaxed row i (the small extra keeps the
     moved row feasible after rounding).
+
+    Raises:
+        InvalidInputError: not a QPProblem and its StepMetadata, or s* not a finite vector of one entry per relaxed row.
     """
-    amounts = np.maximum(np.asarray(slack, dtype=np.float64), 0.0)
+    as_instance(problem, QPProblem, "problem")
+    as_instance(metadata, StepMetadata, "metadata")
+    amounts = np.maximum(as_vector(slack, "slack", len(metadata.soft_rows)), 0.0)
     h = problem.h.copy()
     rows = list(metadata.soft_rows)
     h[rows] += amounts + 1e-12 + 1e-9 * amounts

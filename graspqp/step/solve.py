@@ -14,6 +14,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validate import as_instance
 from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..limits.base import Limit
@@ -69,7 +70,14 @@ def binding_labels(metadata: StepMetadata, active: Sequence[str]) -> tuple[str, 
     Row names are the limits' row labels already; a bound "lb[j]"/"ub[j]" becomes the label
     of the limit that set that side of the box (its own name if none did), and bounds on
     slack variables are left out.
+
+    Raises:
+        InvalidInputError: ``metadata`` not a StepMetadata, ``active`` not a list of names.
     """
+    as_instance(metadata, StepMetadata, "metadata")
+    if isinstance(active, (str, bytes)) or not isinstance(active, (list, tuple)) or \
+            not all(isinstance(name, str) for name in active):
+        raise InvalidInputError(f"active must be a list of row names, got {active!r}", "active")
     binding: list[str] = []
     for name in active:
         if name.startswith(("lb[", "ub[")):
@@ -135,7 +143,11 @@ def take_step(hand: Hand, q: Array, normals: Array, distance: Array, desired: Ar
 
     Raises:
         NoSolutionFound: no backend's answer passed the re-check.
+        InvalidInputError: ``hand`` not a Hand or ``settings`` not StepSettings (the arrays are
+            the caller's to validate: this is the stepper's fast path).
     """
+    as_instance(hand, Hand, "hand")
+    as_instance(settings, StepSettings, "settings")
     started = perf_counter()
     problem, metadata = build_step_unchecked(hand, q, normals, distance, desired, limits, settings)
     built = perf_counter() - started
