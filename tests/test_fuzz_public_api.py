@@ -75,15 +75,13 @@ NOT_YET_CHECKED: set[str] = {
     "graspqp.bench.speed_problem_sets", "graspqp.bench.summarize_free_run", "graspqp.bench.summarize_gripper_run",
     "graspqp.bench.three_contact_report", "graspqp.bench.towel_roll_configurations",
     "graspqp.bench.towel_roll_step_problems", "graspqp.bench.towel_roll_surface", "graspqp.bench.write_results",
-    # graspqp.physics
-    "graspqp.physics.HandBody", "graspqp.physics.PhysicsObject", "graspqp.physics.convex_parts",
-    "graspqp.physics.get_preset", "graspqp.physics.grasp_from_arrays", "graspqp.physics.run_protocol",
    
 }
-#: Accepted on purpose: a (1, 2) list is a valid one-row wrench matrix (its LP, its rank 1), and
-#: unregistering a name that is not registered is documented as doing nothing.
+#: Accepted on purpose: a (1, 2) list is a valid one-row wrench matrix (its LP, its rank 1),
+#: unregistering a name that is not registered is documented as doing nothing, and a preset of
+#: None is the default preset.
 ACCEPTED = {("graspqp.closure.build_closure_lp", "ragged"), ("graspqp.closure.wrench_rank", "ragged"),
-            ("graspqp.solvers.unregister_backend", "str")}
+            ("graspqp.solvers.unregister_backend", "str"), ("graspqp.physics.get_preset", "None")}
 
 
 def _subpackages() -> list[str]:

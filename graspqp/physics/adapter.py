@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import as_float_array
 from ..refinement.result import RefineResult
 from ..surfaces import Box, Cylinder, Ellipsoid, OffsetSurface, Sphere
 from ..surfaces.load import load_surface
-
 from ..errors import InvalidInputError
 from .grasp import HandBody, PhysicsGrasp, unit_rows
 from .solid import PhysicsObject
@@ -114,9 +114,9 @@ def grasp_from_arrays(points: Any, contacts: Any, normals: Any, surface: Any = N
     Raises:
         InvalidInputError: NaN, or shapes that do not match.
     """
-    points = np.asarray(points, dtype=np.float64)
-    contacts = np.asarray(contacts, dtype=np.float64)
-    normals = np.asarray(normals, dtype=np.float64)
+    points = as_float_array(points, "points")
+    contacts = as_float_array(contacts, "contacts")
+    normals = as_float_array(normals, "normals")
     surface_rho = float(getattr(surface, "fingertip_radius", 0.0) or 0.0)
     rho = fingertip_radius if fingertip_radius is not None else surface_rho
     if rho <= 0.0:

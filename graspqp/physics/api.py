@@ -24,6 +24,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .._validate import as_instance
 from ..errors import GraspQPWarning, InvalidInputError
 from .adapter import as_grasp, as_object
 from .decompose import ConvexParts, DecompositionSettings, convex_parts
@@ -50,7 +51,16 @@ def collision_parts(obj: PhysicsObject, decomposition: DecompositionSettings) ->
 
 def run_protocol(grasp: PhysicsGrasp, obj: PhysicsObject, parts: ConvexParts | None,
                  settings: ProtocolSettings) -> ValidationResult:
-    """Build the model, squeeze and settle, then apply each disturbance (settings' docstring)."""
+    """Build the model, squeeze and settle, then apply each disturbance (settings' docstring).
+
+    Raises:
+        InvalidInputError: an argument of another type (``parts`` may be None).
+    """
+    as_instance(grasp, PhysicsGrasp, "grasp")
+    as_instance(obj, PhysicsObject, "obj")
+    if parts is not None:
+        as_instance(parts, ConvexParts, "parts")
+    as_instance(settings, ProtocolSettings, "settings")
     start = time.perf_counter()
     sim = model_for(obj, grasp, settings, parts)
     simulation = Simulation(sim, settings)

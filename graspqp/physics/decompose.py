@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..caches import cache_root
+from .._validate import as_instance
 from ..errors import InvalidInputError, MeshError
 from .deps import import_coacd
 from .solid import PhysicsObject
@@ -133,6 +134,8 @@ def convex_parts(obj: PhysicsObject, settings: DecompositionSettings = Decomposi
         PhysicsNotAvailable: the mesh needs decomposing and coacd is not installed.
         MeshError: CoACD returned no parts.
     """
+    as_instance(obj, PhysicsObject, "obj")
+    as_instance(settings, DecompositionSettings, "settings")
     if obj.kind != "mesh":
         raise InvalidInputError(f"only a mesh object has convex parts, got a {obj.kind}", "obj")
     mesh = obj.mesh

@@ -52,7 +52,9 @@ class HandBody:
     finger: int | None = None
 
     def __post_init__(self) -> None:
-        if self.shape not in ("box", "sphere"):
+        if not isinstance(self.name, str):
+            raise InvalidInputError(f"hand body name must be a string, got {type(self.name).__name__}", "name")
+        if not isinstance(self.shape, str) or self.shape not in ("box", "sphere"):
             raise InvalidInputError(f"hand body {self.name!r}: shape must be 'box' or 'sphere', got {self.shape!r}", "shape")
         size = as_vector(self.half_extents, f"{self.name}.half_extents", 3 if self.shape == "box" else 1)
         if np.any(size <= 0):

@@ -56,7 +56,7 @@ class PhysicsObject:
     name: str = ""
 
     def __post_init__(self) -> None:
-        if self.kind not in OBJECT_KINDS:
+        if not isinstance(self.kind, str) or self.kind not in OBJECT_KINDS:
             raise InvalidInputError(
                 f"unknown object kind {self.kind!r}; choose one of: {', '.join(OBJECT_KINDS)}", "kind"
             )
