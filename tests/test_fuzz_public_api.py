@@ -53,14 +53,14 @@ SKIPPED_SUBPACKAGES = {"graspqp.app", "graspqp.cli", "graspqp.report", "graspqp.
 NOT_YET_CHECKED: set[str] = {
     # benchmark drivers and table formatters (internal tooling behind benchmarks/, fed by the package's own records)
     "graspqp.bench.NaiveQpsolvers", "graspqp.bench.backend_settings", "graspqp.bench.backend_table",
-    "graspqp.bench.bottle_surface", "graspqp.bench.clearance_trace", "graspqp.bench.closure_comparison",
+    "graspqp.bench.clearance_trace", "graspqp.bench.closure_comparison",
     "graspqp.bench.closure_fractions", "graspqp.bench.closure_lps", "graspqp.bench.closure_markdown",
     "graspqp.bench.compare_backends", "graspqp.bench.daqp_references", "graspqp.bench.default_tolerances",
     "graspqp.bench.drifting_problems", "graspqp.bench.end_axis", "graspqp.bench.enumerate_solution",
     "graspqp.bench.experiment1_speed", "graspqp.bench.final_grasps", "graspqp.bench.fingertip_angle",
     "graspqp.bench.format_rate", "graspqp.bench.format_sci", "graspqp.bench.format_table", "graspqp.bench.format_us",
     "graspqp.bench.free_row", "graspqp.bench.gripper_row", "graspqp.bench.hand_run_fields",
-    "graspqp.bench.law_evaluation", "graspqp.bench.limit_sets", "graspqp.bench.load_problems",
+    "graspqp.bench.law_evaluation", "graspqp.bench.limit_sets",
     "graspqp.bench.lp_grasp_sets", "graspqp.bench.lp_reference_order", "graspqp.bench.machine_markdown",
     "graspqp.bench.measure_backend", "graspqp.bench.measure_trajectory", "graspqp.bench.median_time",
     "graspqp.bench.naive_refine", "graspqp.bench.object_throughput", "graspqp.bench.padded_histories",
@@ -75,7 +75,6 @@ NOT_YET_CHECKED: set[str] = {
     "graspqp.bench.speed_problem_sets", "graspqp.bench.summarize_free_run", "graspqp.bench.summarize_gripper_run",
     "graspqp.bench.three_contact_report", "graspqp.bench.towel_roll_configurations",
     "graspqp.bench.towel_roll_step_problems", "graspqp.bench.towel_roll_surface", "graspqp.bench.write_results",
-   
 }
 #: Accepted on purpose: a (1, 2) list is a valid one-row wrench matrix (its LP, its rank 1),
 #: unregistering a name that is not registered is documented as doing nothing, and a preset of

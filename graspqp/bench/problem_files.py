@@ -8,6 +8,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .._validate import as_path
 from ..errors import InvalidInputError
 from ..optim import QPProblem
 
@@ -41,7 +42,7 @@ def load_problems(path: str | Path) -> tuple[list[QPProblem], dict[str, Any]]:
     Raises:
         InvalidInputError: the file is missing, unreadable, or not a graspqp problem set.
     """
-    path = Path(path)
+    path = as_path(path, "path")
     try:
         data = np.load(path, allow_pickle=False)
     except (OSError, ValueError) as error:

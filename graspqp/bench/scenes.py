@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from .._validate import as_instance
+from ..errors import UnknownNameError
 from ..hands import TwoFingerGripper
 from ..limits import CollisionLimit, JointLimit, ObjectObstacle, StepLimit, TablePlane
 from ..surfaces import Cylinder, Surface
@@ -54,6 +56,9 @@ def bottle_surface(name: str, gripper: TwoFingerGripper) -> Surface:
     """The offset surface of the bottle ``name`` of :data:`BOTTLES` for ``gripper``'s fingertips."""
     from ..surfaces.load import load_surface
 
+    if not isinstance(name, str) or name not in BOTTLES:
+        raise UnknownNameError("bottle", str(name), tuple(BOTTLES))
+    as_instance(gripper, TwoFingerGripper, "gripper")
     return load_surface(BOTTLES[name]["mesh"], fingertip_radius=gripper.fingertip_radius)
 
 
