@@ -164,3 +164,21 @@ def test_hostile_values_raise_the_packages_own_error(name: str, function, count:
         pytest.fail(f"{name} now checks its arguments: take it off NOT_YET_CHECKED")
     _raises_the_packages_own_error(name, function, count)
     assert not any(tmp_path.iterdir()), f"{name} wrote {sorted(p.name for p in tmp_path.iterdir())} for bad input"
+
+
+def test_an_unknown_backend_fails_when_the_chain_is_made() -> None:
+    from graspqp.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError):
+        graspqp.QPSolver("unknown")
+
+
+def test_a_dataset_run_with_bad_inputs_creates_nothing(tmp_path, monkeypatch) -> None:
+    from graspqp.dataset import run_dataset
+    from graspqp.errors import InvalidInputError
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(InvalidInputError) as caught:
+        run_dataset("abc", "abc")  # one string: it would be read as the inputs "a", "b", "c"
+    assert caught.value.argument == "inputs"
+    assert not any(tmp_path.iterdir())
