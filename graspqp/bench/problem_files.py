@@ -19,8 +19,17 @@ PROBLEM_FIELDS = ("P", "q", "G", "h", "A", "b", "lb", "ub")
 
 
 def save_problems(path: str | Path, problems: Sequence[QPProblem], meta: dict[str, Any] | None = None) -> Path:
-    """Write problems to one ``.npz`` (arrays ``{i}/{field}``, labels and meta as JSON)."""
-    path = Path(path)
+    """Write problems to one ``.npz`` (arrays ``{i}/{field}``, labels and meta as JSON).
+
+    Raises:
+        InvalidInputError: a path that is not one, problems that are not a list of QPProblem,
+            meta that is not a dict (checked before anything is written).
+    """
+    path = as_path(path, "path")
+    if not isinstance(problems, (list, tuple)) or not all(isinstance(p, QPProblem) for p in problems):
+        raise InvalidInputError("problems must be a list of QPProblem", "problems")
+    if meta is not None and not isinstance(meta, dict):
+        raise InvalidInputError(f"meta must be a dict, got {type(meta).__name__}", "meta")
     arrays: dict[str, np.ndarray] = {}
     labels = []
     for i, problem in enumerate(problems):

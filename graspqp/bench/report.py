@@ -20,6 +20,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .._validate import as_name, as_path
+from ..errors import InvalidInputError
 from .measure import BackendRow
 
 __all__ = [
@@ -175,8 +177,16 @@ def write_results(name: str, data: dict[str, Any], markdown: str, directory: str
 
     The JSON gets ``command`` and ``machine`` first, the Markdown a "Reproduce" section
     with the command and the machine description.
+
+    Raises:
+        InvalidInputError: a name, data, Markdown or directory of the wrong type (before anything is written).
     """
-    directory = RESULTS_DIRECTORY if directory is None else Path(directory)
+    as_name(name, "name")
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"data must be a dict, got {type(data).__name__}", "data")
+    if not isinstance(markdown, str):
+        raise InvalidInputError(f"markdown must be a string, got {type(markdown).__name__}", "markdown")
+    directory = RESULTS_DIRECTORY if directory is None else as_path(directory, "directory")
     directory.mkdir(parents=True, exist_ok=True)
     info = machine()
     data = {"command": command(), "machine": info, **data}

@@ -7,6 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validate import MAX_BATCH, MAX_CONTACTS, MAX_SEED, as_count, as_number
 from ..optim import QPProblem
 from .problem_sets import GraspSet
 
@@ -97,7 +98,10 @@ def random_grasp_arrays(
     """(count, contacts, 3) points uniform on the unit sphere (2-contact ones near-antipodal:
     the second is −p₁ + 0.3·N(0, I), renormalised) and outward normals p + ``noise``·N(0, I),
     normalised unless ``unit_normals`` is False."""
-    rng = np.random.default_rng(seed)
+    count = as_count(count, "count", low=1, high=MAX_BATCH)
+    contacts = as_count(contacts, "contacts", low=1, high=MAX_CONTACTS)
+    noise = as_number(noise, "noise", low=0.0, high=1e3)
+    rng = np.random.default_rng(as_count(seed, "seed", high=MAX_SEED))
     points = rng.normal(size=(count, contacts, 3))
     if contacts == 2:
         points[:, 1] = -points[:, 0] + 0.3 * rng.normal(size=(count, 3))
