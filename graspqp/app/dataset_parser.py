@@ -73,7 +73,8 @@ def add_dataset_parser(commands: Any) -> argparse.ArgumentParser:
     group.add_argument("--engine", choices=ENGINES, default="local", help="local: a process pool here (default); ray: a Ray cluster")
     group.add_argument("--workers", type=integer_in(0, MAX_WORKERS), help="local: processes (default: one per CPU; 0: in this process); ray: CPUs of the local cluster")
     group.add_argument("--address", metavar="ADDR", help="ray: join this running cluster (auto, ray://head:10001)")
-    group.add_argument("--task", choices=TASKS, default="object", help="one task per object (default) or per chunk of trials")
+    group.add_argument("--task", choices=TASKS, default="chunk",
+                       help="one task per chunk of trials (default: balances objects of unequal cost) or per object")
     group.add_argument("--retries", type=integer_in(0, MAX_RETRIES), default=2, help="re-runs of a task whose worker died (default 2)")
     _add_grasp_options(parser)
     parser.add_argument("--quiet", "-q", action="store_true", help="print only the summary line, no progress bar")

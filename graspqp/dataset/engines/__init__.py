@@ -32,7 +32,9 @@ class EngineOptions:
             MAX_WORKERS = 1024); ray: the CPUs of the local cluster it starts (None: all;
             ignored with ``address``).
         address: ray only: join this running cluster ("auto", "ray://head:10001").
-        task: "object" (one task per object) or "chunk" (one per chunk of trials).
+        task: "chunk" (one task per chunk of trials, the default) or "object" (one per
+            object). Chunks balance objects of unequal cost across workers: on 12 YCB scans x
+            20 free trials, 1 -> 2 workers gave 1.87x with chunks and 1.53x with objects.
         retries: re-runs of a unit whose worker died (local: of the broken pool's unfinished
             units; ray: the task's ``max_retries``), 0 ... MAX_RETRIES = 100.
     """
@@ -40,7 +42,7 @@ class EngineOptions:
     engine: str = "local"
     workers: int | None = None
     address: str | None = None
-    task: str = "object"
+    task: str = "chunk"
     retries: int = 2
 
     def __post_init__(self) -> None:
