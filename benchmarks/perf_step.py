@@ -289,7 +289,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def barrett_main(quick: bool) -> int:
-    from graspqp.bench import barrett_step_speed
+    from graspqp.bench import barrett_step_speed, write_results
 
     data = barrett_step_speed(count=20 if quick else 60, repeats=5 if quick else 11)
     lines = ["# Barrett-like hand: one step (issue 13)", "", f"Hand: `{data['hand']}`; "
