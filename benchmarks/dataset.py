@@ -220,9 +220,11 @@ def markdown(data: dict[str, Any]) -> str:
         lines += faults_markdown(data["faults"])
     if data.get("memory"):
         lines += memory_markdown(data["memory"])
-    for entry in data.get("earlier", []):
-        if entry["sections"]:
-            lines += ["", f"Sections {', '.join(entry['sections'])} measured earlier by `{entry['command']}` (kept with `--update`)."]
+    by_command: dict[str, list[str]] = {}
+    for section, command in data.get("measured_by", {}).items():
+        by_command.setdefault(command, []).append(section)
+    for command, sections in by_command.items():
+        lines += ["", f"Sections {', '.join(sections)} measured earlier by `{command}` (kept with `--update`)."]
     return "\n".join(lines) + "\n"
 
 
@@ -259,7 +261,9 @@ def earlier_sections(data: dict[str, Any]) -> None:
         kept.append("hands")
         data.update({key: earlier[key] for key in ("objects", "all_objects", "trials", "max_steps", "inputs")})
     data.update({key: earlier[key] for key in kept})
-    data["earlier"] = [*earlier.get("earlier", []), {"command": earlier.get("command"), "sections": kept}]
+    # Each kept section keeps the command that measured it (not the last run's, which only kept it).
+    provenance = earlier.get("measured_by", {})
+    data["measured_by"] = {key: provenance.get(key, earlier.get("command")) for key in kept}
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:

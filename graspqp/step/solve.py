@@ -78,6 +78,11 @@ def binding_labels(metadata: StepMetadata, active: Sequence[str]) -> tuple[str, 
     if isinstance(active, (str, bytes)) or not isinstance(active, (list, tuple)) or \
             not all(isinstance(name, str) for name in active):
         raise InvalidInputError(f"active must be a list of row names, got {active!r}", "active")
+    return _binding_labels(metadata, active)
+
+
+def _binding_labels(metadata: StepMetadata, active: Sequence[str]) -> tuple[str, ...]:
+    """:func:`binding_labels` of a solution graspqp made (the step's own path: nothing to check)."""
     binding: list[str] = []
     for name in active:
         if name.startswith(("lb[", "ub[")):
@@ -105,9 +110,8 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
     """
     from ..solvers import solve_qp
 
-    for name, value, kind in (("problem", problem, QPProblem), ("metadata", metadata, StepMetadata)):
-        if not isinstance(value, kind):
-            raise InvalidInputError(f"{name} must be a {kind.__name__}, got {type(value).__name__}", name)
+    as_instance(problem, QPProblem, "problem")
+    as_instance(metadata, StepMetadata, "metadata")
 
     slack: dict[str, float] = {}
     relaxation_time = 0.0
@@ -121,7 +125,7 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
     solution = solve_qp(problem, solver)
     return StepOutcome(
         dq=np.array(solution.x[: metadata.n], dtype=np.float64),
-        binding=binding_labels(metadata, solution.active),
+        binding=_binding_labels(metadata, solution.active),
         slack=slack,
         backend=solution.backend,
         status=solution.status,

@@ -38,7 +38,10 @@ def describe_hand(hand: Any, out: TextIO) -> None:
     print("coordinates (joint-limit rows; the wrist's 6 are unbounded):", file=out)
     for name, low, high, (low_by, high_by) in zip(description.coordinates, description.lower, description.upper,
                                                   description.bound_sources):
-        print(f"  {name:<20} [{low:.4g}, {high:.4g}]  (set by {low_by or '-'} / {high_by or '-'})", file=out)
+        # Name the joints behind a bound only when a coupled joint's range, not the coordinate's own, sets it.
+        borrowed = {low_by, high_by} - {name}
+        source = f"  (set by {low_by or '-'} / {high_by or '-'})" if borrowed else ""
+        print(f"  {name:<20} [{low:.4g}, {high:.4g}]{source}", file=out)
     contacts = ["+".join(f"{point.name} (body {hand.model.body(point.body).name})" for point in group)
                 for group in hand.fingertip_points()]
     print(f"fingertips (rho {hand.fingertip_radius:g} m): " + "; ".join(
