@@ -60,6 +60,7 @@ from graspqp.bench import (
 from graspqp.hands import TwoFingerGripper
 from graspqp.limits import ObjectObstacle
 from graspqp.refinement import towel_roll_starts
+from graspqp.refinement.hand_escapes import DEFAULT_ATTEMPT_STEPS
 
 
 # --------------------------------------------------------------------------- plots
@@ -211,6 +212,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--max-steps", type=int, default=GRIPPER_MAX_STEPS)
     parser.add_argument("--hand", choices=("gripper", "barrett"), default="gripper",
                         help="barrett: the Barrett-like hand, fingers 1+2 as one virtual finger (results towel_roll_barrett)")
+    parser.add_argument("--restarts", type=int, default=BARRETT_RESTARTS,
+                        help="barrett only: restarts per trial at reachable antipodal pairs (0: none)")
     args = parser.parse_args(argv)
     if args.hand == "barrett":
         return run_barrett(args)
@@ -277,8 +280,27 @@ def barrett_markdown(summaries: dict[str, dict[str, Any]], surface: Any, hand: A
     return text + "\n".join(lines)
 
 
+#: Restarts per Barrett trial (:func:`graspqp.refinement.refine_hand_with_restarts`).
+BARRETT_RESTARTS = 3
+
+
+def restart_note(summaries: dict[str, dict[str, Any]], restarts: int, seed: int) -> str:
+    """The report's paragraph on the restarts (how many trials needed one, how they are counted)."""
+    if not restarts:
+        return "No restarts: every trial is one refinement from its start."
+    w, wo = summaries["with_limits"], summaries["without_limits"]
+    return (f"Restarts: each trial is `refine_hand_with_restarts` (at most {restarts} restarts, attempts of "
+            f"{DEFAULT_ATTEMPT_STEPS} steps within the trial's budget): an attempt ending held_by_limit, stalled, "
+            f"oscillating or diverging without progress re-places the hand at a reachable antipodal pair of the "
+            f"roll (pool seeded by {seed}; on the analytic roll such a pair is itself an equilibrium, so a restarted "
+            f"trial converges at once). Trials restarted: {wo['restarted_trials']} without collision limits, "
+            f"{w['restarted_trials']} with them ({w['restarts_used']} restarts); each trial is counted once, with its "
+            "final outcome, and its steps, trajectory and penetration check run through all its attempts.")
+
+
 def run_barrett(args: argparse.Namespace) -> int:
-    """The same experiment with the Barrett-like hand (:func:`graspqp.hands.barrett_hand`, two contacts)."""
+    """The same experiment with the Barrett-like hand (:func:`graspqp.hands.barrett_hand`, two contacts),
+    each trial restarted at most ``args.restarts`` times."""
     from graspqp.bench import run_hand_experiment
     from graspqp.hands import barrett_hand
 
@@ -287,16 +309,18 @@ def run_barrett(args: argparse.Namespace) -> int:
     obstacle = ObjectObstacle(surface)
     starts, kinds = towel_roll_starts(hand, surface, penetration_watcher(obstacle), args.trials, args.seed)
     summaries = run_hand_experiment(surface, hand, obstacle, starts, kinds, args.max_steps,
-                                    progress=lambda line: print(line, flush=True))
+                                    progress=lambda line: print(line, flush=True), restarts=args.restarts,
+                                    seed=args.seed)
     title = f"Towel roll, Barrett-like hand, {args.trials} trials, approximate null-space law"
     plot_angles(summaries, RESULTS_DIRECTORY / "towel_roll_barrett_fig7.png", title)
     plot_residuals(summaries, RESULTS_DIRECTORY / "towel_roll_barrett_fig8.png", title)
     data = {"experiment": "towel roll (paper Section VII-B), Barrett-like hand", "object": surface.describe(),
             "hand": hand.describe(), "law": GRIPPER_LAW, "trials": args.trials, "seed": args.seed,
-            "max_steps": args.max_steps, "start_kinds": {kind: kinds.count(kind) for kind in sorted(set(kinds))},
+            "max_steps": args.max_steps, "restarts": args.restarts, "start_kinds": {kind: kinds.count(kind) for kind in sorted(set(kinds))},
             **summaries}
     json_path, md_path = write_results("towel_roll_barrett", data, barrett_markdown(
-        summaries, surface, hand, args.trials, args.seed, args.max_steps))
+        summaries, surface, hand, args.trials, args.seed, args.max_steps)
+        + "\n\n" + restart_note(summaries, args.restarts, args.seed))
     print(f"wrote {json_path} and {md_path.name}")
     return 0
 

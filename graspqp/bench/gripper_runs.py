@@ -240,16 +240,18 @@ def towel_roll_step_problems(results: Sequence[Any], count: int = 48) -> list[QP
 def run_gripper_experiment(
     surface: Any, gripper: Any, obstacle: Any, starts: Array, kinds: Sequence[str], max_steps: int,
     record: bool = False, near_half_pi: bool = True, progress: Callable[[str], None] | None = None,
-    extra: Callable[[list[Any]], dict[str, Any]] | None = None,
+    extra: Callable[[list[Any]], dict[str, Any]] | None = None, restarts: int = 0, seed: int = 0,
 ) -> tuple[dict[str, dict[str, Any]], list[QPProblem]]:
     """Both runs (:func:`~graspqp.bench.limit_sets`) from the same starts; ``extra(results)``
-    adds fields to each run's summary (a model hand's joint fields, :mod:`graspqp.bench.hand_runs`).
+    adds fields to each run's summary (a model hand's joint fields, :mod:`graspqp.bench.hand_runs`);
+    ``restarts`` > 0: each trial is :func:`~graspqp.refinement.refine_hand_with_restarts` (pool
+    seeded by ``seed``, the table at z = 0), one result per trial with its final outcome.
 
     Returns:
         (summary per run, with ``force_closure_soft``; the step problems of the
         ``with_limits`` run if ``record``, :func:`towel_roll_step_problems`, else []).
     """
-    from ..refinement import refine_batch
+    from ..refinement import refine_batch, refine_hand_with_restarts
 
     watcher = penetration_watcher(obstacle)
     initial = [fingertip_angle(gripper.fingertips(q)) for q in starts]
@@ -258,8 +260,13 @@ def run_gripper_experiment(
     for name, limits in limit_sets(gripper, surface, obstacle).items():
         recording = record and name == "with_limits"
         started = time.perf_counter()
-        results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits, max_steps=max_steps,
-                               record_problems=recording, closure=None)
+        if restarts:
+            results = refine_hand_with_restarts(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits,
+                                                table_height=0.0, max_steps=max_steps, restarts=restarts, seed=seed,
+                                                record_problems=recording, closure=None)
+        else:
+            results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits, max_steps=max_steps,
+                                   record_problems=recording, closure=None)
         wall = time.perf_counter() - started
         summaries[name] = summarize_gripper_run(gripper, watcher, results, initial, kinds, wall, near_half_pi)
         summaries[name]["force_closure_soft"] = closure_fractions(surface, results)

@@ -11,7 +11,10 @@ For every run of :func:`~graspqp.bench.run_gripper_experiment` with a
 * ``joint_binding``: per joint-limit row label, the trials in which it was binding at some
   step, and ``joint_binding_steps`` the steps;
 * ``real_fingertip_gap``: for virtual fingers, each real fingertip's final distance from the
-  surface (the law controls only their mean), median and extremes over the trials.
+  surface (the law controls only their mean), median and extremes over the trials;
+* ``restarted_trials``: trials re-placed at least once
+  (:func:`~graspqp.refinement.refine_hand_with_restarts`; 0 for plain runs) and
+  ``restarts_used`` the restarts over all trials.
 """
 
 from __future__ import annotations
@@ -86,14 +89,19 @@ def hand_run_fields(hand: Any, surface: Any, results: Sequence[Any]) -> dict[str
         "joint_binding_steps": dict(sorted(steps.items())),
         "real_fingertip_gap": {"median": np.median(gap, axis=0).tolist(), "min": gap.min(axis=0).tolist(),
                                "max": gap.max(axis=0).tolist()},
+        "restarted_trials": int(sum(result.outcome.escapes > 0 for result in results)),
+        "restarts_used": int(sum(result.outcome.escapes for result in results)),
     }
 
 
 def run_hand_experiment(surface: Any, hand: Any, obstacle: Any, starts: Array, kinds: Sequence[str], max_steps: int,
-                        near_half_pi: bool = True, progress: Any = None) -> dict[str, dict[str, Any]]:
-    """:func:`~graspqp.bench.run_gripper_experiment` for a model hand, each run with :func:`hand_run_fields`."""
+                        near_half_pi: bool = True, progress: Any = None, restarts: int = 0,
+                        seed: int = 0) -> dict[str, dict[str, Any]]:
+    """:func:`~graspqp.bench.run_gripper_experiment` for a model hand, each run with :func:`hand_run_fields`
+    (``restarts``, ``seed``: each trial with :func:`~graspqp.refinement.refine_hand_with_restarts`)."""
     from .gripper_runs import run_gripper_experiment
 
     summaries, _ = run_gripper_experiment(surface, hand, obstacle, starts, kinds, max_steps, near_half_pi=near_half_pi,
-                                          progress=progress, extra=lambda results: hand_run_fields(hand, surface, results))
+                                          progress=progress, extra=lambda results: hand_run_fields(hand, surface, results),
+                                          restarts=restarts, seed=seed)
     return summaries

@@ -1,4 +1,4 @@
-r"""Restarts for a two-finger hand: a held or stalled trial is re-placed at a reachable antipodal pair.
+r"""Restarts for a hand: a held or stalled trial is re-placed at a new start (an antipodal pair, or settled anew).
 
 A hand cannot jump during execution, so the free contacts' escapes
 (:mod:`graspqp.refinement.escapes`) never run on it. Where a refinement *starts* is a planning
@@ -11,15 +11,21 @@ of at most C iterations (``attempt_steps``, default 500) under the same limits:
    One that ends ``held_by_limit``, ``stalled``, ``oscillating`` or ``diverging`` without
    progress — Φ_end > ½ Φ(middle of the attempt), Φ = max(‖f‖, ‖m‖/L) — is *restarted* (at
    most R times, ``restarts``, default 3): the hand is re-placed, clear of the object and the
-   table, at a reachable antipodal pair (:func:`~graspqp.refinement.antipodal_pairs.antipodal_pairs`:
-   n̂₂ = −n̂₁ and x₁ − x₂ ∥ n̂₁ within 0.05 rad, in the aperture range, both fingertips above
-   the table; pairs seeded by ``seed``, restart j of trial b taking pool entry (b·R + j) mod P).
+   table, at the next start of the *restart pool* (:func:`restart_pool`; restart j of trial b
+   takes pool entry (b·R + j) mod P): for a two-contact hand with an aperture range (the
+   gripper, the Barrett-like virtual-finger hand) a reachable antipodal pair
+   (:func:`~graspqp.refinement.antipodal_pairs.antipodal_pairs`: n̂₂ = −n̂₁ and x₁ − x₂ ∥ n̂₁
+   within 0.05 rad, in the aperture range, both fingertips above the table; seeded by
+   ``seed``), for any other hand (three contacts) a settled start
+   (:func:`~graspqp.refinement.model_starts.settled_starts`, the hand dropped around the object
+   anew) drawn from the seed stream ``[seed, RESTART_STREAM]``, never one of the trial starts
+   ``settled_starts(..., seed)`` draws.
    Any other attempt (``max_steps``: the attempt's budget ran out while it was making progress;
    a held one still making progress; one with no restart left) is *continued* from its last
    configuration, unless it took no step at all (it would stop there again): that ends the trial;
 3. every attempt gets min(C, T − used) iterations, so the trial never takes more than T in all.
 
-When no reachable antipodal pair is found (the pool is empty), nothing is restarted: every
+When the pool is empty (no reachable antipodal pair found, no settled start found), nothing is restarted: every
 non-converged attempt is continued, so the trial gets its whole budget from its own start.
 
 The returned :class:`~graspqp.refinement.RefineResult` joins the attempts: ``history``,
@@ -40,15 +46,18 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validate import MAX_RESTARTS, MAX_STEPS, as_count
+from .._validate import MAX_RESTARTS, MAX_STEPS, as_count, as_instance, as_number
+from ..errors import InvalidInputError
+from ..hands.base import Hand
 from ..limits.base import Limit
 from ..surfaces.base import Surface
-from .antipodal_pairs import antipodal_pairs, check_pair_hand
+from .antipodal_pairs import antipodal_pairs
 from .closure import ClosureSettings, evaluate_closure
 from .loop import DEFAULT_MAX_STEPS
 from .result import RefineResult, StepRecords
 
-__all__ = ["DEFAULT_ATTEMPT_STEPS", "DEFAULT_HAND_RESTARTS", "OPEN", "RESTARTED", "RESTART_BACKEND", "join_attempts", "refine_hand_with_restarts"]
+__all__ = ["DEFAULT_ATTEMPT_STEPS", "DEFAULT_HAND_RESTARTS", "OPEN", "RESTARTED", "RESTART_BACKEND", "RESTART_STREAM",
+           "join_attempts", "pairs_place", "refine_hand_with_restarts", "restart_pool"]
 
 Array = NDArray[np.float64]
 
@@ -62,6 +71,28 @@ RESTARTED = frozenset({"held_by_limit", "stalled", "oscillating", "diverging"})
 OPEN = RESTARTED | {"max_steps"}
 #: ``step_records.backend`` of a restart's iteration.
 RESTART_BACKEND = "restart"
+#: The second entry of the seed ``[seed, RESTART_STREAM]`` of a pool of settled restart starts.
+RESTART_STREAM = 7919
+
+
+def pairs_place(hand: Hand) -> bool:
+    """Whether antipodal pairs place ``hand``: two contacts, an aperture range and ``from_contacts``."""
+    return (hand.contact_count == 2 and getattr(hand, "aperture_range", None) is not None
+            and hasattr(hand, "from_contacts"))
+
+
+def restart_pool(surface: Surface, hand: Hand, count: int, seed: int, table_height: float | None) -> Array:
+    """(P, n) restart starts, P ≤ ``count`` (module docstring, rule 2): reachable antipodal pairs
+    for a hand :func:`pairs_place` places, else settled starts from the seed ``[seed, RESTART_STREAM]``
+    (P = 0 when ``count`` of them are not found)."""
+    if pairs_place(hand):
+        return antipodal_pairs(surface, hand, count, seed, table_height).configurations
+    from .model_starts import settled_starts
+
+    try:
+        return settled_starts(surface, hand, count, [seed, RESTART_STREAM], table_height=table_height)
+    except InvalidInputError:  # too few settled starts in the draws: no restarts rather than a failed run
+        return np.empty((0, hand.dof))
 
 
 def _joined_records(records: Sequence[StepRecords], restarts: Sequence[bool]) -> StepRecords:
@@ -145,18 +176,21 @@ def refine_hand_with_restarts(
     """:func:`~graspqp.refinement.refine_batch` of (B, n) ``initial`` hand configurations, each trial
     restarted at most ``restarts`` times within ``max_steps`` (see the module docstring).
 
-    ``hand``: a two-finger hand (required); ``limits``: None for
+    ``hand``: any hand (required); ``limits``: None for
     :func:`graspqp.limits.default_limits` with the table; ``table_height``: the table's z (m)
     or None; ``options`` go to every attempt's refine_batch (``solver=``, ``tol=``, ...).
 
     Raises:
-        InvalidInputError: not a Surface, no two-finger hand, a bad count or height, and
+        InvalidInputError: not a Surface, no hand, a bad count or height, and
             whatever :func:`~graspqp.refinement.refine_batch` refuses.
     """
     from ..limits import default_limits
     from .api import refine_batch
 
-    table_height = check_pair_hand(surface, hand, table_height)
+    as_instance(surface, Surface, "surface")
+    as_instance(hand, Hand, "hand")
+    if table_height is not None:
+        table_height = as_number(table_height, "table_height", low=-1e3, high=1e3, unit="m")
     if limits is None:
         limits = default_limits(hand, surface, table_height=table_height)
     restarts = as_count(restarts, "restarts", high=MAX_RESTARTS)
@@ -175,7 +209,7 @@ def refine_hand_with_restarts(
             if last.status not in OPEN or used >= max_steps:
                 continue
             if pool is None and last.status in RESTARTED:
-                pool = antipodal_pairs(surface, hand, restarts * batch, seed, table_height).configurations
+                pool = restart_pool(surface, hand, restarts * batch, seed, table_height)
             left = restarts - sum(anew_at[b])
             q, anew = _next_attempt(last, left, pool if pool is not None else np.empty((0, 0)),
                                     b * restarts + restarts - left)
