@@ -5,7 +5,10 @@ settled starts of :func:`graspqp.hands.barrett_hand` with three contacts (one pe
 :func:`graspqp.refinement.model_starts.settled_starts`: the hand dropped around the object
 from above, its fingertips pulled onto the offset surface under its limits), refined by the
 exact null-space law (``--law``) under the hand's default limits (joints, steps, collisions with
-the object and the table). Reported per mesh: trials converged (‖f‖, ‖m‖/L ≤ 1e-4, fingertips
+the object and the table), each trial with at most ``--restarts`` restarts
+(:func:`graspqp.refinement.refine_hand_with_restarts`: an attempt of ``--attempt-steps`` that ends
+held by a limit without progress re-places the hand at a new settled start, all within the
+trial's ``--max-steps``; a trial is counted once, with its final outcome). Reported per mesh: trials converged (‖f‖, ‖m‖/L ≤ 1e-4, fingertips
 touching), force closure of the final grasps with hard contacts (μ = 0.5, 8 edges) and
 their ε, the same law on free contacts from the starts' fingertips (what the hand costs), penetrations along whole trajectories (palm/links vs the scan, any body vs the
 table), joint-range violations and the binding joint limits (:mod:`graspqp.bench.hand_runs`).
@@ -27,21 +30,25 @@ from graspqp.bench import clearance_trace, hand_run_fields, penetration_watcher,
 from graspqp.closure import ClosureSettings
 from graspqp.hands import barrett_hand
 from graspqp.limits import ObjectObstacle, default_limits
-from graspqp.refinement import settled_starts
+from graspqp.refinement import refine_hand_with_restarts, settled_starts
+from graspqp.refinement.hand_escapes import DEFAULT_ATTEMPT_STEPS
 from graspqp.refinement.starts import object_base_height
 
 HARD = ClosureSettings(mu=0.5, contact="hard", edges=8)
 
 
-def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: str) -> dict[str, Any]:
-    """One mesh: starts, refinement, and its numbers."""
+def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: str, restarts: int = 0,
+             attempt_steps: int = DEFAULT_ATTEMPT_STEPS) -> dict[str, Any]:
+    """One mesh: starts, refinement (with restarts), and its numbers."""
     surface = gq.load_surface(name, fingertip_radius=hand.fingertip_radius)
     table = object_base_height(surface)
     shifted = table != 0.0
     began = time.perf_counter()
     starts = settled_starts(surface, hand, trials, seed, table_height=table)
     limits = default_limits(hand, surface, table_height=table)
-    results = gq.refine_batch(surface, starts, law, hand=hand, limits=limits, max_steps=max_steps, closure=HARD)
+    results = refine_hand_with_restarts(surface, starts, law, hand=hand, limits=limits, table_height=table,
+                                        max_steps=max_steps, restarts=restarts, seed=seed, attempt_steps=attempt_steps,
+                                        closure=HARD)
     # The same law on free-floating contacts from the settled starts' fingertips: what the hand costs.
     free = gq.refine_batch(surface, hand.fingertips(starts), law, max_steps=max_steps, closure=HARD)
     wall = time.perf_counter() - began
@@ -76,6 +83,7 @@ def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: 
         "free_contacts_force_closure_hard": int(sum(bool(r.closure is not None and r.closure.is_force_closure)
                                                     for r in free)),
         "wall_seconds": wall,
+        "restarts": restarts, "attempt_steps": attempt_steps,
         **hand_run_fields(hand, surface, results),
     }
 
@@ -85,13 +93,15 @@ def markdown(report: dict[str, Any]) -> str:
         "# Three-contact grasps, Barrett-like hand, bundled meshes",
         "",
         f"Hand: `{report['hand']}`; {report['law']} law; {report['trials']} settled starts per mesh (seed {report['seed']}), "
-        f"budget {report['max_steps']} steps; default limits (joints, steps, collisions with the scan and the table at "
+        f"budget {report['max_steps']} steps per trial, at most {report['restarts']} restarts (attempts of "
+        f"{report['attempt_steps']} steps; a restart re-places the hand at a new settled start, seed stream "
+        f"[{report['seed']}, 7919]; a trial counts once, with its final outcome); default limits (joints, steps, collisions with the scan and the table at "
         "the object's base). Force closure with hard contacts, μ = 0.5, 8 edges.",
         "",
         "| mesh | converged | low error (1e-2) | force closure (hard) | both | ε median | free contacts: converged / "
         "force closure | penetrating trials (object / table) | min clearance (mm) | joint-range violation (rad) | "
-        "joint limits binding (trials) | median steps | wall (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "joint limits binding (trials) | restarted trials (restarts) | median steps | wall (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, r in report["meshes"].items():
         eps = "-" if r["epsilon_median"] is None else f"{r['epsilon_median']:.3f}"
@@ -100,7 +110,8 @@ def markdown(report: dict[str, Any]) -> str:
                      f"{r['converged_and_force_closure_hard']}/{r['trials']} | {eps} | {r['free_contacts_converged']} / "
                      f"{r['free_contacts_force_closure_hard']} | {r['penetrations_object']} / "
                      f"{r['penetrations_table']} | {r['min_clearance'] * 1e3:.2f} | {r['joint_limit_violation']:.1e} | "
-                     f"{r['joint_binding'] or 'none'} | {r['steps_median']:.0f} | {r['wall_seconds']:.0f} |")
+                     f"{r['joint_binding'] or 'none'} | {r['restarted_trials']} ({r['restarts_used']}) | "
+                     f"{r['steps_median']:.0f} | {r['wall_seconds']:.0f} |")
     total = sum(r["trials"] for r in report["meshes"].values())
     both = sum(r["converged_and_force_closure_hard"] for r in report["meshes"].values())
     lines += ["", "Pairs below zero (first step of each penetrating trial): " + "; ".join(
@@ -119,12 +130,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--max-steps", type=int, default=1500)
     parser.add_argument("--meshes", nargs="*", default=None, help="bundled mesh names (default: all)")
     parser.add_argument("--law", default="exact", help="null-space law (default exact)")
+    parser.add_argument("--restarts", type=int, default=3, help="restarts per trial at new settled starts (0: none)")
+    parser.add_argument("--attempt-steps", type=int, default=DEFAULT_ATTEMPT_STEPS, help="iterations per attempt")
     args = parser.parse_args(argv)
     hand = barrett_hand(3)
     report: dict[str, Any] = {"hand": hand.describe(), "law": args.law, "trials": args.trials, "seed": args.seed,
-                              "max_steps": args.max_steps, "meshes": {}}
+                              "max_steps": args.max_steps, "restarts": args.restarts,
+                              "attempt_steps": args.attempt_steps, "meshes": {}}
     for name in args.meshes or sorted(gq.bundled_meshes()):
-        report["meshes"][name] = entry = run_mesh(name, hand, args.trials, args.seed, args.max_steps, args.law)
+        report["meshes"][name] = entry = run_mesh(name, hand, args.trials, args.seed, args.max_steps, args.law,
+                                                  args.restarts, args.attempt_steps)
         print(f"{name}: {entry['converged']}/{args.trials} converged, {entry['converged_and_force_closure_hard']} in "
               f"hard force closure, penetrations {entry['penetrations_object']}/{entry['penetrations_table']}, "
               f"{entry['wall_seconds']:.0f} s", flush=True)

@@ -17,7 +17,7 @@ from ..surfaces.base import Surface, tangent_frame_unchecked as tangent_frame
 from ..surfaces.creases import crease_frames, pocket_equilibrium
 from .trace import Iterate, merge_residuals, take_residuals
 
-__all__ = ["FREE_SHEET_TOUCH", "HAND_SHEET_TOUCH", "SheetMemory", "Sliding"]
+__all__ = ["FREE_CREASE_CONTACTS", "FREE_SHEET_TOUCH", "HAND_SHEET_TOUCH", "SheetMemory", "Sliding"]
 
 Array = NDArray[np.float64]
 
@@ -29,6 +29,15 @@ Array = NDArray[np.float64]
 FREE_SHEET_TOUCH = 1e-3
 #: The same for a hand's fingertips (unchanged: the hand's crease treatment is tuned with its limits).
 HAND_SHEET_TOUCH = 2e-4
+#: Free-contact grasps with more contacts than this hold none in creases or pockets (their
+#: crossings are still counted as rough motion). Three free contacts on a scan are held almost
+#: everywhere (a second sheet within 1e-3 L under most points of a scan's tessellation): on
+#: 10 settled starts per mesh (seed 0, 800 steps, 12 escapes) the held contacts sat in pockets,
+#: where they stay put, until the law's displacement was zero (a stall, then an escape, 12 times):
+#: 0/10 converged on the bundled bleach_cleanser with holding, 9/10 without; mustard_bottle 2 → 7, mug 1 → 4,
+#: cracker box 3 → 4, towel roll 10 → 10. Converged then means the plain residuals ‖f‖, ‖m‖/L
+#: ≤ tol, stricter than a crease's generalized equilibrium. Two contacts keep their tuning.
+FREE_CREASE_CONTACTS = 2
 
 
 class Sliding:
@@ -90,14 +99,16 @@ class SheetMemory:
     (:func:`graspqp.surfaces.creases.crossed_crease`, free) or its grasp has gone ``idle``
     iterations without progress (the rule's ``since_mark``). Examining asks the surface what a
     fingertip centred there touches within ``sheet_touch`` (:meth:`graspqp.surfaces.Surface.touching`);
-    two or more distinct normals make it a held contact.
+    two or more distinct normals make it a held contact. Free contacts (``free``) in grasps of
+    more than :data:`FREE_CREASE_CONTACTS` are never held.
     """
 
     def __init__(self, batch: int, count: int, surface: Surface, sheet_touch: float, reach: int = 4,
-                 idle: int = 20) -> None:
+                 idle: int = 20, free: bool = False) -> None:
         self.when = np.full((batch, count), -(10**9), dtype=np.int64)
         self.surface, self.radius, self.sheet_touch = surface, float(surface.fingertip_radius or 0.0), sheet_touch
         self.reach, self.idle = reach, idle
+        self.holds = not free or count <= FREE_CREASE_CONTACTS
 
     def remember(self, active: NDArray[np.int64], crossed: NDArray[np.bool_], iteration: int) -> None:
         rows, contacts = np.nonzero(crossed)
@@ -106,7 +117,7 @@ class SheetMemory:
     def held(self, active: NDArray[np.int64], now: Iterate, iteration: int,
              since_mark: NDArray[np.int64]) -> dict[tuple[int, int], Array]:
         """{(row, contact): (p, 3) normals of what the fingertip touches} where p ≥ 2."""
-        if self.radius <= 0.0:
+        if self.radius <= 0.0 or not self.holds:
             return {}
         examine = (iteration - self.when[active] <= self.reach) | (since_mark[active] >= self.idle)[:, None]
         found = {}

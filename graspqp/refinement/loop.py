@@ -268,7 +268,7 @@ def run_refinement(
     rule.start(batch, tol, settings.step * scale)
     log = RunLog(batch, settings.max_steps, count, state.shape[1], stepper.contact_tolerance_for(scale))
     touch = (FREE_SHEET_TOUCH if stepper.projects else HAND_SHEET_TOUCH) * scale
-    sheets = SheetMemory(batch, count, surface, touch) if rule.creases else None
+    sheets = SheetMemory(batch, count, surface, touch, free=stepper.projects) if rule.creases else None
     can_escape = settings.escapes > 0 and stepper.projects
     gate = MomentGate(law, batch) if rule.classifies and stepper.projects else None
     active = np.arange(batch)

@@ -122,7 +122,12 @@ class ProgressTrust(StepRule):
     (m) while not converged — a stationary point of the law, e.g. both contacts on one face:
     f = 2n̂, Ĵ_fᵀf = 0, m = 0 — stalls at once, and so does a rough grasp that has gone
     ``oscillation_window`` iterations without a new mark while some contact travelled more than
-    ``oscillation_ratio`` × its net displacement over them.
+    ``oscillation_ratio`` × its net displacement over them — a grasp of at most
+    ``shaking_contacts`` (2) contacts: with three, such motion is the damped tail of a grasp whose
+    equilibrium lies on the tight edge cylinders of S_ρ (a box admits one only with two contacts
+    there, K = 1/ρ), which the rough window's τ shrink settles. Recorded, 10 settled starts of
+    the Barrett-like hand's fingertips on the bundled cracker_box (seed 0, 800 steps): the shaking stall
+    escaped grasps at Φ = 3e-3 and 4e-3, 4/10 converged; without it 6/10.
 
     Feasibility (hands): a trial leaving a fingertip deeper than ``max_penetration`` inside
     the object is rejected (unless the current iterate is deeper still and the trial strictly
@@ -165,6 +170,7 @@ class ProgressTrust(StepRule):
     max_penetration: float = 5e-4
     max_flat: float = 64.0
     flat_change: float = 1e-12
+    shaking_contacts: int = 2
 
     def __post_init__(self) -> None:
         self.name = "trust"
@@ -229,7 +235,7 @@ class ProgressTrust(StepRule):
         path = np.linalg.norm(np.diff(ring, axis=1), axis=-1).sum(axis=1)
         net = np.linalg.norm(ring[:, -1] - ring[:, 0], axis=-1)
         ratio = np.max(path / np.maximum(net, 1e-15), axis=1)
-        self.shaking[rows] = (ratio > self.oscillation_ratio) & self.rough(rows)
+        self.shaking[rows] = (ratio > self.oscillation_ratio) & self.rough(rows) & (points.shape[1] <= self.shaking_contacts)
 
     def _count_reversals(self, indices: NDArray[np.int64], points: Array) -> None:
         """Count the accepted moves (whole grasp, (k·3,) vectors) and those that reverse the previous one."""
