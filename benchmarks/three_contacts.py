@@ -37,6 +37,17 @@ from graspqp.refinement.starts import object_base_height
 HARD = ClosureSettings(mu=0.5, contact="hard", edges=8)
 
 
+def _limit_kind(label: str) -> str:
+    """'collision:f1_distal/object:p7:c3' → 'distal/object'; 'joint:f3_flex:min' → 'joint flex:min'."""
+    parts = label.split(":")
+    if parts[0] == "joint" and len(parts) == 3:
+        return f"joint {parts[1].split('_', 1)[-1]}:{parts[2]}"
+    if parts[0] == "collision" and len(parts) > 1 and parts[1].count("/") == 1:
+        body, other = parts[1].split("/")
+        return f"{body.split('_', 1)[-1]}/{other}"
+    return label
+
+
 def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: str, restarts: int = 0,
              attempt_steps: int = DEFAULT_ATTEMPT_STEPS) -> dict[str, Any]:
     """One mesh: starts, refinement (with restarts), and its numbers."""
@@ -62,8 +73,11 @@ def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: 
     closed = [bool(r.closure is not None and r.closure.is_force_closure) for r in results]
     epsilon = [float(r.quality.epsilon) for r, c in zip(results, closed) if c and r.quality is not None]
     statuses: dict[str, int] = {}
+    held_by: dict[str, int] = {}  # the body kind of each limit holding a trial's end: what the hand is stuck on
     for r in results:
         statuses[r.status] = statuses.get(r.status, 0) + 1
+        for kind in sorted({_limit_kind(label) for label in r.outcome.held_by}):
+            held_by[kind] = held_by.get(kind, 0) + 1
     return {
         "surface": surface.describe(), "table_height": table, "trials": trials,
         "converged": int(np.sum(converged)),
@@ -76,7 +90,7 @@ def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: 
         "penetrating_pairs": sorted({name for t in traces for name in t["offenders"]}),
         "penetration_first_steps": [int(np.flatnonzero((t["object"] < 0) | (t["table"] < 0))[0]) for t in traces
                                     if (t["object"].min() < 0) or (t["table"].min() < 0)],
-        "statuses": statuses,
+        "statuses": statuses, "held_by": held_by,
         "steps_median": float(np.median([r.steps for r in results])),
         "low_error": int(sum(r.history[-1, 0] <= 1e-2 and r.history[-1, 1] <= 1e-2 for r in results)),
         "free_contacts_converged": int(sum(r.converged for r in free)),
@@ -119,7 +133,9 @@ def markdown(report: dict[str, Any]) -> str:
         if r["penetrating_pairs"]) if any(r["penetrating_pairs"] for r in report["meshes"].values()) else
         "No pair went below zero."]
     lines += ["", f"All meshes: {both}/{total} trials converged in force closure with hard contacts.",
-              "", "Statuses: " + "; ".join(f"{name} {r['statuses']}" for name, r in report["meshes"].items())]
+              "", "Statuses: " + "; ".join(f"{name} {r['statuses']}" for name, r in report["meshes"].items()),
+              "", "Limits holding the trials that ended held_by_limit (trials per body pair or joint): " + "; ".join(
+                  f"{name} {r['held_by']}" for name, r in report["meshes"].items() if r["held_by"])]
     return "\n".join(lines)
 
 

@@ -82,6 +82,8 @@ def hand_run_fields(hand: Any, surface: Any, results: Sequence[Any]) -> dict[str
             trials[label] = trials.get(label, 0) + 1
         gaps.append(surface.signed_distance(hand.real_fingertips(result.configuration[-1])))
     gap = np.array(gaps)
+    # Restarts are outcome.escapes (refine_hand_with_restarts); a result without an outcome has none.
+    restarts = [int(getattr(getattr(result, "outcome", None), "escapes", 0)) for result in results]
     return {
         "joint_limit_violation": violation,
         "coupling_residual": residual,
@@ -89,8 +91,8 @@ def hand_run_fields(hand: Any, surface: Any, results: Sequence[Any]) -> dict[str
         "joint_binding_steps": dict(sorted(steps.items())),
         "real_fingertip_gap": {"median": np.median(gap, axis=0).tolist(), "min": gap.min(axis=0).tolist(),
                                "max": gap.max(axis=0).tolist()},
-        "restarted_trials": int(sum(result.outcome.escapes > 0 for result in results)),
-        "restarts_used": int(sum(result.outcome.escapes for result in results)),
+        "restarted_trials": sum(count > 0 for count in restarts),
+        "restarts_used": sum(restarts),
     }
 
 
