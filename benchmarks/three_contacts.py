@@ -102,6 +102,25 @@ def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: 
     }
 
 
+#: What the diagnostics of issue 13 found (session 5), printed under the table.
+NOTES = """## Notes (diagnostics, session 5)
+
+- Free contacts: with three contacts the two-contact crease treatment held the contacts in the
+  scans' micro-pockets, where they stay put, until the law's displacement was zero (bleach_cleanser:
+  all three held, ‖f‖ = 0.17, a stall, then 12 escapes). Three free contacts are no longer held
+  (`graspqp.refinement.crease_contacts.FREE_CREASE_CONTACTS`), nor stalled as shaking
+  (`ProgressTrust.shaking_contacts`): on 10 settled starts per mesh (800 steps) 16/50 → 35/50 converged.
+- bleach_cleanser: every free three-contact equilibrium found (8 of 10 starts, 800 steps) has its
+  contacts at z = 6–14 mm, on the base's bevel, where a fingertip sphere (ρ = 12.5 mm) meets the table.
+  From 25 to 225 mm the sides taper (median n_z = +0.04 … +0.17 per 25 mm band, 1–18 % of the side
+  points with n_z < −0.02), so Σ n̂_z = 0 needs a contact at the base or at the top (the handle); the
+  hand, coming from above, ends with its palm and knuckles held on the top (p7), Φ ≈ 0.25.
+- cracker_box, mug: the hand ends near the free equilibrium's family (one contact on a face, two on edge
+  cylinders; the mug's three at 120°, Φ down to 0.05) with the distal links at the 2 mm link safety
+  distance: the distal box ends one fingertip radius behind the tip centre, so a finger leaning by
+  ~0.1 rad brings it to the wall. Trials whose fingers enter the mug's opening end at Φ ≈ 1."""
+
+
 def markdown(report: dict[str, Any]) -> str:
     lines = [
         "# Three-contact grasps, Barrett-like hand, bundled meshes",
@@ -135,7 +154,7 @@ def markdown(report: dict[str, Any]) -> str:
     lines += ["", f"All meshes: {both}/{total} trials converged in force closure with hard contacts.",
               "", "Statuses: " + "; ".join(f"{name} {r['statuses']}" for name, r in report["meshes"].items()),
               "", "Limits holding the trials that ended held_by_limit (trials per body pair or joint): " + "; ".join(
-                  f"{name} {r['held_by']}" for name, r in report["meshes"].items() if r["held_by"])]
+                  f"{name} {r['held_by']}" for name, r in report["meshes"].items() if r["held_by"]), "", NOTES]
     return "\n".join(lines)
 
 
