@@ -14,7 +14,8 @@
 * :mod:`~graspqp.refinement.antipodal_pairs`: reachable antipodal pairs of a two-finger hand on
   a table (:func:`reachable_equilibrium`, the feasibility search);
 * :mod:`~graspqp.refinement.hand_escapes`: :func:`refine_hand_with_restarts`, a held or
-  stalled hand re-placed at a reachable antipodal pair within the trial's budget.
+  stalled hand re-placed within the trial's budget (a two-contact hand at a reachable antipodal
+  pair, a three-contact hand at a new settled start).
 """
 
 from .antipodal_pairs import antipodal_pairs, reachable_equilibrium
