@@ -51,20 +51,34 @@ class MeshBoxRows:
         self._labels: dict[tuple[str, int], tuple[str, ...]] = {}
         self._edge_labels: dict[tuple[str, int], tuple[str, ...]] = {}
 
-    def rows_of(self, boxes: Sequence[Body], within: float, closest_pair: ClosestPair) -> list[ProximityRows]:
-        """Each box's rows, in order (pairs and corners piece by piece)."""
+    def rows_of(self, boxes: Sequence[Body], within: float, closest_pair: ClosestPair,
+                near: Sequence[float] | None = None) -> list[ProximityRows]:
+        """Each box's rows, in order (pairs and corners piece by piece, then edges).
+
+        ``near[b]`` ≤ ``within`` is box b's rows' threshold (default ``within``): its rows
+        below ``near[b]`` are those of ``near[b] = within``, bit for bit, and its rows left
+        out are all ≥ ``near[b]`` (:mod:`graspqp.limits.row_pruning`).
+        """
         centres = np.array([body.translation for body in boxes])
         rotations = np.array([body.rotation for body in boxes])
         halves = np.array([body.size for body in boxes]) / 2.0
         radii = np.array([body.radius for body in boxes])
         corners = np.array([body.vertices() for body in boxes])
-        candidates, values, normals = self.planes.boxes_near_pieces(centres, rotations, halves, radii, corners, within)
+        thresholds = np.full(len(boxes), within) if near is None else np.minimum(np.asarray(near, dtype=float), within)
+        candidates, values, normals = self.planes.boxes_near_pieces(centres, rotations, halves, radii, corners, within,
+                                                                    thresholds)
         return [self._box_rows(body, pieces, corners[b], values[b, : len(pieces)], normals[b, : len(pieces)], within,
-                               closest_pair) if pieces else EMPTY_ROWS
+                               float(thresholds[b]), closest_pair) if pieces else EMPTY_ROWS
                 for b, (body, pieces) in enumerate(zip(boxes, candidates))]
 
     def _box_rows(self, body: Body, pieces: list[int], corners: Array, values: Array, normals: Array, within: float,
-                  closest_pair: ClosestPair) -> ProximityRows:
+                  near: float, closest_pair: ClosestPair) -> ProximityRows:
+        """One box's rows on its candidate pieces (gather, then edges; see :meth:`rows_of`).
+
+        A piece the box touches or penetrates (d ≤ 0) has its corner values made exact up to
+        ``within`` and its edges searched up to ``within``, as with no threshold: there an edge
+        row deeper than the pair may lie farther than ``near`` from the corners' values.
+        """
         count = len(pieces)
         pair_distance = np.zeros(count)
         pair_point = np.zeros((count, 3))
@@ -75,7 +89,15 @@ class MeshBoxRows:
                 pair_distance[j], pair_point[j], pair_normal[j], kept[j] = distance, point, normal, True
         if not kept.any():
             return EMPTY_ROWS
-        arguments = (corners, values, normals, pair_distance, pair_point, pair_normal, kept, within)
+        limit = np.full(count, near)
+        if near < within:
+            touching = np.flatnonzero(kept & (pair_distance <= 0.0))
+            if touching.size:
+                values, normals = values.copy(), normals.copy()
+                values[touching], normals[touching] = self.planes.point_maxima(
+                    corners, np.asarray(pieces, dtype=np.int64)[touching], within)
+                limit[touching] = within
+        arguments = (corners, values, normals, pair_distance, pair_point, pair_normal, kept, near)
         if self._gather is None:
             distance, point, normal, codes = gather_rows_numpy(*arguments)
         else:
@@ -86,14 +108,14 @@ class MeshBoxRows:
         tables = [self.labels(body.name, piece) for piece in pieces]
         labels = tuple(tables[code // 9][code % 9] for code in codes.tolist())
         if self.edges is not None:
-            near = np.flatnonzero(kept)
+            near_pieces = np.flatnonzero(kept)
             position, edges, value, at, towards = self.edges.edge_rows_of_pieces(
-                corners, values[near], pair_distance[near], pair_point[near], np.asarray(pieces, dtype=np.int64)[near],
-                within)
+                corners, values[near_pieces], pair_distance[near_pieces], pair_point[near_pieces],
+                np.asarray(pieces, dtype=np.int64)[near_pieces], limit[near_pieces])
             if edges.size:
                 distance, point = np.concatenate([distance, value]), np.concatenate([point, at])
                 normal = np.concatenate([normal, towards])
-                named = [pieces[j] for j in near[position].tolist()]
+                named = [pieces[j] for j in near_pieces[position].tolist()]
                 labels = labels + tuple(self.edge_labels(body.name, piece)[k] for piece, k in zip(named, edges.tolist()))
         return ProximityRows(distance, point, normal, labels)
 

@@ -248,18 +248,20 @@ class ObjectObstacle(Obstacle):
         """
         return self.proximities_of((body,), within)[0]
 
-    def proximities_of(self, bodies: Sequence[Body], within: float) -> list[list[Proximity]]:
-        """:meth:`proximities` of several bodies, in order; on a primitive the corner
-        distances of every body are evaluated in one call of the distance field (each
-        call costs tens of µs of numpy overhead whatever the number of points)."""
+    def proximities_of(self, bodies: Sequence[Body], within: float | Sequence[float]) -> list[list[Proximity]]:
+        """:meth:`proximities` of several bodies, in order (``within`` one number, or one per
+        body); on a primitive the corner distances of every body are evaluated in one call of
+        the distance field (each call costs tens of µs of numpy overhead whatever the number
+        of points)."""
         found: list[list[Proximity]] = []
-        # (body index, insert position, label, corners, witness point) of the corner
+        limits = [float(within)] * len(bodies) if np.ndim(within) == 0 else [float(v) for v in within]
+        # (body index, insert position, label, corners, witness point, within) of the corner
         # rows still to evaluate on the primitive.
-        pending: list[tuple[int, int, str, Array, Array]] = []
-        for index, body in enumerate(bodies):
+        pending: list[tuple[int, int, str, Array, Array, float]] = []
+        for index, (body, limit) in enumerate(zip(bodies, limits)):
             rows: list[Proximity] = []
             found.append(rows)
-            candidates = self._candidates(body, within)
+            candidates = self._candidates(body, limit)
             if not candidates:
                 continue
             body_object = self._body_object(body)
@@ -270,7 +272,7 @@ class ObjectObstacle(Obstacle):
                     exact = self._refine(body, body_point)
                     if exact is not None:
                         distance, body_point, obstacle_point = exact
-                if distance >= within:
+                if distance >= limit:
                     continue
                 label = f"{body.name}/{self.name}" + (f":p{piece}" if len(self._pieces) > 1 else "")
                 normal = self._normal(body_point, obstacle_point, distance, piece)
@@ -278,18 +280,18 @@ class ObjectObstacle(Obstacle):
                 if body.shape != "box":
                     continue
                 if self._solid is not None:
-                    pending.append((index, len(rows), label, body.vertices(), body_point))
+                    pending.append((index, len(rows), label, body.vertices(), body_point, limit))
                 else:
                     corners = body.vertices()
                     values, normals = self._corner_distances(corners, piece)
-                    rows.extend(self._corner_rows(corners, values, normals, within, body_point, label))
+                    rows.extend(self._corner_rows(corners, values, normals, limit, body_point, label))
                     edges = self._mesh_rows.edge_rows(body.name, corners, values, distance, body_point, piece,
-                                                             within)
+                                                             limit)
                     edge_rows.extend(Proximity(float(d), p, n, lab) for d, p, n, lab in
                                      zip(edges.distance, edges.point, edges.normal, edges.labels))
             rows.extend(edge_rows)
         if pending:
-            self._insert_primitive_corners(found, pending, within)
+            self._insert_primitive_corners(found, pending)
         return found
 
     def _candidates(self, body: Body, within: float) -> list[int]:
@@ -312,15 +314,16 @@ class ObjectObstacle(Obstacle):
                 candidates.append(piece)
         return candidates
 
-    def _insert_primitive_corners(self, found: list[list[Proximity]], pending: list[tuple[int, int, str, Array, Array]],
-                                  within: float) -> None:
+    def _insert_primitive_corners(self, found: list[list[Proximity]],
+                                  pending: list[tuple[int, int, str, Array, Array, float]]) -> None:
         """Evaluate the pending corner rows on the primitive in one call and insert them after
-        their closest pair's row."""
+        their closest pair's row (each body's corners below its own ``within``)."""
         corners = np.concatenate([item[3] for item in pending])
         witnesses = np.repeat(np.array([item[4] for item in pending]), 8, axis=0)
+        limits = np.repeat(np.array([item[5] for item in pending]), 8)
         values, normals, _ = self._solid.nearest_points(corners)
         rows_by_body: dict[int, list[Proximity]] = {}
-        for i in self._near_corners(corners, values, within, witnesses).tolist():
+        for i in self._near_corners(corners, values, limits, witnesses).tolist():
             number, corner = divmod(i, 8)
             rows_by_body.setdefault(number, []).append(
                 Proximity(float(values[i]), corners[i], normals[i], f"{pending[number][2]}:c{corner}"))
@@ -329,15 +332,26 @@ class ObjectObstacle(Obstacle):
             index, position = pending[number][0], pending[number][1]
             found[index][position:position] = rows_by_body[number]
 
-    def rows_of(self, bodies: Sequence[Body], within: float) -> list[ProximityRows]:
+    def rows_of(self, bodies: Sequence[Body], within: float, near: Sequence[float] | None = None
+                ) -> list[ProximityRows]:
         """:meth:`proximities_of` as arrays; boxes near a mesh take the array path
-        (:class:`~graspqp.limits.mesh_rows.MeshBoxRows`), the rest are converted."""
+        (:class:`~graspqp.limits.mesh_rows.MeshBoxRows`), the rest are converted.
+
+        ``near`` (one per body, each ≤ ``within``; default ``within``) is each body's rows'
+        threshold (:mod:`graspqp.limits.row_pruning`): the rows below it are the rows of
+        ``near = within``, and every row left out is ≥ it. On primitives and for spheres
+        (rows whose distances are exact, or a pair alone) it is the detection distance itself;
+        boxes near a mesh still gate each piece by ``within`` (:meth:`MeshBoxRows.rows_of`).
+        """
+        limits = [within] * len(bodies) if near is None else [min(within, float(v)) for v in near]
         if self._mesh is None:
-            return super().rows_of(bodies, within)
+            return [ProximityRows.of(found) for found in self.proximities_of(bodies, limits)]
         boxes = [body for body in bodies if body.shape == "box"]
-        by_name = dict(zip((body.name for body in boxes), self._mesh_rows.rows_of(boxes, within, self._closest_pair)))
-        return [by_name[body.name] if body.shape == "box" else ProximityRows.of(self.proximities(body, within))
-                for body in bodies]
+        box_limits = [limit for body, limit in zip(bodies, limits) if body.shape == "box"]
+        by_name = dict(zip((body.name for body in boxes),
+                           self._mesh_rows.rows_of(boxes, within, self._closest_pair, box_limits)))
+        return [by_name[body.name] if body.shape == "box" else ProximityRows.of(self.proximities(body, limit))
+                for body, limit in zip(bodies, limits)]
 
     def _closest_pair(self, body: Body, pieces: Sequence[int]) -> list[tuple[float, Array, Array]]:
         """(d, witness on the body, unit ∂d/∂w) of a body and each mesh piece (:meth:`_piece_distance`)."""
@@ -349,7 +363,7 @@ class ObjectObstacle(Obstacle):
         return pairs
 
     @staticmethod
-    def _near_corners(corners: Array, values: Array, within: float, witnesses: Array) -> Array:
+    def _near_corners(corners: Array, values: Array, within: float | Array, witnesses: Array) -> Array:
         """Indices of the corners closer than ``within``, except each closest pair's witness
         itself (the same row twice)."""
         near = values < within

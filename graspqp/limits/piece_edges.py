@@ -110,7 +110,7 @@ class PieceEdges:
         return edges, value, point, normal
 
     def edge_rows_of_pieces(self, corners: Array, corner_values: Array, pair_distance: Array, witness: Array,
-                            pieces: NDArray[np.int64], within: float
+                            pieces: NDArray[np.int64], within: float | Array
                             ) -> tuple[NDArray[np.int64], NDArray[np.int64], Array, Array, Array]:
         """The edge rows of one box (``corners`` (8, 3)) on P pieces, in one kernel call (module docstring).
 
@@ -120,15 +120,17 @@ class PieceEdges:
             pair_distance: (P,) d, the box's closest-pair signed distance to each piece.
             witness: (P, 3) the closest pair's point on the box.
             pieces: (P,) the piece indices.
+            within: the rows' threshold, one for all pieces or (P,) one per piece.
 
         Returns:
             (positions p in ``pieces`` (m,), box edge indices (m,), values e (m,), points P(t*)
             (m, 3), normals a (m, 3)), piece by piece in the given order, each in box-edge order.
         """
         count = len(pieces)
+        limit = np.broadcast_to(np.asarray(within, dtype=np.float64), (count,))[:, None]
         # A row needs e below the detection distance and below both corners' values by 1 nm.
         nearer = np.minimum(corner_values[:, BOX_EDGES[:, 0]], corner_values[:, BOX_EDGES[:, 1]])
-        bound = np.clip(np.minimum(nearer, within), 0.0, None) + 1e-9
+        bound = np.clip(np.minimum(nearer, limit), 0.0, None) + 1e-9
         corners = np.ascontiguousarray(corners)
         if self._kernel is None:
             found = [edge_candidates_numpy(corners, bound[p], self.start[piece], self.direction[piece],
@@ -141,7 +143,7 @@ class PieceEdges:
             self._kernel(corners, bound, pieces, pair_distance, *self._flat, value, point, normal,
                          np.zeros((count, 12), dtype=np.int64))
         offset = point - witness[:, None]
-        chosen = ((value > -np.inf) & (value < within) & (value < nearer - _NEARER)
+        chosen = ((value > -np.inf) & (value < limit) & (value < nearer - _NEARER)
                   & (np.einsum("pkj,pkj->pk", offset, offset) >= 1e-18))
         position, edges = np.nonzero(chosen)
         return position, edges, value[position, edges], point[position, edges], normal[position, edges]

@@ -113,24 +113,28 @@ class PiecePlanes:
         """Whether the numba kernels are in use."""
         return self._bounds_kernel is not None
 
-    def box_lower_bounds(self, centre: Array, rotation: Array, half: Array, radius: float, within: float) -> Array:
-        """(P,) per piece a value < ``within`` iff the box may be within ``within`` of the piece.
+    def box_lower_bounds(self, centre: Array, rotation: Array, half: Array, radius: float, within: float,
+                         near: float | None = None) -> Array:
+        """(P,) per piece a value < ``near`` iff the box may be within ``near`` of the piece
+        (``near`` ≤ ``within``, default ``within``).
 
         The value is the bounding-sphere gap to the piece's bounding box when that is already
         ≥ ``within``, else maxᵢ (nᵢ·c − bᵢ − Σ_j h_j |nᵢ·r_j|) (a lower bound of the distance;
-        the kernel stops at the first face value ≥ ``within``).
+        the kernel stops at the first face value ≥ ``near``).
         """
+        near = within if near is None else near
         if self._bounds_kernel is None:
             return box_lower_bounds_numpy(centre, rotation, half, radius, within, self.low, self.high, self.planes)
         out = np.empty(self.count)
-        self._bounds_kernel(centre, rotation, half, radius, within, self.low, self.high, self.cluster_reference, self.first,
-                            self.last, self.face_start, self.axes, self.cos_half, self.sin_half, self.s_min,
+        self._bounds_kernel(centre, rotation, half, radius, within, near, self.low, self.high, self.cluster_reference,
+                            self.first, self.last, self.face_start, self.axes, self.cos_half, self.sin_half, self.s_min,
                             self.normals, self.offsets, self._scratch, out)
         return out
 
-    def point_maxima(self, points: Array, pieces: Array) -> tuple[Array, Array]:
+    def point_maxima(self, points: Array, pieces: Array, within: float = np.inf) -> tuple[Array, Array]:
         """(values (c, k), normals (c, k, 3)): maxᵢ (nᵢ·x − bᵢ) over the faces of each of the
-        c ``pieces`` for each of the k points, and that face's normal."""
+        c ``pieces`` for each of the k points, and that face's normal (a maximum ≥ ``within``
+        is only known to be ≥ ``within``: the kernel stops there)."""
         pieces = np.asarray(pieces, dtype=np.int64).reshape(-1)
         if self._maxima_kernel is None:
             values = np.empty((pieces.size, points.shape[0]))
@@ -144,22 +148,23 @@ class PiecePlanes:
         faces = np.empty((pieces.size, points.shape[0]), dtype=np.int64)
         self._maxima_kernel(points, pieces, self.cluster_reference, self.first, self.last, self.face_start, self.axes,
                             self.cos_half, self.sin_half, self.s_min, self.normals, self.offsets, self.original,
-                            np.inf, self._scratch, values, faces)
+                            within, self._scratch, values, faces)
         return values, self.normals[faces]
 
     def boxes_near_pieces(self, centres: Array, rotations: Array, halves: Array, radii: Array, corners: Array,
-                          within: float) -> tuple[list[list[int]], Array, Array]:
+                          within: float, near: Array | None = None) -> tuple[list[list[int]], Array, Array]:
         """For b boxes at once: each box's candidate pieces (:meth:`box_lower_bounds` below
-        ``within``), and the face-plane maxima of its corners on each (values (b, P, 8) and
-        normals (b, P, 8, 3), row j for the j-th candidate; +inf past the candidates). A
-        maximum ≥ ``within`` is only known to be ≥ ``within`` (the kernel stops there)."""
+        ``near[b]``, default ``within``), and the face-plane maxima of its corners on each
+        (values (b, P, 8) and normals (b, P, 8, 3), row j for the j-th candidate; +inf past the
+        candidates). A maximum ≥ ``near[b]`` is only known to be ≥ ``near[b]`` (the kernel stops there)."""
         boxes, pieces = centres.shape[0], self.count
+        near = np.full(boxes, within) if near is None else np.asarray(near, dtype=np.float64)
         if self._boxes_kernel is None:
             values, normals = np.full((boxes, pieces, 8), np.inf), np.zeros((boxes, pieces, 8, 3))
             candidates = []
             for b in range(boxes):
                 bounds = self.box_lower_bounds(centres[b], rotations[b], halves[b], float(radii[b]), within)
-                chosen = np.flatnonzero(bounds < within)
+                chosen = np.flatnonzero(bounds < near[b])
                 candidates.append(chosen.tolist())
                 if chosen.size:
                     values[b, : chosen.size], normals[b, : chosen.size] = self.point_maxima(corners[b], chosen)
@@ -169,7 +174,7 @@ class PiecePlanes:
         counts = np.empty(boxes, dtype=np.int64)
         values = np.full((boxes, pieces, 8), np.inf)  # rows past a box's candidates: none near
         faces = np.zeros((boxes, pieces, 8), dtype=np.int64)
-        self._boxes_kernel(centres, rotations, halves, radii, corners, within, self.low, self.high,
+        self._boxes_kernel(centres, rotations, halves, radii, corners, within, near, self.low, self.high,
                            self.cluster_reference, self.first, self.last, self.face_start, self.axes, self.cos_half,
                            self.sin_half, self.s_min, self.normals, self.offsets, self.original, self._scratch, bounds,
                            chosen, counts, values, faces)

@@ -98,13 +98,14 @@ def _next_cluster(scratch: Array, start: int, stop: int, best: float) -> int:
 
 
 def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius: float, within: float,
-                            low: Array, high: Array, reference: Array, first: Array, last: Array,
+                            near: float, low: Array, high: Array, reference: Array, first: Array, last: Array,
                             face_start: Array, axes: Array, cos_half: Array, sin_half: Array, s_min: Array,
                             normals: Array, offsets: Array, scratch: Array, out: Array) -> None:
-    """out[p] < within iff piece p is a candidate for a box (centre, rotation columns r_j, half sides):
+    """out[p] < near iff piece p is a candidate for a box (centre, rotation columns r_j, half sides):
 
     first the bounding-sphere gap to the piece's bounding box, then (if below ``within``)
-    maxᵢ (nᵢ·c − bᵢ − Σ_j h_j |nᵢ·r_j|), stopped as soon as a value reaches ``within``.
+    maxᵢ (nᵢ·c − bᵢ − Σ_j h_j |nᵢ·r_j|), stopped as soon as a value reaches ``near`` ≤ ``within``
+    (the rows' threshold, :mod:`graspqp.limits.row_pruning`; ``near`` = ``within`` keeps them all).
     One function (~60 lines): the cluster loop shares the body's floats.
     """
     c0, c1, c2 = centre[0], centre[1], centre[2]
@@ -128,7 +129,7 @@ def box_lower_bounds_kernel(centre: Array, rotation: Array, half: Array, radius:
                 value = n0 * c0 + n1 * c1 + n2 * c2 - offsets[i] - support
                 if value > best:
                     best = value
-            if best >= within:
+            if best >= near:
                 break
             if cluster == probe:  # the probe did not settle it: now every other cluster's bound
                 _cone_bounds(c0, c1, c2, p, reference, first, last, axes, cos_half, sin_half, s_min, scratch)
@@ -166,26 +167,27 @@ def point_maxima_kernel(points: Array, pieces: Array, reference: Array, first: A
 
 
 def boxes_near_pieces_kernel(centres: Array, rotations: Array, halves: Array, radii: Array, corners: Array,
-                             within: float, low: Array, high: Array, reference: Array, first: Array, last: Array,
+                             within: float, near: Array, low: Array, high: Array, reference: Array, first: Array, last: Array,
                              face_start: Array, axes: Array, cos_half: Array, sin_half: Array, s_min: Array,
                              normals: Array, offsets: Array, original: Array, scratch: Array, bounds: Array,
                              candidates: Array, counts: Array, values: Array, faces: Array) -> None:
-    """For each box b: its lower bounds per piece (:func:`box_lower_bounds_kernel`), its
-    candidate pieces candidates[b, :counts[b]] (bound < within, in piece order) and the
-    face-plane maxima of its corners on each candidate (:func:`point_maxima_kernel`) in
-    values[b, j] and faces[b, j]."""
+    """For each box b: its lower bounds per piece (:func:`box_lower_bounds_kernel`, rows'
+    threshold near[b]), its candidate pieces candidates[b, :counts[b]] (bound < near[b], in
+    piece order) and the face-plane maxima of its corners on each candidate
+    (:func:`point_maxima_kernel`, stopped at near[b]) in values[b, j] and faces[b, j]."""
     for b in range(centres.shape[0]):
-        box_lower_bounds_kernel(centres[b], rotations[b], halves[b], radii[b], within, low, high, reference, first,
+        box_lower_bounds_kernel(centres[b], rotations[b], halves[b], radii[b], within, near[b], low, high, reference,
+                                first,
                                 last, face_start, axes, cos_half, sin_half, s_min, normals, offsets, scratch,
                                 bounds[b])
         count = 0
         for p in range(bounds.shape[1]):
-            if bounds[b, p] < within:
+            if bounds[b, p] < near[b]:
                 candidates[b, count] = p
                 count += 1
         counts[b] = count
         point_maxima_kernel(corners[b], candidates[b, :count], reference, first, last, face_start, axes, cos_half,
-                            sin_half, s_min, normals, offsets, original, within, scratch, values[b], faces[b])
+                            sin_half, s_min, normals, offsets, original, near[b], scratch, values[b], faces[b])
 
 
 def box_lower_bounds_numpy(centre: Array, rotation: Array, half: Array, radius: float, within: float,
