@@ -187,6 +187,16 @@ class Limit(ABC):
     def compute(self, hand: "Hand", q: Array) -> Constraint:
         """The rows G Δq ≤ h of this limit for ``hand`` at configuration ``q``."""
 
+    def compute_near(self, hand: "Hand", q: Array, step_guess: Array) -> Constraint:
+        """The rows of :meth:`compute` that may bind for steps like ``step_guess`` (n,).
+
+        By default all of them. A limit that leaves rows out (the collision limit,
+        :mod:`graspqp.limits.row_pruning`) puts a :class:`~graspqp.limits.row_pruning.RowPruning`
+        in ``info["pruning"]``: the caller must check the step it solves for with it and
+        rebuild with :meth:`compute` when the check fails (:func:`graspqp.step.solve_step` does).
+        """
+        return self.compute(hand, q)
+
     def box(self, hand: "Hand", q: Array) -> "Box | None":
         """The same limit as bounds lower ≤ Δq ≤ upper, for limits made only of
         single-coordinate rows (joint and step limits); None for the others.

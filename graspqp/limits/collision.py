@@ -36,6 +36,7 @@ from ..hands.base import BODY_KINDS, Body
 from .base import Constraint, Limit
 from .object_obstacle import ObjectObstacle
 from .proximity import Obstacle, Proximity, TablePlane
+from .row_pruning import RowPruning
 
 __all__ = [
     "Proximity",
@@ -125,13 +126,31 @@ class CollisionLimit(Limit):
         return found
 
     def compute(self, hand, q: Array) -> Constraint:
+        return self._rows(hand, q, hand.bodies(q, include_fingertips=self._needs_fingertips), None)
+
+    def compute_near(self, hand, q: Array, step_guess: Array) -> Constraint:
+        """The rows of :meth:`compute` that may bind for steps like ``step_guess``: per body
+        watched by an object obstacle, the rows below its threshold T_b, with the
+        :class:`~graspqp.limits.row_pruning.RowPruning` that checks a solved step in
+        ``info["pruning"]`` when any body was pruned (see :mod:`graspqp.limits.row_pruning`)."""
         bodies = hand.bodies(q, include_fingertips=self._needs_fingertips)
+        watched = [body for body in bodies
+                   if any(isinstance(o, ObjectObstacle) and body.kind in o.watches for o in self.obstacles)]
+        pruning = RowPruning.around(hand, q, watched, step_guess, self.safety_distance, self.gain,
+                                    self.detection_distance)
+        return self._rows(hand, q, bodies, pruning if pruning.active else None)
+
+    def _rows(self, hand, q: Array, bodies, pruning: RowPruning | None) -> Constraint:
+        """The rows of ``bodies`` (all of them without ``pruning``), body by body, then obstacle by obstacle."""
         per_obstacle = []
         for obstacle in self.obstacles:
             watched = [body for body in bodies if body.kind in obstacle.watches]
-            per_obstacle.append(dict(zip((body.name for body in watched),
-                                         obstacle.rows_of(watched, self.detection_distance))))
-        # Rows body by body, then obstacle by obstacle.
+            if pruning is not None and isinstance(obstacle, ObjectObstacle):
+                near = [pruning.thresholds[body.name] for body in watched]
+                found = obstacle.rows_of(watched, self.detection_distance, near)
+            else:
+                found = obstacle.rows_of(watched, self.detection_distance)
+            per_obstacle.append(dict(zip((body.name for body in watched), found)))
         blocks, names, margins = [], [], []
         for body in bodies:
             for rows in per_obstacle:
@@ -140,16 +159,18 @@ class CollisionLimit(Limit):
                     blocks.append(block)
                     names.extend([body.name] * len(block))
                     margins.extend([self.safety_distance[body.kind]] * len(block))
+        info: dict = {"distances": {}} if pruning is None else {"distances": {}, "pruning": pruning}
         if not blocks:
-            return Constraint(np.zeros((0, hand.dof)), np.zeros(0), (), np.zeros(0, dtype=bool), {"distances": {}})
+            return Constraint(np.zeros((0, hand.dof)), np.zeros(0), (), np.zeros(0, dtype=bool), info)
         distance = np.concatenate([block.distance for block in blocks])
         points = np.concatenate([block.point for block in blocks])
         normals = np.concatenate([block.normal for block in blocks])
         known = self._row_labels.get  # the same few labels recur every step: a lookup, not a call
         labels = tuple([known(label) or self._row_label(label) for block in blocks for label in block.labels])
         gradients = hand.point_gradients(q, names, points, normals)
+        info["distances"] = dict(zip(labels, distance.tolist()))
         return Constraint.trusted(-gradients, self.gain * (distance - np.array(margins)), labels,
-                                  np.ones(len(labels), dtype=bool), {"distances": dict(zip(labels, distance.tolist()))})
+                                  np.ones(len(labels), dtype=bool), info)
 
     def _row_label(self, label: str) -> str:
         """``"collision:<label>"``, made once per label (the same few recur every step)."""

@@ -75,9 +75,11 @@ class MeshBoxRows:
                   near: float, closest_pair: ClosestPair) -> ProximityRows:
         """One box's rows on its candidate pieces (gather, then edges; see :meth:`rows_of`).
 
-        A piece the box touches or penetrates (d ≤ 0) has its corner values made exact up to
-        ``within`` and its edges searched up to ``within``, as with no threshold: there an edge
-        row deeper than the pair may lie farther than ``near`` from the corners' values.
+        A piece the box touches or penetrates (d ≤ 0) has its edges searched up to
+        max(``near``, −d + 2 µm) (capped at ``within``) and its corner values made exact up to
+        that: an edge row there may lie inside the piece, as deep as the pair less 1 µm
+        (:mod:`graspqp.limits.piece_edges`), and then as far as −d + 1 µm from the box edge's
+        crossing point; so every such row of the full build is found again.
         """
         count = len(pieces)
         pair_distance = np.zeros(count)
@@ -91,12 +93,14 @@ class MeshBoxRows:
             return EMPTY_ROWS
         limit = np.full(count, near)
         if near < within:
-            touching = np.flatnonzero(kept & (pair_distance <= 0.0))
-            if touching.size:
+            touching = np.flatnonzero(kept & (pair_distance <= 0.0)).tolist()
+            if touching:
                 values, normals = values.copy(), normals.copy()
-                values[touching], normals[touching] = self.planes.point_maxima(
-                    corners, np.asarray(pieces, dtype=np.int64)[touching], within)
-                limit[touching] = within
+            for j in touching:
+                limit[j] = min(within, max(near, 2e-6 - pair_distance[j]))
+                if limit[j] > near:
+                    values[j: j + 1], normals[j: j + 1] = self.planes.point_maxima(
+                        corners, np.array([pieces[j]], dtype=np.int64), float(limit[j]))
         arguments = (corners, values, normals, pair_distance, pair_point, pair_normal, kept, near)
         if self._gather is None:
             distance, point, normal, codes = gather_rows_numpy(*arguments)

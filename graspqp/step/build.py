@@ -36,7 +36,7 @@ G, h and the problems can be saved and re-solved by every backend.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -74,6 +74,10 @@ class StepMetadata:
             (:func:`graspqp.step.build_relaxation`).
         settings: the weights the problem was built with.
         info: what the limits reported (distances, aperture).
+        pruning: the checks of the limits that left rows out (``build_step_unchecked(...,
+            prune=True)``, :mod:`graspqp.limits.row_pruning`); :func:`graspqp.step.solve_step`
+            checks its solution with them and solves ``rebuild()`` (the full problem) when one fails.
+        rebuild: () → (problem, metadata) of the full step, when ``pruning`` is not empty.
     """
 
     n: int
@@ -85,6 +89,8 @@ class StepMetadata:
     soft_rows: tuple[int, ...] = ()
     settings: StepSettings = field(default_factory=StepSettings)
     info: dict[str, Any] = field(default_factory=dict)
+    pruning: tuple[Any, ...] = ()
+    rebuild: Callable[[], tuple[QPProblem, "StepMetadata"]] | None = None
 
     def unconstrained(self, damping: float, metric: Array, null_space: Array | None = None,
                       null_damping: float = 0.0) -> Array:
@@ -131,6 +137,7 @@ def build_step_unchecked(
     desired: Array,
     limits: Sequence[Limit],
     settings: StepSettings,
+    prune: bool = False,
 ) -> tuple[QPProblem, StepMetadata]:
     """:func:`build_step` on arrays the caller has validated: the stepper's fast path.
 
@@ -142,6 +149,10 @@ def build_step_unchecked(
         desired: (k, 3) the law's tangent displacement per contact.
         limits: Limit instances.
         settings: the weights.
+        prune: leave out the collision rows that cannot bind for steps like the unconstrained
+            one (:meth:`~graspqp.limits.Limit.compute_near`; not with the escape term, which
+            reads rows farther out); the metadata then carries the checks that
+            :func:`graspqp.step.solve_step` applies to its solution, rebuilding in full if needed.
 
     Nothing is checked here; the answers to the problem are re-checked as always.
     """
@@ -158,13 +169,14 @@ def build_step_unchecked(
         if basis.shape[1]:
             P += settings.null_damping * (basis @ basis.T)
     linear = -(J.T @ target)
+    guess = np.linalg.solve(P, -linear) if prune and not settings.escape_gain else None  # the unconstrained step
     boxes, constraints = [], []
     for limit in limits:
         box = limit.box(hand, q)
         if box is not None:
             boxes.append(box)
         else:
-            constraints.append(limit.compute(hand, q))
+            constraints.append(limit.compute(hand, q) if guess is None else limit.compute_near(hand, q, guess))
     box = Box.intersect(boxes, n)
     constraint = Constraint.stack(constraints, n)
     escape = escape_step(hand, q, box, constraint, settings)
@@ -186,6 +198,10 @@ def build_step_unchecked(
     violated = np.flatnonzero(constraint.softenable & (constraint.h < -MET_TOLERANCE))
     metadata = StepMetadata(n, J, target, tangent, constraint, box, tuple(int(i) for i in violated), settings,
                             info=dict(constraint.info))
+    if guess is not None:
+        metadata.pruning = tuple(c.info["pruning"] for c in constraints if "pruning" in c.info)
+        if metadata.pruning:
+            metadata.rebuild = lambda: build_step_unchecked(hand, q, normals, distance, desired, limits, settings)
     return problem, metadata
 
 

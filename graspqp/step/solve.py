@@ -99,6 +99,9 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
 
     Violated rows (``metadata.soft_rows``) are relaxed first: phase 1 finds their smallest
     violations s*, phase 2 solves the step with them moved out by s* (:mod:`graspqp.step.relax`).
+    A problem built with rows left out (``metadata.pruning``) has its solutions checked, and
+    the full problem (``metadata.rebuild()``, its seconds in ``build_time``) is solved instead
+    when a left-out row might bind (:mod:`graspqp.limits.row_pruning`).
 
     Args:
         solver: a backend name, a :class:`~graspqp.solvers.QPSolver` (keep one for a
@@ -115,14 +118,26 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
 
     slack: dict[str, float] = {}
     relaxation_time = 0.0
+    steps = []  # what the pruning checks must hold at: phase 1's step (if any) and the solution
     if metadata.soft_rows:
         relaxation, mapping = build_relaxation(problem, metadata)
         first = solve_qp(relaxation, solver)
+        steps.append(first.x[: metadata.n])
         amounts = mapping.slacks(first.x)
         relaxation_time = first.build_time + first.solve_time
         problem = relaxed_step(problem, metadata, amounts)
         slack = {label: float(a) for label, a in zip(mapping.labels, amounts) if a > 1e-12}
     solution = solve_qp(problem, solver)
+    if metadata.pruning and metadata.rebuild is not None:
+        steps.append(solution.x[: metadata.n])
+        if not all(check.holds(dq) for check in metadata.pruning for dq in steps):
+            # A left-out row might bind: solve the full problem (graspqp.limits.row_pruning).
+            started = perf_counter()
+            full_problem, full_metadata = metadata.rebuild()
+            rebuilt = perf_counter() - started
+            outcome = solve_step(full_problem, full_metadata, solver)
+            outcome.build_time += rebuilt
+            return outcome
     return StepOutcome(
         dq=np.array(solution.x[: metadata.n], dtype=np.float64),
         binding=_binding_labels(metadata, solution.active),
@@ -153,8 +168,8 @@ def take_step(hand: Hand, q: Array, normals: Array, distance: Array, desired: Ar
     as_instance(hand, Hand, "hand")
     as_instance(settings, StepSettings, "settings")
     started = perf_counter()
-    problem, metadata = build_step_unchecked(hand, q, normals, distance, desired, limits, settings)
+    problem, metadata = build_step_unchecked(hand, q, normals, distance, desired, limits, settings, prune=True)
     built = perf_counter() - started
     outcome = solve_step(problem, metadata, solver)
-    outcome.build_time = built
+    outcome.build_time += built
     return outcome
