@@ -11,33 +11,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspqp.hands import TwoFingerGripper
 from graspqp.limits import CollisionLimit, ObjectObstacle, TablePlane
 from graspqp._jit import JIT_SWITCH, compiled, numba_enabled
 from graspqp.limits.piece_planes import PiecePlanes
 from graspqp.limits.proximity import ProximityRows
 from graspqp.limits.row_gather import gather_rows_kernel, gather_rows_numpy
 from graspqp.surfaces import Cylinder
-from graspqp.surfaces.load import load_surface
 
 WITHIN = 0.03
 CONFIGURATIONS = np.load(Path(__file__).parent / "data" / "mustard_configurations.npz")["configurations"]
 needs_numba = pytest.mark.skipif(not numba_enabled(), reason="numba is not installed")
-
-
-@pytest.fixture(scope="module")
-def gripper() -> TwoFingerGripper:
-    return TwoFingerGripper()
-
-
-@pytest.fixture(scope="module")
-def mustard(gripper):
-    return load_surface("mustard_bottle", fingertip_radius=gripper.fingertip_radius)
-
-
-@pytest.fixture(scope="module")
-def obstacle(mustard) -> ObjectObstacle:
-    return ObjectObstacle(mustard)
 
 
 @pytest.fixture(scope="module")

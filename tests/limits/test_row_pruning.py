@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from graspqp.bench.step_speed import OneGraspStep
-from graspqp.hands import TwoFingerGripper, barrett_hand
+from graspqp.hands import barrett_hand
 from graspqp.limits import CollisionLimit, JointLimit, ObjectObstacle, StepLimit, TablePlane
 from graspqp.limits.row_pruning import PRUNE_TOLERANCE, RowPruning, corner_jacobians
 from graspqp.step import StepSettings, build_step_unchecked, solve_step
@@ -26,21 +26,6 @@ from .recorded_edge_rows import CRACKER_STEP_302
 WITHIN = 0.03
 NEARS = (0.002, 0.004, 0.008, 0.015)
 CONFIGURATIONS = np.load(Path(__file__).parent / "data" / "mustard_configurations.npz")["configurations"]
-
-
-@pytest.fixture(scope="module")
-def gripper() -> TwoFingerGripper:
-    return TwoFingerGripper()
-
-
-@pytest.fixture(scope="module")
-def mustard(gripper):
-    return load_surface("mustard_bottle", fingertip_radius=gripper.fingertip_radius)
-
-
-@pytest.fixture(scope="module")
-def obstacle(mustard) -> ObjectObstacle:
-    return ObjectObstacle(mustard)
 
 
 @pytest.fixture(scope="module")
