@@ -111,10 +111,10 @@ class MeshBoxRows:
             distance, point, normal, codes = distance[:rows], point[:rows], normal[:rows], codes[:rows]
         tables = [self.labels(body.name, piece) for piece in pieces]
         labels = tuple(tables[code // 9][code % 9] for code in codes.tolist())
-        if self.edges is not None:
-            # An edge row is no nearer than its piece (e ≥ d > 0, or e ≤ 0 only where d ≤ 0):
-            # a piece whose pair is at or beyond the rows' threshold has none.
-            near_pieces = np.flatnonzero(kept & (pair_distance < limit))
+        # An edge row is no nearer than its piece (e ≥ d > 0, or e ≤ 0 only where d ≤ 0): a
+        # piece whose pair is at or beyond the rows' threshold has none.
+        near_pieces = np.flatnonzero(kept & (pair_distance < limit))
+        if self.edges is not None and near_pieces.size:
             position, edges, value, at, towards = self.edges.edge_rows_of_pieces(
                 corners, values[near_pieces], pair_distance[near_pieces], pair_point[near_pieces],
                 np.asarray(pieces, dtype=np.int64)[near_pieces], limit[near_pieces])
