@@ -18,13 +18,14 @@ Measured in one run, on this machine:
 Parts 2 and 3 run in subprocesses, one per source tree, alternating (new, old, old, new...)
 so the machine's load falls on both: this tree and, with ``--baseline PATH`` (default
 ``/tmp/old-graspqp-speed`` when it exists: ``git worktree add /tmp/old-graspqp-speed
-424e526``, session 4's start), an older checkout. Every tree times the same configurations and starts (made
+998bc2a``, session 5's start, before collision rows that cannot bind were left out), an older checkout. Every tree times the same configurations and starts (made
 once, by this tree) through public names both trees have.
 
 Targets (issue 11): whole step with collision limits on the mustard bottle ≤ 150 µs;
 batched gripper refinement ≤ 50 µs per trial-step in a batch of 64.
 
-Run: ``python benchmarks/perf_step.py`` (a few minutes on 2 cores; ``--quick`` for a smoke run).
+Run: ``python benchmarks/perf_step.py`` (a few minutes on 2 cores; ``--quick`` for a smoke run);
+``python benchmarks/perf_step.py --barrett`` for the Barrett-like hand (same ``--baseline``).
 """
 
 from __future__ import annotations
@@ -244,13 +245,17 @@ def parse(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument("--repeats", type=int, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--batch-steps", type=int, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--barrett", action="store_true", help="time only the Barrett-like hand's step (see below)")
+    parser.add_argument("--barrett-probe", action="store_true", help=argparse.SUPPRESS)
     return parser.parse_args(argv)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse(argv)
+    if args.barrett_probe:
+        print(json.dumps(barrett_probe(args.quick)))
+        return 0
     if args.barrett:
-        return barrett_main(args.quick)
+        return barrett_main(args.quick, None if args.no_baseline else args.baseline)
     repeats = args.repeats or (3 if args.quick else 7)
     batch_steps = args.batch_steps or (5 if args.quick else 20)
     if args.probe is not None:
@@ -287,20 +292,43 @@ def main(argv: Sequence[str] | None = None) -> int:
 # --------------------------------------------------------------------------- the Barrett-like hand (issue 13)
 #
 # Kept apart from the gripper's sections above: ``python benchmarks/perf_step.py --barrett``
-# times one step of graspqp.hands.barrett_hand(2) on towel-roll configurations and writes
-# results/perf_step_barrett.{json,md}.
+# times one step of graspqp.hands.barrett_hand(2) on towel-roll configurations, in this tree and
+# (``--baseline``, as above) in the older one, and writes results/perf_step_barrett.{json,md}.
 
 
-def barrett_main(quick: bool) -> int:
-    from graspqp.bench import barrett_step_speed, write_results
+def barrett_probe(quick: bool) -> dict[str, Any]:
+    """This process's tree: :func:`graspqp.bench.barrett_step_speed` (same configurations in every tree: same seed)."""
+    from graspqp.bench import barrett_step_speed
 
-    data = barrett_step_speed(count=20 if quick else 60, repeats=5 if quick else 11)
+    return barrett_step_speed(count=20 if quick else 60, repeats=5 if quick else 11)
+
+
+def barrett_main(quick: bool, baseline: Path | None) -> int:
+    """The Barrett-like hand's step in this tree and, with a baseline, in the older one too (one run,
+    subprocesses one after the other)."""
+    from graspqp.bench import write_results
+
+    trees = {"after": ROOT} if baseline is None else {"after": ROOT, "before": baseline.resolve()}
+    runs = {}
+    for label, tree in trees.items():
+        print(f"  {label} ({tree})", flush=True)
+        command = [sys.executable, str(HERE), "--barrett-probe"] + (["--quick"] if quick else [])
+        done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True,
+                              text=True, check=False)
+        if done.returncode != 0:
+            raise RuntimeError(f"Barrett probe in {tree} failed:\n{done.stderr[-3000:]}")
+        runs[label] = json.loads(done.stdout.strip().splitlines()[-1])
+    data = dict(runs["after"], trees={label: str(tree) for label, tree in trees.items()},
+                before=runs.get("before"))
     lines = ["# Barrett-like hand: one step (issue 13)", "", f"Hand: `{data['hand']}`; "
-             f"{data['configurations_timed']} towel-roll configurations; medians in µs.", "",
-             "| limits | sense | build | solve | integrate | whole |", "|---|---|---|---|---|---|"]
-    for name, parts in data["whole_step"].items():
-        lines.append(f"| {name} | " + " | ".join(us(parts[k]) for k in ("sense", "build", "solve", "integrate", "whole"))
-                     + " |")
+             f"{data['configurations_timed']} towel-roll configurations; medians in µs"
+             + (f"; `before` is `{trees['before']}`, timed in the same run." if "before" in trees else "."), "",
+             "| limits | tree | sense | build | solve | integrate | whole |", "|---|---|---|---|---|---|---|"]
+    for name in data["whole_step"]:
+        for label, run in runs.items():
+            parts = run["whole_step"][name]
+            lines.append(f"| {name} | {label} | "
+                         + " | ".join(us(parts[k]) for k in ("sense", "build", "solve", "integrate", "whole")) + " |")
     lines += ["", f"Target: whole step with collision limits ≤ {data['target_s'] * 1e6:.0f} µs median: "
               f"{'met' if data['target_met'] else 'not met'} (load average {data['load_average']['start'][0]:.1f} at "
               "the start; absolute times on a shared machine are inflated)."]

@@ -102,10 +102,11 @@ class OneGraspStep:
         return residuals.normals[0], query.distance, desired[0]
 
     def build(self, q: np.ndarray, sensed: tuple[np.ndarray, np.ndarray, np.ndarray]) -> Any:
-        """The step QP (Jacobian, limits with collision distances, the QPProblem), as the stepper builds it."""
+        """The step QP (Jacobian, limits with collision distances, the QPProblem), as the stepper builds it
+        (rows that cannot bind left out, checked by ``solve_step``)."""
         normals, distance, desired = sensed
         return build_step_unchecked(self.gripper, q, normals, distance, desired, self.stepper.limits,
-                                    self.stepper.settings)
+                                    self.stepper.settings, prune=True)
 
     def whole(self, q: np.ndarray) -> np.ndarray:
         """One whole step: sense, build, solve (checked), integrate."""
