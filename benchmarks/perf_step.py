@@ -214,17 +214,17 @@ def markdown(summary: dict[str, Any], backend_lines: list[str], settings: dict[s
         f"{'met' if whole <= TARGET_WHOLE_STEP else 'NOT met'} ({us(whole)} µs); batch ≤ {us(TARGET_BATCH_STEP)} µs "
         f"per trial-step: {'met' if batch <= TARGET_BATCH_STEP else 'NOT met'} ({us(batch)} µs).",
         "",
-        "Where the time goes. With collision limits on the scan, per step, for the palm and both links: one compiled "
-        "call finds the candidate slab hulls and every box corner's largest face-plane value (cone-pruned kernels, "
-        "bit-identical to their numpy twins, which run without numba; ~80 µs on the mustard bottle), graspqp's exact GJK "
-        "(graspqp.limits.hull_distance, compiled; FCL only where a body touches a hull) gives each candidate's closest "
-        "pair (about 10 per step, ~5-10 µs each on hulls of 300-900 vertices, ~50-100 µs in all), "
-        "and one compiled call gathers the rows. The sense part is two FCL BVH queries (~20 µs each) and the "
-        "residuals and law; the checked solve is daqp (~10 µs with its update) and graspqp's re-check (~18 µs). The "
-        "rest, about half of the step, is Python spread over ~100 small calls (none above ~20 µs), and the cyclic "
-        "garbage collector's share of their allocations. In the batch only the sense part is batched; each trial's "
-        "build and checked solve still run one after another, so a batch trial-step costs about what one grasp's "
-        "build + solve + integrate cost.",
+        "Where the time goes. With collision limits on the scan, the stepper builds the QP with only the rows that "
+        "can bind for steps like the unconstrained one (graspqp.limits.row_pruning): per body a threshold T_b = "
+        "d_safe + (2 r_b + 0.5 mm)/ξ, r_b the largest corner displacement of the unconstrained step; the rows kept are "
+        "the full build's bit for bit, every row left out has d ≥ T_b, and the solution's own reach is checked against "
+        "T_b (the full problem is built and solved when the check fails, ~2 % of the mustard bottle's steps), so the "
+        "answer is the full QP's. Late in a trajectory T_b is a few mm instead of the 30 mm detection distance, so "
+        "most candidate slab hulls, their GJK pairs and their edge searches are skipped. What remains per step: one "
+        "compiled call for the candidate hulls and corner maxima, the GJK pairs and edge search of the hulls within "
+        "T_b, the reach (corner Jacobians of the palm and links, ~20-40 µs) and the Python around them. The sense part "
+        "is two FCL BVH queries and the residuals and law; the checked solve is daqp and graspqp's re-check. In the "
+        "batch only the sense part is batched; each trial's build and checked solve still run one after another.",
         "",
         *backend_lines,
         "",
