@@ -255,7 +255,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(json.dumps(barrett_probe(args.quick)))
         return 0
     if args.barrett:
-        return barrett_main(args.quick, None if args.no_baseline else args.baseline)
+        return barrett_main(args.quick, None if args.no_baseline else args.baseline, args.rounds)
     repeats = args.repeats or (3 if args.quick else 7)
     batch_steps = args.batch_steps or (5 if args.quick else 20)
     if args.probe is not None:
@@ -303,26 +303,34 @@ def barrett_probe(quick: bool) -> dict[str, Any]:
     return barrett_step_speed(count=20 if quick else 60, repeats=5 if quick else 11)
 
 
-def barrett_main(quick: bool, baseline: Path | None) -> int:
+def barrett_main(quick: bool, baseline: Path | None, rounds: int | None = None) -> int:
     """The Barrett-like hand's step in this tree and, with a baseline, in the older one too (one run,
-    subprocesses one after the other)."""
+    subprocesses alternating after, before, before, after...; per part the median over the rounds)."""
     from graspqp.bench import write_results
 
     trees = {"after": ROOT} if baseline is None else {"after": ROOT, "before": baseline.resolve()}
+    probes: dict[str, list[dict[str, Any]]] = {label: [] for label in trees}
+    for index in range(rounds or (1 if quick else 2)):
+        for label in (list(trees) if index % 2 == 0 else list(trees)[::-1]):
+            tree = trees[label]
+            print(f"  round {index + 1}: {label} ({tree})", flush=True)
+            command = [sys.executable, str(HERE), "--barrett-probe"] + (["--quick"] if quick else [])
+            done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True,
+                                  text=True, check=False)
+            if done.returncode != 0:
+                raise RuntimeError(f"Barrett probe in {tree} failed:\n{done.stderr[-3000:]}")
+            probes[label].append(json.loads(done.stdout.strip().splitlines()[-1]))
     runs = {}
-    for label, tree in trees.items():
-        print(f"  {label} ({tree})", flush=True)
-        command = [sys.executable, str(HERE), "--barrett-probe"] + (["--quick"] if quick else [])
-        done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True,
-                              text=True, check=False)
-        if done.returncode != 0:
-            raise RuntimeError(f"Barrett probe in {tree} failed:\n{done.stderr[-3000:]}")
-        runs[label] = json.loads(done.stdout.strip().splitlines()[-1])
+    for label, found in probes.items():
+        runs[label] = dict(found[0], whole_step={name: {part: statistics.median(p["whole_step"][name][part] for p in found)
+                                                        for part in parts} for name, parts in found[0]["whole_step"].items()})
+        runs[label]["target_met"] = runs[label]["whole_step"]["with collision limits"]["whole"] <= runs[label]["target_s"]
     data = dict(runs["after"], trees={label: str(tree) for label, tree in trees.items()},
                 before=runs.get("before"))
     lines = ["# Barrett-like hand: one step (issue 13)", "", f"Hand: `{data['hand']}`; "
              f"{data['configurations_timed']} towel-roll configurations; medians in µs"
-             + (f"; `before` is `{trees['before']}`, timed in the same run." if "before" in trees else "."), "",
+             + (f"; `before` is `{trees['before']}`, timed in the same run" if "before" in trees else "")
+             + f"; medians over {len(next(iter(probes.values())))} alternating subprocess rounds per tree.", "",
              "| limits | tree | sense | build | solve | integrate | whole |", "|---|---|---|---|---|---|---|"]
     for name in data["whole_step"]:
         for label, run in runs.items():

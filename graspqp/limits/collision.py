@@ -130,12 +130,16 @@ class CollisionLimit(Limit):
 
     def compute_near(self, hand, q: Array, step_guess: Array) -> Constraint:
         """The rows of :meth:`compute` that may bind for steps like ``step_guess``: per body
-        watched by an object obstacle, the rows below its threshold T_b, with the
+        watched by a mesh obstacle, the rows below its threshold T_b, with the
         :class:`~graspqp.limits.row_pruning.RowPruning` that checks a solved step in
-        ``info["pruning"]`` when any body was pruned (see :mod:`graspqp.limits.row_pruning`)."""
+        ``info["pruning"]`` when any body was pruned (see :mod:`graspqp.limits.row_pruning`).
+
+        Only rows against meshes are left out: on primitives and the table the rows cost less
+        than the reach that would prove them idle (measured on the towel roll)."""
         bodies = hand.bodies(q, include_fingertips=self._needs_fingertips)
-        watched = [body for body in bodies
-                   if any(isinstance(o, ObjectObstacle) and body.kind in o.watches for o in self.obstacles)]
+        watched = [body for body in bodies if any(_prunable(o) and body.kind in o.watches for o in self.obstacles)]
+        if not watched:
+            return self._rows(hand, q, bodies, None)
         pruning = RowPruning.around(hand, q, watched, step_guess, self.safety_distance, self.gain,
                                     self.detection_distance)
         return self._rows(hand, q, bodies, pruning if pruning.active else None)
@@ -145,7 +149,7 @@ class CollisionLimit(Limit):
         per_obstacle = []
         for obstacle in self.obstacles:
             watched = [body for body in bodies if body.kind in obstacle.watches]
-            if pruning is not None and isinstance(obstacle, ObjectObstacle):
+            if pruning is not None and _prunable(obstacle):
                 near = [pruning.thresholds[body.name] for body in watched]
                 found = obstacle.rows_of(watched, self.detection_distance, near)
             else:
@@ -203,3 +207,8 @@ class CollisionLimit(Limit):
             f"CollisionLimit({list(self.obstacles)}, gain={self.gain:g}, "
             f"detection_distance={self.detection_distance:g})"
         )
+
+
+def _prunable(obstacle: Obstacle) -> bool:
+    """Whether the rows against ``obstacle`` may be left out below a threshold (a mesh object)."""
+    return isinstance(obstacle, ObjectObstacle) and obstacle.kind == "mesh"

@@ -12,8 +12,9 @@ witness point (pairs, corners, points on the box edges). Hence for a step Δq wi
 
 every row of body b with d ≥ T_b − ε holds strictly at Δq (ε = :data:`PRUNE_TOLERANCE`).
 
-The pruned build (:meth:`CollisionLimit.compute_near`) asks the object obstacle for the rows
-of body b below a threshold T_b only (:meth:`ObjectObstacle.rows_of` with ``near``): those are
+The pruned build (:meth:`CollisionLimit.compute_near`) asks a mesh obstacle for the rows
+of body b below a threshold T_b only (on primitives and the table the rows cost less than the
+reach that would prove them idle, so they are all kept) (:meth:`ObjectObstacle.rows_of` with ``near``): those are
 rows of the full build, bit for bit, and every row of the full build left out has d ≥ T_b − ε
 (its lower bound, from the broad phase, is ≥ T_b; ε covers FCL's accuracy on primitives). T_b
 comes from a guess of the step, the QP's unconstrained step Δq₀ = −P⁻¹q:
@@ -140,5 +141,6 @@ class RowPruning:
         is active at ``dq`` (a relative 1e-12 and 1e-15 m of room for the rounding of r_b)."""
         if not self.names:
             return True
-        reach = self.reach_of(self.jacobians, np.asarray(dq, dtype=np.float64))
-        return bool(np.all(reach * (1.0 + 1e-12) + 1e-15 < self.allowance))
+        moves = self.jacobians.reshape(-1, self.jacobians.shape[2]) @ dq  # (24 B,): one product
+        squares = (moves * moves).reshape(-1, 3).sum(axis=1).reshape(len(self.names), 8).max(axis=1)
+        return bool(np.all(np.sqrt(squares) * (1.0 + 1e-12) + 1e-15 < self.allowance))

@@ -169,7 +169,9 @@ def build_step_unchecked(
         if basis.shape[1]:
             P += settings.null_damping * (basis @ basis.T)
     linear = -(J.T @ target)
-    guess = np.linalg.solve(P, -linear) if prune and not settings.escape_gain else None  # the unconstrained step
+    prunable = prune and not settings.escape_gain and any(type(limit).compute_near is not Limit.compute_near
+                                                          for limit in limits)
+    guess = np.linalg.solve(P, -linear) if prunable else None  # the unconstrained step
     boxes, constraints = [], []
     for limit in limits:
         box = limit.box(hand, q)
