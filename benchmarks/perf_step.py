@@ -18,13 +18,14 @@ Measured in one run, on this machine:
 Parts 2 and 3 run in subprocesses, one per source tree, alternating (new, old, old, new...)
 so the machine's load falls on both: this tree and, with ``--baseline PATH`` (default
 ``/tmp/old-graspqp-speed`` when it exists: ``git worktree add /tmp/old-graspqp-speed
-424e526``, session 4's start), an older checkout. Every tree times the same configurations and starts (made
+998bc2a``, session 5's start, before collision rows that cannot bind were left out), an older checkout. Every tree times the same configurations and starts (made
 once, by this tree) through public names both trees have.
 
 Targets (issue 11): whole step with collision limits on the mustard bottle ≤ 150 µs;
 batched gripper refinement ≤ 50 µs per trial-step in a batch of 64.
 
-Run: ``python benchmarks/perf_step.py`` (a few minutes on 2 cores; ``--quick`` for a smoke run).
+Run: ``python benchmarks/perf_step.py`` (a few minutes on 2 cores; ``--quick`` for a smoke run);
+``python benchmarks/perf_step.py --barrett`` for the Barrett-like hand (same ``--baseline``).
 """
 
 from __future__ import annotations
@@ -213,17 +214,17 @@ def markdown(summary: dict[str, Any], backend_lines: list[str], settings: dict[s
         f"{'met' if whole <= TARGET_WHOLE_STEP else 'NOT met'} ({us(whole)} µs); batch ≤ {us(TARGET_BATCH_STEP)} µs "
         f"per trial-step: {'met' if batch <= TARGET_BATCH_STEP else 'NOT met'} ({us(batch)} µs).",
         "",
-        "Where the time goes. With collision limits on the scan, per step, for the palm and both links: one compiled "
-        "call finds the candidate slab hulls and every box corner's largest face-plane value (cone-pruned kernels, "
-        "bit-identical to their numpy twins, which run without numba; ~80 µs on the mustard bottle), graspqp's exact GJK "
-        "(graspqp.limits.hull_distance, compiled; FCL only where a body touches a hull) gives each candidate's closest "
-        "pair (about 10 per step, ~5-10 µs each on hulls of 300-900 vertices, ~50-100 µs in all), "
-        "and one compiled call gathers the rows. The sense part is two FCL BVH queries (~20 µs each) and the "
-        "residuals and law; the checked solve is daqp (~10 µs with its update) and graspqp's re-check (~18 µs). The "
-        "rest, about half of the step, is Python spread over ~100 small calls (none above ~20 µs), and the cyclic "
-        "garbage collector's share of their allocations. In the batch only the sense part is batched; each trial's "
-        "build and checked solve still run one after another, so a batch trial-step costs about what one grasp's "
-        "build + solve + integrate cost.",
+        "Where the time goes. With collision limits on the scan, the stepper builds the QP with only the rows that "
+        "can bind for steps like the unconstrained one (graspqp.limits.row_pruning): per body a threshold T_b = "
+        "d_safe + (2 r_b + 0.5 mm)/ξ, r_b the largest corner displacement of the unconstrained step; the rows kept are "
+        "the full build's bit for bit, every row left out has d ≥ T_b, and the solution's own reach is checked against "
+        "T_b (the full problem is built and solved when the check fails, ~2 % of the mustard bottle's steps), so the "
+        "answer is the full QP's. Late in a trajectory T_b is a few mm instead of the 30 mm detection distance, so "
+        "most candidate slab hulls, their GJK pairs and their edge searches are skipped. What remains per step: one "
+        "compiled call for the candidate hulls and corner maxima, the GJK pairs and edge search of the hulls within "
+        "T_b, the reach (corner Jacobians of the palm and links, ~20-40 µs) and the Python around them. The sense part "
+        "is two FCL BVH queries and the residuals and law; the checked solve is daqp and graspqp's re-check. In the "
+        "batch only the sense part is batched; each trial's build and checked solve still run one after another.",
         "",
         *backend_lines,
         "",
@@ -244,13 +245,17 @@ def parse(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument("--repeats", type=int, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--batch-steps", type=int, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--barrett", action="store_true", help="time only the Barrett-like hand's step (see below)")
+    parser.add_argument("--barrett-probe", action="store_true", help=argparse.SUPPRESS)
     return parser.parse_args(argv)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse(argv)
+    if args.barrett_probe:
+        print(json.dumps(barrett_probe(args.quick)))
+        return 0
     if args.barrett:
-        return barrett_main(args.quick)
+        return barrett_main(args.quick, None if args.no_baseline else args.baseline, args.rounds)
     repeats = args.repeats or (3 if args.quick else 7)
     batch_steps = args.batch_steps or (5 if args.quick else 20)
     if args.probe is not None:
@@ -287,20 +292,51 @@ def main(argv: Sequence[str] | None = None) -> int:
 # --------------------------------------------------------------------------- the Barrett-like hand (issue 13)
 #
 # Kept apart from the gripper's sections above: ``python benchmarks/perf_step.py --barrett``
-# times one step of graspqp.hands.barrett_hand(2) on towel-roll configurations and writes
-# results/perf_step_barrett.{json,md}.
+# times one step of graspqp.hands.barrett_hand(2) on towel-roll configurations, in this tree and
+# (``--baseline``, as above) in the older one, and writes results/perf_step_barrett.{json,md}.
 
 
-def barrett_main(quick: bool) -> int:
-    from graspqp.bench import barrett_step_speed, write_results
+def barrett_probe(quick: bool) -> dict[str, Any]:
+    """This process's tree: :func:`graspqp.bench.barrett_step_speed` (same configurations in every tree: same seed)."""
+    from graspqp.bench import barrett_step_speed
 
-    data = barrett_step_speed(count=20 if quick else 60, repeats=5 if quick else 11)
+    return barrett_step_speed(count=20 if quick else 60, repeats=5 if quick else 11)
+
+
+def barrett_main(quick: bool, baseline: Path | None, rounds: int | None = None) -> int:
+    """The Barrett-like hand's step in this tree and, with a baseline, in the older one too (one run,
+    subprocesses alternating after, before, before, after...; per part the median over the rounds)."""
+    from graspqp.bench import write_results
+
+    trees = {"after": ROOT} if baseline is None else {"after": ROOT, "before": baseline.resolve()}
+    probes: dict[str, list[dict[str, Any]]] = {label: [] for label in trees}
+    for index in range(rounds or (1 if quick else 2)):
+        for label in (list(trees) if index % 2 == 0 else list(trees)[::-1]):
+            tree = trees[label]
+            print(f"  round {index + 1}: {label} ({tree})", flush=True)
+            command = [sys.executable, str(HERE), "--barrett-probe"] + (["--quick"] if quick else [])
+            done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True,
+                                  text=True, check=False)
+            if done.returncode != 0:
+                raise RuntimeError(f"Barrett probe in {tree} failed:\n{done.stderr[-3000:]}")
+            probes[label].append(json.loads(done.stdout.strip().splitlines()[-1]))
+    runs = {}
+    for label, found in probes.items():
+        runs[label] = dict(found[0], whole_step={name: {part: statistics.median(p["whole_step"][name][part] for p in found)
+                                                        for part in parts} for name, parts in found[0]["whole_step"].items()})
+        runs[label]["target_met"] = runs[label]["whole_step"]["with collision limits"]["whole"] <= runs[label]["target_s"]
+    data = dict(runs["after"], trees={label: str(tree) for label, tree in trees.items()},
+                before=runs.get("before"))
     lines = ["# Barrett-like hand: one step (issue 13)", "", f"Hand: `{data['hand']}`; "
-             f"{data['configurations_timed']} towel-roll configurations; medians in µs.", "",
-             "| limits | sense | build | solve | integrate | whole |", "|---|---|---|---|---|---|"]
-    for name, parts in data["whole_step"].items():
-        lines.append(f"| {name} | " + " | ".join(us(parts[k]) for k in ("sense", "build", "solve", "integrate", "whole"))
-                     + " |")
+             f"{data['configurations_timed']} towel-roll configurations; medians in µs"
+             + (f"; `before` is `{trees['before']}`, timed in the same run" if "before" in trees else "")
+             + f"; medians over {len(next(iter(probes.values())))} alternating subprocess rounds per tree.", "",
+             "| limits | tree | sense | build | solve | integrate | whole |", "|---|---|---|---|---|---|---|"]
+    for name in data["whole_step"]:
+        for label, run in runs.items():
+            parts = run["whole_step"][name]
+            lines.append(f"| {name} | {label} | "
+                         + " | ".join(us(parts[k]) for k in ("sense", "build", "solve", "integrate", "whole")) + " |")
     lines += ["", f"Target: whole step with collision limits ≤ {data['target_s'] * 1e6:.0f} µs median: "
               f"{'met' if data['target_met'] else 'not met'} (load average {data['load_average']['start'][0]:.1f} at "
               "the start; absolute times on a shared machine are inflated)."]
