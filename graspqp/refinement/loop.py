@@ -272,6 +272,8 @@ def run_refinement(
     can_escape = settings.escapes > 0 and stepper.projects
     gate = MomentGate(law, batch) if rule.classifies and stepper.projects else None
     active = np.arange(batch)
+    if not stepper.projects:  # a hand's run is many small queries: worth the compiled search's start-up
+        surface.prefer_compiled()
     now = Iterate.query(surface, stepper, state.copy(), scale)
     move_cap = settings.max_move * scale
     for iteration in range(settings.max_steps + 1):

@@ -148,6 +148,12 @@ class Surface(ABC):
     def _query(self, points: NDArray[np.float64], hint: NDArray[np.int64] | None) -> SurfacePoint:
         """Answer :meth:`query` for validated (N, 3) points."""
 
+    def prefer_compiled(self) -> bool:
+        """Answer later queries with a compiled kernel where this surface has one and numba is in
+        use (a refinement of many steps opts in; the answers agree with the default path's to
+        rounding). Returns whether one is in use: none by default."""
+        return False
+
     def touching(self, point: ArrayLike, tolerance: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """What a fingertip centred at ``point`` touches: ((m, 3) contact points, (m, 3) normals).
 

@@ -76,9 +76,10 @@ from numpy.typing import NDArray
 from .._linalg import cross, dot, norm
 from .._validate import MAX_SAMPLES, as_count, as_positive, as_rng
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
-from ..geometry.triangles import FACE_REGION, closest_on_triangle, snap_region
+from ..geometry.triangles import FACE_REGION, closest_on_triangle
 from .base import Surface, SurfacePoint
-from .offset_tables import KIND_FLAT, KIND_SPHERE, OffsetTables, build_offset_tables
+from .offset_point import ANSWER_WIDTH, offset_answer, snapped_feature
+from .offset_tables import OffsetTables, build_offset_tables
 from .table_cache import MeshFacts, mesh_key, read_tables, write_tables
 
 __all__ = ["OffsetSurface"]
@@ -86,36 +87,6 @@ __all__ = ["OffsetSurface"]
 # What a closest-triangle search returns: face, its table row, closest point, region, and
 # the number of walk moves it took.
 _Found = tuple[int, list[float], float, float, float, int, int]
-
-
-def _frame_and_curvature(
-    nx: float, ny: float, nz: float, kind: int, ex: float, ey: float, ez: float, inverse_rho: float
-) -> tuple[float, ...]:
-    """(t₁, t₂, K₁₁, K₁₂, K₂₁, K₂₂) for the unit normal n̂ over a feature of ``kind`` with axis ẽ.
-
-    t₁ = e × n̂ / ‖e × n̂‖ for the coordinate axis e least aligned with n̂ (as
-    :func:`~graspqp.surfaces.base.tangent_frame` does), t₂ = n̂ × t₁; K = 0 (flat),
-    I/ρ (sphere) or (I₂ − ẽẽᵀ)/ρ with ẽ the axis in (t₁, t₂) (line).
-    """
-    ax_, ay_, az_ = abs(nx), abs(ny), abs(nz)
-    if ax_ <= ay_ and ax_ <= az_:
-        t1x, t1y, t1z = 0.0, -nz, ny
-    elif ay_ <= az_:
-        t1x, t1y, t1z = nz, 0.0, -nx
-    else:
-        t1x, t1y, t1z = -ny, nx, 0.0
-    length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
-    t1x, t1y, t1z = t1x / length, t1y / length, t1z / length
-    t2x, t2y, t2z = ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
-    if kind == KIND_FLAT:
-        k11 = k12 = k22 = 0.0
-    elif kind == KIND_SPHERE:
-        k11, k12, k22 = inverse_rho, 0.0, inverse_rho
-    else:
-        e1 = ex * t1x + ey * t1y + ez * t1z
-        e2 = ex * t2x + ey * t2y + ez * t2z
-        k11, k12, k22 = (1.0 - e1 * e1) * inverse_rho, -e1 * e2 * inverse_rho, (1.0 - e2 * e2) * inverse_rho
-    return t1x, t1y, t1z, t2x, t2y, t2z, k11, k12, k12, k22
 
 
 def _tables_and_facts(mesh: Any, vertices: NDArray[np.float64], faces: NDArray[np.int64],
@@ -130,6 +101,20 @@ def _tables_and_facts(mesh: Any, vertices: NDArray[np.float64], faces: NDArray[n
     facts = MeshFacts(is_convex, is_watertight, float(mesh.volume) if is_watertight else 0.0)
     write_tables(key, tables, facts, faces)
     return tables, facts
+
+
+def _answers(table: NDArray[np.float64]) -> SurfacePoint:
+    """The SurfacePoint of (N, ANSWER_WIDTH) answers (:mod:`~graspqp.surfaces.offset_point`)."""
+    return SurfacePoint(
+        point=table[:, 0:3],
+        contact=table[:, 3:6],
+        normal=table[:, 6:9],
+        tangent1=table[:, 9:12],
+        tangent2=table[:, 12:15],
+        curvature=table[:, 15:19].reshape(-1, 2, 2),
+        distance=table[:, 19],
+        feature=table[:, 20].astype(np.int64),
+    )
 
 
 class OffsetSurface(Surface):
@@ -210,6 +195,8 @@ class OffsetSurface(Surface):
                 stacklevel=2,
             )
         self._build_bvh(vertices, faces)
+        self._tree: Any = None  # the compiled search's tree and kernel (prefer_compiled)
+        self._kernel: Any = None
         self.stats = {"queries": 0, "warm": 0, "walk_moves": 0, "bvh": 0, "fallback": 0}
 
     # ------------------------------------------------------------------ set-up
@@ -319,9 +306,11 @@ class OffsetSurface(Surface):
         face_count = self._face_table.shape[0]
         feature_table = self._feature_table
         use_hint = hint is not None and self.is_convex
+        if self._kernel is not None and not use_hint:
+            return self._compiled_query(points)
         hints = hint.tolist() if use_hint and hint is not None else None
         stats = self.stats
-        rows: list[list[float]] = []
+        rows: list[tuple[float, ...]] = []
         for i, (x, y, z) in enumerate(points.tolist()):
             found = None
             if hints is not None and 0 <= hints[i] < face_count:
@@ -333,36 +322,41 @@ class OffsetSurface(Surface):
                 stats["bvh"] += 1
                 found = self._bvh_closest(x, y, z, points[i])
             face, row, px, py, pz, region, _ = found
-            dx, dy, dz = x - px, y - py, z - pz
-            gap = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if gap <= on_surface:
-                # On the mesh itself the normal is the feature's pseudonormal, so the feature
-                # must not depend on which neighbouring triangle answered: snap to it.
-                region = snap_region(px, py, pz, row, on_surface)
-            feature = face if region == FACE_REGION else int(row[23 + region])
-            qx, qy, qz, kind, ex, ey, ez = feature_table[feature].tolist()
-            if gap > on_surface:
-                side = 1.0 if dx * qx + dy * qy + dz * qz >= 0.0 else -1.0
-                scale = side / gap
-                nx, ny, nz = dx * scale, dy * scale, dz * scale
-                distance = side * gap - rho
-            else:
-                nx, ny, nz = qx, qy, qz
-                distance = -rho
-            frame = _frame_and_curvature(nx, ny, nz, kind, ex, ey, ez, inverse_rho)
-            rows.append([px + rho * nx, py + rho * ny, pz + rho * nz, px, py, pz, nx, ny, nz, *frame, distance, face])
+            feature, gap = snapped_feature(x, y, z, face, row, px, py, pz, region, on_surface)
+            rows.append(offset_answer(x, y, z, face, px, py, pz, gap, feature_table[feature].tolist(), rho,
+                                      inverse_rho, on_surface))
         stats["queries"] += len(rows)
-        table = np.array(rows)
-        return SurfacePoint(
-            point=table[:, 0:3],
-            contact=table[:, 3:6],
-            normal=table[:, 6:9],
-            tangent1=table[:, 9:12],
-            tangent2=table[:, 12:15],
-            curvature=table[:, 15:19].reshape(-1, 2, 2),
-            distance=table[:, 19],
-            feature=table[:, 20].astype(np.int64),
-        )
+        return _answers(np.array(rows))
+
+    def _compiled_query(self, points: NDArray[np.float64]) -> SurfacePoint:
+        """Every point through the compiled tree search (:mod:`~graspqp.surfaces.mesh_bvh`)."""
+        tree = self._tree
+        assert tree is not None and self._kernel is not None  # set together by prefer_compiled
+        table = np.empty((points.shape[0], ANSWER_WIDTH))
+        self._kernel(points, self._face_table, self._feature_table, tree.lower, tree.upper, tree.leaf_faces,
+                     tree.slots, tree.first_leaf, self.fingertip_radius, 1e-12 * self._scale, table)
+        self.stats["queries"] += points.shape[0]
+        self.stats["bvh"] += points.shape[0]
+        return _answers(table)
+
+    def prefer_compiled(self) -> bool:
+        """Answer queries with the compiled tree search from now on, when numba is in use.
+
+        The first call builds the tree (a few ms for 16k faces) and loads the kernel (numba's
+        import, ~0.4 s, unless a kernel already paid it): worth it for a refinement of many
+        steps, not for a one-off query, so callers opt in (the hand steppers do). Queries
+        with a warm-start hint on a convex mesh keep the Voronoi walk. Returns whether the
+        compiled search is in use; without numba, or with ``GRASPQP_NO_JIT`` set, the FCL
+        path stays (the two agree to rounding: :mod:`~graspqp.surfaces.mesh_bvh`).
+        """
+        if self._kernel is None:
+            from .mesh_bvh import build_mesh_tree, compiled_offset_query
+
+            kernel = compiled_offset_query()
+            if kernel is not None:
+                self._tree = build_mesh_tree(self._face_table)
+                self._kernel = kernel
+        return self._kernel is not None
 
     # ------------------------------------------------------------------ geometry
 

@@ -1,0 +1,223 @@
+"""A compiled closest-triangle query on an offset mesh: a bounding-volume tree and its numba kernel.
+
+:class:`OffsetSurface <graspqp.surfaces.OffsetSurface>` answers a query point through FCL's BVH
+and plain-Python arithmetic, ~20 µs per point in the BVH alone; with numba (and once a caller
+asks for it, :meth:`~graspqp.surfaces.OffsetSurface.prefer_compiled`) this module answers the
+whole query in one compiled call instead.
+
+The tree. Triangles are ordered along a Morton (Z-order) curve of their bounding-box centres
+and cut into leaves of :data:`LEAF_SIZE`; the leaves, padded with empty ones to a power of
+two, are the bottom of a complete binary tree stored as a heap (node k has children 2k and
+2k + 1, the root is node 1). Each node holds the axis-aligned box of its triangles; an empty
+node's box is (+∞, −∞), infinitely far from every point. Built with a dozen numpy calls
+(a few ms for 16k faces).
+
+The search (depth first, nearer child first) skips a node whose box is farther than the best
+triangle found so far (box distance² > best d², so a node at exactly the best distance is
+still opened), and compares triangles by d² = ‖x − p‖² with p from
+:func:`~graspqp.geometry.triangles.closest_on_triangle`: the triangle it returns is a closest
+one. Where several are closest (p on an edge or vertex they share) it may name another of
+them than FCL does; p then agrees to rounding and the feature (the shared edge or vertex) is
+the same. The rest of each answer is :mod:`graspqp.surfaces.offset_point`'s arithmetic, shared
+with the Python path, so both paths agree to rounding on every recorded query (tested to
+1e-12).
+"""
+
+from __future__ import annotations
+
+import math
+import types
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._jit import numba_enabled
+from ..geometry.triangles import closest_on_triangle, snap_region
+from .offset_point import ANSWER_WIDTH, frame_and_curvature, offset_answer, snapped_feature
+
+__all__ = ["LEAF_SIZE", "MeshTree", "build_mesh_tree", "compiled_offset_query"]
+
+#: Triangles per leaf of the tree.
+LEAF_SIZE = 2
+_MORTON_BITS = 10
+_STACK = 128  # deeper than any tree: depth ≤ log₂(faces) + 1, and each level pushes one sibling
+#: A node or triangle is skipped when its lower bound on d² exceeds (1 + _MARGIN) · best d²: the
+#: bounds are rounded too, and a skipped triangle is then no nearer than the best to 1e-10 relative.
+_MARGIN = 1e-10
+
+
+@dataclass(frozen=True)
+class MeshTree:
+    """The heap-ordered box tree of a mesh (module docstring).
+
+    Attributes:
+        lower, upper: (2L, 3) box corners of nodes 1 … 2L − 1 (row 0 unused), L leaves.
+        leaf_faces: (L · LEAF_SIZE,) face ids, leaf by leaf, −1 for padding.
+        slots: (L · LEAF_SIZE, 19) per slot of ``leaf_faces``, stored contiguously in the
+            search's order: the triangle's first twelve face-table entries (the point-triangle
+            kernel's row), then the centre c, unit normal n̂ and radius r of a disk in its plane
+            that holds it (its centroid and largest distance to a corner).
+        first_leaf: L, the node id of the first leaf.
+    """
+
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    leaf_faces: NDArray[np.int64]
+    slots: NDArray[np.float64]
+    first_leaf: int
+
+
+def _morton(cells: NDArray[np.int64]) -> NDArray[np.int64]:
+    """(F,) Morton codes of (F, 3) integer cells in [0, 2^10): the bits of x, y, z interleaved."""
+    code = np.zeros(cells.shape[0], dtype=np.int64)
+    for bit in range(_MORTON_BITS):
+        for axis in range(3):
+            code |= ((cells[:, axis] >> bit) & 1) << (3 * bit + axis)
+    return code
+
+
+def build_mesh_tree(face_table: NDArray[np.float64]) -> MeshTree:
+    """The tree of the triangles of an offset surface's face table (rows a, b − a, c − a, ...)."""
+    a = face_table[:, 0:3]
+    b, c = a + face_table[:, 3:6], a + face_table[:, 6:9]
+    low, high = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    centre = 0.5 * (low + high)
+    span = np.maximum(centre.max(axis=0) - centre.min(axis=0), 1e-300)
+    cells = np.clip(((centre - centre.min(axis=0)) / span * (2**_MORTON_BITS - 1)).astype(np.int64), 0,
+                    2**_MORTON_BITS - 1)
+    order = np.argsort(_morton(cells), kind="stable")
+    faces = face_table.shape[0]
+    leaves = 1 << max(0, int(np.ceil(np.log2(max(1, -(-faces // LEAF_SIZE))))))
+    leaf_faces = np.full(leaves * LEAF_SIZE, -1, dtype=np.int64)
+    leaf_faces[:faces] = order
+    lower = np.full((2 * leaves, 3), np.inf)
+    upper = np.full((2 * leaves, 3), -np.inf)
+    padded_low = np.full((leaves * LEAF_SIZE, 3), np.inf)
+    padded_high = np.full((leaves * LEAF_SIZE, 3), -np.inf)
+    padded_low[:faces], padded_high[:faces] = low[order], high[order]
+    lower[leaves:] = padded_low.reshape(leaves, LEAF_SIZE, 3).min(axis=1)
+    upper[leaves:] = padded_high.reshape(leaves, LEAF_SIZE, 3).max(axis=1)
+    centroid = (a + b + c) / 3.0
+    radius = np.sqrt(np.max([np.sum((corner - centroid) ** 2, axis=1) for corner in (a, b, c)], axis=0))
+    slots = np.zeros((leaves * LEAF_SIZE, 19))
+    slots[:faces] = np.column_stack([face_table[:, 0:12], centroid, face_table[:, 12:15], radius])[order]
+    level = leaves
+    while level > 1:
+        parents = np.arange(level // 2, level)
+        lower[parents] = np.minimum(lower[2 * parents], lower[2 * parents + 1])
+        upper[parents] = np.maximum(upper[2 * parents], upper[2 * parents + 1])
+        level //= 2
+    return MeshTree(lower, upper, leaf_faces, slots, leaves)
+
+
+def _box_gap(x: float, y: float, z: float, lower: Any, upper: Any, node: int) -> float:
+    """Squared distance from (x, y, z) to node ``node``'s box (∞ for an empty node)."""
+    total = 0.0
+    below, above = lower[node, 0] - x, x - upper[node, 0]
+    step = below if below > above else above
+    if step > 0.0:
+        total += step * step
+    below, above = lower[node, 1] - y, y - upper[node, 1]
+    step = below if below > above else above
+    if step > 0.0:
+        total += step * step
+    below, above = lower[node, 2] - z, z - upper[node, 2]
+    step = below if below > above else above
+    if step > 0.0:
+        total += step * step
+    return total
+
+
+def _disk_gap(x: float, y: float, z: float, slots: Any, slot: int) -> float:
+    """A lower bound on the squared distance from (x, y, z) to the triangle in slot ``slot``:
+    h² + max(0, ‖w‖ − r)², h and w the parts of x − c along n̂ and in the plane."""
+    dx, dy, dz = x - slots[slot, 12], y - slots[slot, 13], z - slots[slot, 14]
+    h = dx * slots[slot, 15] + dy * slots[slot, 16] + dz * slots[slot, 17]
+    across = dx * dx + dy * dy + dz * dz - h * h
+    r = slots[slot, 18]
+    if across > r * r:
+        out = math.sqrt(across) - r
+        return h * h + out * out
+    return h * h
+
+
+def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_faces: Any, slots: Any, first_leaf: int, nodes: Any, gaps: Any) -> tuple[int, float, float, float, int]:
+    """(face, p, region) of a closest triangle to (x, y, z) (module docstring); ``nodes``, ``gaps``:
+    scratch stacks of :data:`_STACK` entries."""
+    best, best_face = np.inf, -1
+    best_x = best_y = best_z = 0.0
+    best_region = 0
+    nodes[0], gaps[0] = 1, _box_gap(x, y, z, lower, upper, 1)
+    top = 1
+    while top > 0:
+        top -= 1
+        node, gap = nodes[top], gaps[top]
+        if gap > best * (1.0 + _MARGIN):
+            continue
+        if node >= first_leaf:
+            start = (node - first_leaf) * LEAF_SIZE
+            for slot in range(start, start + LEAF_SIZE):
+                face = leaf_faces[slot]
+                if face < 0:
+                    break
+                if _disk_gap(x, y, z, slots, slot) > best * (1.0 + _MARGIN):
+                    continue
+                px, py, pz, region = closest_on_triangle(x, y, z, slots[slot])
+                d2 = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
+                if d2 < best:
+                    best, best_face, best_x, best_y, best_z, best_region = d2, face, px, py, pz, region
+            continue
+        left, right = 2 * node, 2 * node + 1
+        left_gap, right_gap = _box_gap(x, y, z, lower, upper, left), _box_gap(x, y, z, lower, upper, right)
+        if left_gap <= right_gap:  # push the farther child first: the nearer one is searched first
+            nodes[top], gaps[top], nodes[top + 1], gaps[top + 1] = right, right_gap, left, left_gap
+        else:
+            nodes[top], gaps[top], nodes[top + 1], gaps[top + 1] = left, left_gap, right, right_gap
+        top += 2
+    return best_face, best_x, best_y, best_z, best_region
+
+
+def offset_query_kernel(points: Any, face_table: Any, feature_table: Any, lower: Any, upper: Any,
+                        leaf_faces: Any, slots: Any, first_leaf: int, rho: float, on_surface: float,
+                        out: Any) -> None:
+    """Fill ``out`` (N, :data:`ANSWER_WIDTH`) with the answers for (N, 3) ``points``."""
+    inverse_rho = 1.0 / rho
+    nodes = np.empty(_STACK, dtype=np.int64)
+    gaps = np.empty(_STACK, dtype=np.float64)
+    for i in range(points.shape[0]):
+        x, y, z = points[i, 0], points[i, 1], points[i, 2]
+        face, px, py, pz, region = closest_face(x, y, z, lower, upper, leaf_faces, slots, first_leaf, nodes, gaps)
+        feature, gap = snapped_feature(x, y, z, face, face_table[face], px, py, pz, region, on_surface)
+        answer = offset_answer(x, y, z, face, px, py, pz, gap, feature_table[feature], rho, inverse_rho,
+                               on_surface)
+        for j in range(ANSWER_WIDTH):
+            out[i, j] = answer[j]
+
+
+#: The kernel's callees, callees first: each is compiled against the ones before it.
+_CALL_ORDER = (closest_on_triangle, snap_region, frame_and_curvature, snapped_feature, offset_answer, _box_gap,
+               _disk_gap, closest_face, offset_query_kernel)
+_KERNEL: list[Callable[..., None] | None] = []
+
+
+def compiled_offset_query() -> Callable[..., None] | None:
+    """:func:`offset_query_kernel` compiled (numba), or None without numba or with ``GRASPQP_NO_JIT``.
+
+    The callees live in three modules, where the Python path calls them as plain functions,
+    so each is compiled as a copy whose globals name the compiled callees (the modules'
+    own names are left alone).
+    """
+    if not numba_enabled():
+        return None
+    if not _KERNEL:
+        import numba
+
+        done: dict[str, Any] = {}
+        for function in _CALL_ORDER:
+            namespace = {**function.__globals__, **done}
+            copy = types.FunctionType(function.__code__, namespace, function.__name__, function.__defaults__)
+            done[function.__name__] = numba.njit(cache=True, nogil=True)(copy)
+        _KERNEL.append(done[offset_query_kernel.__name__])
+    return _KERNEL[0]
