@@ -95,6 +95,7 @@ class QPStepper(Stepper):
         self.contact_count = hand.contact_count
         self.settings = settings or StepSettings()
         self.solver = solver if isinstance(solver, QPSolver) else make_solver(solver)
+        self.solver.prefer_compiled()  # a run is many small re-checks (the same test, compiled)
         self.record_problems = record_problems
         self.contact_tolerance = (
             None if contact_tolerance is None else as_positive(contact_tolerance, "contact_tolerance")

@@ -18,6 +18,7 @@ status says. A rejected answer, or an exception raised by a backend, becomes an
 
 from __future__ import annotations
 
+from functools import partial
 from time import perf_counter
 from typing import Any, ClassVar, NamedTuple, Sequence, Union
 
@@ -72,6 +73,8 @@ class SolverChain:
         if not backends:
             raise InvalidInputError(f"a {type(self).__name__} needs at least one backend", "backends")
         self.tolerance = self.tolerance_type.of(tolerance)
+        #: The re-check (problem, x, duals, tolerance) -> check when not the problem's own (prefer_compiled).
+        self._check: Any = None
         self._names: list[str] = []
         self._instances: list[Backend | None] = []
         for item in backends:
@@ -148,7 +151,10 @@ class SolverChain:
             if answer is None:
                 continue
             checked = perf_counter()
-            check = problem.check(answer.x, answer.duals, tolerance)
+            if self._check is None:
+                check = problem.check(answer.x, answer.duals, tolerance)
+            else:
+                check = self._check(problem, answer.x, answer.duals, tolerance)
             check_time += perf_counter() - checked
             attempt = _attempt(name, answer, check)
             attempts.append(attempt)
@@ -257,6 +263,21 @@ class QPSolver(SolverChain):
     problem_type = QPProblem
     solution_type = QPSolution
     tolerance_type = Tolerance
+
+    def prefer_compiled(self) -> bool:
+        """Re-check each answer with the compiled check from now on, when numba is in use.
+
+        The same test, one compiled call instead of ~25 numpy calls; every answer it does not
+        pass is re-checked by the numpy check, whose verdict stands
+        (:mod:`graspqp.optim.kkt_compiled`). A loop of many steps opts in (the hand stepper
+        does); numba's import (~0.4 s) is not worth it for a few solves. Returns whether the
+        compiled check is in use.
+        """
+        from ..optim.kkt_compiled import check_qp_compiled, compiled_qp_check
+
+        kernel = compiled_qp_check()
+        self._check = None if kernel is None else partial(check_qp_compiled, kernel=kernel)
+        return kernel is not None
 
     def no_solution_message(self, problem: Any, attempts: Sequence[Attempt]) -> str:
         summary = "; ".join(attempt.describe() for attempt in attempts)

@@ -94,6 +94,28 @@ def _binding_labels(metadata: StepMetadata, active: Sequence[str]) -> tuple[str,
     return tuple(dict.fromkeys(binding))
 
 
+def _binding_of(metadata: StepMetadata, check: Any) -> tuple[str, ...]:
+    """:func:`binding_labels` of a checked solution's active set, read off its slacks in one pass
+    (the same labels in the same order as through ``check.active``'s row names, without them).
+
+    A G row binds when its upper slack is ≤ tol.active · s; a box side j < n when its slack is
+    (its lower side only if the upper does not bind), in the order G rows, lower sides, upper sides.
+    """
+    if check.slack_up is None:
+        return ()
+    problem = check.problem
+    st = problem.stacked
+    threshold = check.tolerance.active * problem.rhs_scale
+    up, lo = check.slack_up.tolist(), check.slack_lo.tolist()
+    box, labels = st.n_box, problem.labels
+    binding = [labels[i] for i in range(st.n_ineq) if up[box + i] <= threshold]
+    sides = min(box, metadata.n)
+    lower, upper = metadata.box.lower_labels, metadata.box.upper_labels
+    binding += [lower[j] or f"lb[{j}]" for j in range(sides) if lo[j] <= threshold and not up[j] <= threshold]
+    binding += [upper[j] or f"ub[{j}]" for j in range(sides) if up[j] <= threshold]
+    return tuple(dict.fromkeys(binding))
+
+
 def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -> StepOutcome:
     """Solve a step QP with :func:`graspqp.solvers.solve_qp` and read it back.
 
@@ -125,7 +147,7 @@ def solve_step(problem: QPProblem, metadata: StepMetadata, solver: Any = None) -
     solution = solve_qp(problem, solver)
     return StepOutcome(
         dq=np.array(solution.x[: metadata.n], dtype=np.float64),
-        binding=_binding_labels(metadata, solution.active),
+        binding=_binding_of(metadata, solution.check),
         slack=slack,
         backend=solution.backend,
         status=solution.status,
