@@ -150,8 +150,8 @@ class Surface(ABC):
 
     def prefer_compiled(self) -> bool:
         """Answer later queries with a compiled kernel where this surface has one and numba is in
-        use (a refinement of many steps opts in; the answers agree with the default path's to
-        rounding). Returns whether one is in use: none by default."""
+        use (a refinement of many steps opts in; the answers are the default path's, bit for
+        bit). Returns whether one is in use: none by default."""
         return False
 
     def touching(self, point: ArrayLike, tolerance: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -12,15 +12,20 @@ two, are the bottom of a complete binary tree stored as a heap (node k has child
 node's box is (+∞, −∞), infinitely far from every point. Built with a dozen numpy calls
 (a few ms for 16k faces).
 
-The search (depth first, nearer child first) skips a node whose box is farther than the best
-triangle found so far (box distance² > best d², so a node at exactly the best distance is
-still opened), and compares triangles by d² = ‖x − p‖² with p from
-:func:`~graspqp.geometry.triangles.closest_on_triangle`: the triangle it returns is a closest
-one. Where several are closest (p on an edge or vertex they share) it may name another of
-them than FCL does; p then agrees to rounding and the feature (the shared edge or vertex) is
-the same. The rest of each answer is :mod:`graspqp.surfaces.offset_point`'s arithmetic, shared
-with the Python path, so both paths agree to rounding on every recorded query (tested to
-1e-12).
+The search (depth first, nearer child first) skips a node whose box, or a triangle whose
+disk, is farther than the best triangle found so far (times 1 + 1e-10: bounds are rounded too),
+and compares triangles by d² = ‖x − p‖² with p from
+:func:`~graspqp.geometry.triangles.closest_on_triangle`. Where the nearest triangle is unique
+(no other within a factor 1 + 1e-10 in d²) FCL names the same one, and the answer is
+:mod:`graspqp.surfaces.offset_point`'s arithmetic on it, the very operations of the Python
+path: bit-identical. Where several are as near (p on an edge or vertex they share, about half
+of a gripper's queries on a scan), which one FCL names decides p's last bits (a vertex is
+a + (b − a) in one triangle, a in another), and a trajectory can follow those bits for
+hundreds of steps. So such a point is searched again for every near triangle: if all give p
+and the feature bit for bit (a shared vertex is often exactly a in each), the answer is the
+same whichever FCL names (but for the face id, which only warm-starts convex meshes: the
+compiled search serves non-convex ones); otherwise the point is flagged and the caller asks
+FCL, as the Python path does. Every answer is then the Python path's, bit for bit (tested).
 """
 
 from __future__ import annotations
@@ -143,10 +148,17 @@ def _disk_gap(x: float, y: float, z: float, slots: Any, slot: int) -> float:
     return h * h
 
 
-def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_faces: Any, slots: Any, first_leaf: int, nodes: Any, gaps: Any) -> tuple[int, float, float, float, int]:
-    """(face, p, region) of a closest triangle to (x, y, z) (module docstring); ``nodes``, ``gaps``:
-    scratch stacks of :data:`_STACK` entries."""
-    best, best_face = np.inf, -1
+def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_faces: Any, slots: Any,
+                 first_leaf: int, slack: float, nodes: Any, gaps: Any) -> tuple[int, float, float, float, int, bool]:
+    """(face, p, region, tied) of a closest triangle to (x, y, z) (module docstring); ``tied``:
+    another triangle is as near, d² ≤ (1 + :data:`_MARGIN`) · best d² + ``slack`` (m²: for
+    points on the mesh, where best d² = 0 and bounds are off by rounding). ``nodes``,
+    ``gaps``: scratch stacks of :data:`_STACK` entries.
+
+    Every triangle within that bound is evaluated (a node or triangle is only skipped when its
+    lower bound exceeds the bound on the best so far), so ``tied`` sees every near-tie.
+    """
+    best, second, best_face = np.inf, np.inf, -1
     best_x = best_y = best_z = 0.0
     best_region = 0
     nodes[0], gaps[0] = 1, _box_gap(x, y, z, lower, upper, 1)
@@ -154,7 +166,7 @@ def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_face
     while top > 0:
         top -= 1
         node, gap = nodes[top], gaps[top]
-        if gap > best * (1.0 + _MARGIN):
+        if gap > best * (1.0 + _MARGIN) + slack:
             continue
         if node >= first_leaf:
             start = (node - first_leaf) * LEAF_SIZE
@@ -162,12 +174,15 @@ def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_face
                 face = leaf_faces[slot]
                 if face < 0:
                     break
-                if _disk_gap(x, y, z, slots, slot) > best * (1.0 + _MARGIN):
+                if _disk_gap(x, y, z, slots, slot) > best * (1.0 + _MARGIN) + slack:
                     continue
                 px, py, pz, region = closest_on_triangle(x, y, z, slots[slot])
                 d2 = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
                 if d2 < best:
+                    second = best
                     best, best_face, best_x, best_y, best_z, best_region = d2, face, px, py, pz, region
+                elif d2 < second:
+                    second = d2
             continue
         left, right = 2 * node, 2 * node + 1
         left_gap, right_gap = _box_gap(x, y, z, lower, upper, left), _box_gap(x, y, z, lower, upper, right)
@@ -176,20 +191,73 @@ def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_face
         else:
             nodes[top], gaps[top], nodes[top + 1], gaps[top + 1] = left, left_gap, right, right_gap
         top += 2
-    return best_face, best_x, best_y, best_z, best_region
+    return best_face, best_x, best_y, best_z, best_region, second <= best * (1.0 + _MARGIN) + slack
+
+
+def _same(a: float, b: float) -> bool:
+    """a and b are the same float, bit for bit (0.0 and −0.0 differ)."""
+    return a == b and math.copysign(1.0, a) == math.copysign(1.0, b)
+
+
+def ties_agree(x: float, y: float, z: float, bound: float, px: float, py: float, pz: float, feature: int,
+               face_table: Any, lower: Any, upper: Any, leaf_faces: Any, slots: Any, first_leaf: int,
+               on_surface: float, nodes: Any, gaps: Any) -> bool:
+    """Whether every triangle with d² ≤ ``bound`` gives the closest point p and the feature
+    (:func:`~graspqp.surfaces.offset_point.snapped_feature`) bit for bit: then the answer does
+    not depend on which of them FCL would name (typically a vertex shared as the first corner
+    of each triangle; an edge's point is computed from opposite ends in its two triangles)."""
+    nodes[0], gaps[0] = 1, _box_gap(x, y, z, lower, upper, 1)
+    top = 1
+    while top > 0:
+        top -= 1
+        node, gap = nodes[top], gaps[top]
+        if gap > bound:
+            continue
+        if node >= first_leaf:
+            start = (node - first_leaf) * LEAF_SIZE
+            for slot in range(start, start + LEAF_SIZE):
+                face = leaf_faces[slot]
+                if face < 0:
+                    break
+                if _disk_gap(x, y, z, slots, slot) > bound:
+                    continue
+                qx, qy, qz, region = closest_on_triangle(x, y, z, slots[slot])
+                if (x - qx) ** 2 + (y - qy) ** 2 + (z - qz) ** 2 > bound:
+                    continue
+                if not (_same(qx, px) and _same(qy, py) and _same(qz, pz)):
+                    return False
+                if snapped_feature(x, y, z, face, face_table[face], qx, qy, qz, region, on_surface)[0] != feature:
+                    return False
+            continue
+        nodes[top], gaps[top] = 2 * node, _box_gap(x, y, z, lower, upper, 2 * node)
+        nodes[top + 1], gaps[top + 1] = 2 * node + 1, _box_gap(x, y, z, lower, upper, 2 * node + 1)
+        top += 2
+    return True
 
 
 def offset_query_kernel(points: Any, face_table: Any, feature_table: Any, lower: Any, upper: Any,
                         leaf_faces: Any, slots: Any, first_leaf: int, rho: float, on_surface: float,
-                        out: Any) -> None:
-    """Fill ``out`` (N, :data:`ANSWER_WIDTH`) with the answers for (N, 3) ``points``."""
+                        out: Any, tied: Any) -> None:
+    """Fill ``out`` (N, :data:`ANSWER_WIDTH`) with the answers for (N, 3) ``points`` and ``tied``
+    (N,) with whether another triangle is as near (:func:`closest_face`) and gives another
+    answer (:func:`ties_agree`): those rows are the caller's to answer (FCL names the triangle
+    there). Where the near triangles agree, the row names the one found first."""
     inverse_rho = 1.0 / rho
+    slack = (1000.0 * on_surface) ** 2  # on_surface = 1e-12 of the mesh's size: 1e-9 of it, squared
     nodes = np.empty(_STACK, dtype=np.int64)
     gaps = np.empty(_STACK, dtype=np.float64)
     for i in range(points.shape[0]):
         x, y, z = points[i, 0], points[i, 1], points[i, 2]
-        face, px, py, pz, region = closest_face(x, y, z, lower, upper, leaf_faces, slots, first_leaf, nodes, gaps)
+        face, px, py, pz, region, tie = closest_face(x, y, z, lower, upper, leaf_faces, slots, first_leaf, slack,
+                                                     nodes, gaps)
         feature, gap = snapped_feature(x, y, z, face, face_table[face], px, py, pz, region, on_surface)
+        if tie:
+            d2 = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
+            tie = not ties_agree(x, y, z, d2 * (1.0 + _MARGIN) + slack, px, py, pz, feature, face_table, lower,
+                                 upper, leaf_faces, slots, first_leaf, on_surface, nodes, gaps)
+        tied[i] = tie
+        if tie:
+            continue
         answer = offset_answer(x, y, z, face, px, py, pz, gap, feature_table[feature], rho, inverse_rho,
                                on_surface)
         for j in range(ANSWER_WIDTH):
@@ -198,7 +266,7 @@ def offset_query_kernel(points: Any, face_table: Any, feature_table: Any, lower:
 
 #: The kernel's callees, callees first: each is compiled against the ones before it.
 _CALL_ORDER = (closest_on_triangle, snap_region, frame_and_curvature, snapped_feature, offset_answer, _box_gap,
-               _disk_gap, closest_face, offset_query_kernel)
+               _disk_gap, closest_face, _same, ties_agree, offset_query_kernel)
 _KERNEL: list[Callable[..., None] | None] = []
 
 

@@ -134,7 +134,8 @@ class OffsetSurface(Surface):
         is_watertight: whether inside/outside (the sign of ``distance``) is well defined.
         stats: counters since construction: ``queries`` (points), ``warm`` (points
             answered by the warm-start walk), ``walk_moves`` and ``bvh`` (points sent to
-            FCL), ``fallback`` (FCL answers that failed our re-check and were recomputed).
+            FCL), ``fallback`` (FCL answers that failed our re-check and were recomputed),
+            ``compiled`` (points answered by the compiled search alone, :meth:`prefer_compiled`).
 
     Raises:
         InvalidInputError: ``radius`` is not a finite number > 0, or ``mesh`` is not a
@@ -197,7 +198,7 @@ class OffsetSurface(Surface):
         self._build_bvh(vertices, faces)
         self._tree: Any = None  # the compiled search's tree and kernel (prefer_compiled)
         self._kernel: Any = None
-        self.stats = {"queries": 0, "warm": 0, "walk_moves": 0, "bvh": 0, "fallback": 0}
+        self.stats = {"queries": 0, "warm": 0, "walk_moves": 0, "bvh": 0, "fallback": 0, "compiled": 0}
 
     # ------------------------------------------------------------------ set-up
 
@@ -300,11 +301,7 @@ class OffsetSurface(Surface):
         return best
 
     def _query(self, points: NDArray[np.float64], hint: NDArray[np.int64] | None) -> SurfacePoint:
-        rho = self.fingertip_radius
-        inverse_rho = 1.0 / rho
-        on_surface = 1e-12 * self._scale
         face_count = self._face_table.shape[0]
-        feature_table = self._feature_table
         use_hint = hint is not None and self.is_convex
         if self._kernel is not None and not use_hint:
             return self._compiled_query(points)
@@ -321,22 +318,34 @@ class OffsetSurface(Surface):
             else:
                 stats["bvh"] += 1
                 found = self._bvh_closest(x, y, z, points[i])
-            face, row, px, py, pz, region, _ = found
-            feature, gap = snapped_feature(x, y, z, face, row, px, py, pz, region, on_surface)
-            rows.append(offset_answer(x, y, z, face, px, py, pz, gap, feature_table[feature].tolist(), rho,
-                                      inverse_rho, on_surface))
+            rows.append(self._answer(x, y, z, found))
         stats["queries"] += len(rows)
         return _answers(np.array(rows))
+
+    def _answer(self, x: float, y: float, z: float, found: _Found) -> tuple[float, ...]:
+        """One point's answer row from its closest triangle (:mod:`~graspqp.surfaces.offset_point`)."""
+        rho, on_surface = self.fingertip_radius, 1e-12 * self._scale
+        face, row, px, py, pz, region, _ = found
+        feature, gap = snapped_feature(x, y, z, face, row, px, py, pz, region, on_surface)
+        return offset_answer(x, y, z, face, px, py, pz, gap, self._feature_table[feature].tolist(), rho, 1.0 / rho,
+                             on_surface)
 
     def _compiled_query(self, points: NDArray[np.float64]) -> SurfacePoint:
         """Every point through the compiled tree search (:mod:`~graspqp.surfaces.mesh_bvh`)."""
         tree = self._tree
         assert tree is not None and self._kernel is not None  # set together by prefer_compiled
         table = np.empty((points.shape[0], ANSWER_WIDTH))
+        tied = np.empty(points.shape[0], dtype=np.bool_)
         self._kernel(points, self._face_table, self._feature_table, tree.lower, tree.upper, tree.leaf_faces,
-                     tree.slots, tree.first_leaf, self.fingertip_radius, 1e-12 * self._scale, table)
-        self.stats["queries"] += points.shape[0]
-        self.stats["bvh"] += points.shape[0]
+                     tree.slots, tree.first_leaf, self.fingertip_radius, 1e-12 * self._scale, table, tied)
+        ties = np.flatnonzero(tied).tolist()
+        for i in ties:  # several nearest triangles: FCL names one, as on the Python path
+            x, y, z = points[i].tolist()
+            table[i] = self._answer(x, y, z, self._bvh_closest(x, y, z, points[i]))
+        stats = self.stats
+        stats["queries"] += points.shape[0]
+        stats["bvh"] += len(ties)
+        stats["compiled"] += points.shape[0] - len(ties)
         return _answers(table)
 
     def prefer_compiled(self) -> bool:
@@ -345,11 +354,13 @@ class OffsetSurface(Surface):
         The first call builds the tree (a few ms for 16k faces) and loads the kernel (numba's
         import, ~0.4 s, unless a kernel already paid it): worth it for a refinement of many
         steps, not for a one-off query, so callers opt in (the hand steppers do). Queries
-        with a warm-start hint on a convex mesh keep the Voronoi walk. Returns whether the
+        on a convex mesh keep the Voronoi walk (the search serves non-convex meshes only, where
+        the walk is not used and the face id an answer names is never read back). Returns whether the
         compiled search is in use; without numba, or with ``GRASPQP_NO_JIT`` set, the FCL
-        path stays (the two agree to rounding: :mod:`~graspqp.surfaces.mesh_bvh`).
+        path stays. The answers are the FCL path's, bit for bit (points with several nearest
+        triangles are still sent to FCL, which picks among them: :mod:`~graspqp.surfaces.mesh_bvh`).
         """
-        if self._kernel is None:
+        if self._kernel is None and not self.is_convex:  # convex meshes: the warm-start walk
             from .mesh_bvh import build_mesh_tree, compiled_offset_query
 
             kernel = compiled_offset_query()

@@ -1,4 +1,4 @@
-"""The offset mesh's compiled closest-point search against its Python (FCL) twin, and the fallback.
+"""The offset mesh's compiled closest-point search against its Python (FCL) twin (bit for bit), and the fallback.
 
 Recorded inputs: the fingertip centres of the gripper at 30 configurations of refined
 trajectories on the bundled mustard bottle (``tests/limits/data/mustard_configurations.npz``),
@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from graspqp._jit import JIT_SWITCH, numba_enabled
+from graspqp.geometry.triangles import closest_on_triangle
 from graspqp.hands import TwoFingerGripper
 from graspqp.surfaces import Box
 from graspqp.surfaces.load import load_surface
@@ -49,10 +50,19 @@ def test_compiled_search_agrees_with_the_fcl_path(gripper, points):
     surface = _fresh(gripper)
     assert surface.prefer_compiled()
     compiled = surface.query(points)
+    # Bit for bit: unique nearest triangles are FCL's too, and ties are handed to FCL unless
+    # every near triangle gives the same answer (then only the face id may differ).
     for name in FIELDS:
-        np.testing.assert_allclose(getattr(compiled, name), getattr(python, name), rtol=0, atol=1e-12, err_msg=name)
-    # Where the two name different faces, both are closest: p is the same point.
-    assert surface.stats["bvh"] == surface.stats["queries"] == len(points)
+        np.testing.assert_array_equal(np.signbit(getattr(compiled, name)), np.signbit(getattr(python, name)))
+        np.testing.assert_array_equal(getattr(compiled, name), getattr(python, name), err_msg=name)
+    table = surface._face_table
+    for i in np.flatnonzero(compiled.feature != python.feature):
+        ours = closest_on_triangle(*points[i].tolist(), table[compiled.feature[i]].tolist())[:3]
+        fcls = closest_on_triangle(*points[i].tolist(), table[python.feature[i]].tolist())[:3]
+        assert ours == fcls
+    stats = surface.stats
+    assert stats["queries"] == len(points) and stats["compiled"] + stats["bvh"] == len(points)
+    assert 0 < stats["compiled"] and 0 < stats["bvh"]  # both kinds among the recorded points
 
 
 @needs_numba
