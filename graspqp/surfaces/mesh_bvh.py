@@ -148,6 +148,22 @@ def _disk_gap(x: float, y: float, z: float, slots: Any, slot: int) -> float:
     return h * h
 
 
+_END = -1  # the slot after a leaf's last triangle
+
+
+def _slot_point(x: float, y: float, z: float, leaf_faces: Any, slots: Any, slot: int,
+                bound: float) -> tuple[int, float, float, float, int, float]:
+    """(face, p, region, d²) of the triangle in ``slot``; face :data:`_END` past the leaf's last
+    triangle, d² = ∞ (p, region unset) when its disk is farther than ``bound``."""
+    face = leaf_faces[slot]
+    if face < 0:
+        return _END, 0.0, 0.0, 0.0, 0, np.inf
+    if _disk_gap(x, y, z, slots, slot) > bound:
+        return face, 0.0, 0.0, 0.0, 0, np.inf
+    px, py, pz, region = closest_on_triangle(x, y, z, slots[slot])
+    return face, px, py, pz, region, (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
+
+
 def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_faces: Any, slots: Any,
                  first_leaf: int, slack: float, nodes: Any, gaps: Any) -> tuple[int, float, float, float, int, bool]:
     """(face, p, region, tied) of a closest triangle to (x, y, z) (module docstring); ``tied``:
@@ -169,15 +185,11 @@ def closest_face(x: float, y: float, z: float, lower: Any, upper: Any, leaf_face
         if gap > best * (1.0 + _MARGIN) + slack:
             continue
         if node >= first_leaf:
-            start = (node - first_leaf) * LEAF_SIZE
-            for slot in range(start, start + LEAF_SIZE):
-                face = leaf_faces[slot]
-                if face < 0:
+            for slot in range((node - first_leaf) * LEAF_SIZE, (node - first_leaf + 1) * LEAF_SIZE):
+                face, px, py, pz, region, d2 = _slot_point(x, y, z, leaf_faces, slots, slot,
+                                                           best * (1.0 + _MARGIN) + slack)
+                if face == _END:
                     break
-                if _disk_gap(x, y, z, slots, slot) > best * (1.0 + _MARGIN) + slack:
-                    continue
-                px, py, pz, region = closest_on_triangle(x, y, z, slots[slot])
-                d2 = (x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2
                 if d2 < best:
                     second = best
                     best, best_face, best_x, best_y, best_z, best_region = d2, face, px, py, pz, region
@@ -214,15 +226,11 @@ def ties_agree(x: float, y: float, z: float, bound: float, px: float, py: float,
         if gap > bound:
             continue
         if node >= first_leaf:
-            start = (node - first_leaf) * LEAF_SIZE
-            for slot in range(start, start + LEAF_SIZE):
-                face = leaf_faces[slot]
-                if face < 0:
+            for slot in range((node - first_leaf) * LEAF_SIZE, (node - first_leaf + 1) * LEAF_SIZE):
+                face, qx, qy, qz, region, d2 = _slot_point(x, y, z, leaf_faces, slots, slot, bound)
+                if face == _END:
                     break
-                if _disk_gap(x, y, z, slots, slot) > bound:
-                    continue
-                qx, qy, qz, region = closest_on_triangle(x, y, z, slots[slot])
-                if (x - qx) ** 2 + (y - qy) ** 2 + (z - qz) ** 2 > bound:
+                if d2 > bound:
                     continue
                 if not (_same(qx, px) and _same(qy, py) and _same(qz, pz)):
                     return False
@@ -266,7 +274,7 @@ def offset_query_kernel(points: Any, face_table: Any, feature_table: Any, lower:
 
 #: The kernel's callees, callees first: each is compiled against the ones before it.
 _CALL_ORDER = (closest_on_triangle, snap_region, frame_and_curvature, snapped_feature, offset_answer, _box_gap,
-               _disk_gap, closest_face, _same, ties_agree, offset_query_kernel)
+               _disk_gap, _slot_point, closest_face, _same, ties_agree, offset_query_kernel)
 _KERNEL: list[Callable[..., None] | None] = []
 
 
