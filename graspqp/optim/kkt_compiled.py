@@ -134,8 +134,9 @@ def check_qp_compiled(problem: "QPProblem", x: NDArray[np.float64] | None, duals
             or duals.y.shape != st.lo.shape or not math.isfinite(float(np.add.reduce(x)))):
         return check_qp_unchecked(problem, x, duals, tol)
     rows = st.lo.shape[0]
-    Px, slack_up, slack_lo, kept = np.empty(n), np.empty(rows), np.empty(rows), np.empty(rows)
-    results = np.empty(8)
+    buffer = np.empty(n + 3 * rows + 8)  # one allocation, five views
+    Px, slack_up, slack_lo = buffer[:n], buffer[n : n + rows], buffer[n + rows : n + 2 * rows]
+    kept, results = buffer[n + 2 * rows : n + 3 * rows], buffer[n + 3 * rows :]
     kernel(st.M, st.lo, st.up, x, duals.y, n, st.n_box, tol.primal, tol.optimality, Px, slack_up, slack_lo, kept,
            results)
     if results[_PASSED] != 1.0:

@@ -141,3 +141,25 @@ def test_default_chain_solves_every_recorded_problem(recorded_references):
     solver = make_solver()
     for problem, reference in zip(problems, references):
         assert np.max(np.abs(solver.solve(problem).x - reference)) <= EXACT_TOLERANCE
+
+
+def test_binding_read_off_the_slacks_equals_the_labels_of_the_active_set(roll, roll_starts, sense):
+    """The step's one-pass binding labels are those of ``solution.active`` mapped by binding_labels."""
+    from graspqp.solvers import solve_qp
+    from graspqp.step import binding_labels
+    from graspqp.step.solve import _binding_of
+
+    gripper = TwoFingerGripper()
+    seen = 0
+    for step in (1e-4, 1e-3, 1e-2):
+        limits = [*default_limits(gripper, roll, table_height=0.0), StepLimit(step)]
+        for q in roll_starts(gripper):
+            point, desired = sense(roll, gripper, q)
+            problem, metadata = build_step(gripper, q, point, 20.0 * desired, limits)
+            if metadata.soft_rows:
+                continue
+            solution = solve_qp(problem, make_solver("daqp", fallback=False))
+            expected = binding_labels(metadata, list(solution.active))
+            assert _binding_of(metadata, solution.check) == expected
+            seen += bool(expected)
+    assert seen  # some steps bind a limit
