@@ -78,7 +78,7 @@ from .._validate import MAX_SAMPLES, as_count, as_positive, as_rng
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
 from ..geometry.triangles import FACE_REGION, closest_on_triangle
 from .base import Surface, SurfacePoint
-from .offset_point import ANSWER_WIDTH, offset_answer, snapped_feature
+from .offset_point import ANSWER_WIDTH, offset_answer, snapped_feature, surface_points
 from .offset_tables import OffsetTables, build_offset_tables
 from .table_cache import MeshFacts, mesh_key, read_tables, write_tables
 
@@ -101,20 +101,6 @@ def _tables_and_facts(mesh: Any, vertices: NDArray[np.float64], faces: NDArray[n
     facts = MeshFacts(is_convex, is_watertight, float(mesh.volume) if is_watertight else 0.0)
     write_tables(key, tables, facts, faces)
     return tables, facts
-
-
-def _answers(table: NDArray[np.float64]) -> SurfacePoint:
-    """The SurfacePoint of (N, ANSWER_WIDTH) answers (:mod:`~graspqp.surfaces.offset_point`)."""
-    return SurfacePoint(
-        point=table[:, 0:3],
-        contact=table[:, 3:6],
-        normal=table[:, 6:9],
-        tangent1=table[:, 9:12],
-        tangent2=table[:, 12:15],
-        curvature=table[:, 15:19].reshape(-1, 2, 2),
-        distance=table[:, 19],
-        feature=table[:, 20].astype(np.int64),
-    )
 
 
 class OffsetSurface(Surface):
@@ -320,7 +306,7 @@ class OffsetSurface(Surface):
                 found = self._bvh_closest(x, y, z, points[i])
             rows.append(self._answer(x, y, z, found))
         stats["queries"] += len(rows)
-        return _answers(np.array(rows))
+        return surface_points(np.array(rows))
 
     def _answer(self, x: float, y: float, z: float, found: _Found) -> tuple[float, ...]:
         """One point's answer row from its closest triangle (:mod:`~graspqp.surfaces.offset_point`)."""
@@ -346,7 +332,7 @@ class OffsetSurface(Surface):
         stats["queries"] += points.shape[0]
         stats["bvh"] += len(ties)
         stats["compiled"] += points.shape[0] - len(ties)
-        return _answers(table)
+        return surface_points(table)
 
     def prefer_compiled(self) -> bool:
         """Answer queries with the compiled tree search from now on, when numba is in use.

@@ -21,10 +21,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from ..geometry.triangles import FACE_REGION, snap_region
+from .base import SurfacePoint
 from .offset_tables import KIND_FLAT, KIND_SPHERE
 
-__all__ = ["ANSWER_WIDTH", "frame_and_curvature", "offset_answer", "snapped_feature"]
+__all__ = ["ANSWER_WIDTH", "frame_and_curvature", "offset_answer", "snapped_feature", "surface_points"]
 
 #: Entries of one answer: point (3), contact (3), normal (3), t₁ (3), t₂ (3), K (4, row-major), distance, face.
 ANSWER_WIDTH = 21
@@ -92,3 +96,17 @@ def offset_answer(x: float, y: float, z: float, face: int, px: float, py: float,
                                                                            inverse_rho)
     return (px + rho * nx, py + rho * ny, pz + rho * nz, px, py, pz, nx, ny, nz, t1x, t1y, t1z, t2x, t2y, t2z,
             k11, k12, k21, k22, distance, float(face))
+
+
+def surface_points(table: NDArray[np.float64]) -> SurfacePoint:
+    """The SurfacePoint of (N, ANSWER_WIDTH) answers (:mod:`~graspqp.surfaces.offset_point`)."""
+    return SurfacePoint(
+        point=table[:, 0:3],
+        contact=table[:, 3:6],
+        normal=table[:, 6:9],
+        tangent1=table[:, 9:12],
+        tangent2=table[:, 12:15],
+        curvature=table[:, 15:19].reshape(-1, 2, 2),
+        distance=table[:, 19],
+        feature=table[:, 20].astype(np.int64),
+    )
