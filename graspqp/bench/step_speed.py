@@ -86,8 +86,8 @@ class OneGraspStep:
 
     def __init__(self, surface: Any, gripper: Any, limits: Sequence[Any]) -> None:
         self.surface, self.gripper = surface, gripper
-        surface.prefer_compiled()  # as the refinement loop does for a hand
         self.stepper = QPStepper(gripper, limits)
+        as_surface(surface).prefer_compiled()  # as the refinement loop does for a hand
         self.law = get_law("approximate")
         self.scale = surface.characteristic_length
 
