@@ -47,6 +47,7 @@ def object_summary(results: Sequence[UnitResult], fingerprint: str) -> dict[str,
         "median_epsilon": _median([value for value in columns["epsilon"] if value is not None]),
         "best_epsilon": max(epsilons) if epsilons else None,
         "load_time": max((result.load_time for result in results), default=0.0),
+        "loads": sum(result.loaded for result in results),  # units whose worker had to load the object
         "trial_time": float(sum(columns["time_trial_s"])),
         "fingerprint": fingerprint,
         "graspqp_version": __version__,

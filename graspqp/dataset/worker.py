@@ -48,7 +48,9 @@ class UnitResult:
         table: a ``pyarrow.Table`` of the unit's rows (:mod:`.schema`), or None.
         skipped: the reason the object cannot be used (its load error), or None.
         warnings: what loading the object warned about (repairs...).
-        load_time: seconds to load the object in this task (0 when cached).
+        load_time: seconds to load the object in this task (0 when it was loaded already).
+        loaded: whether this task loaded the object (False: this process had it from an
+            earlier unit of the same object, mesh and settings).
         elapsed: seconds the unit took in its worker (load and trials); what the
             schedule learns an object's cost from (:mod:`.schedule`).
         worker_pid: the process that ran it.
@@ -59,6 +61,7 @@ class UnitResult:
     skipped: str | None = None
     warnings: tuple[str, ...] = ()
     load_time: float = 0.0
+    loaded: bool = False
     elapsed: float = 0.0
     worker_pid: int = 0
 
@@ -71,16 +74,22 @@ class UnitFailure:
     error: str
 
 
-# One object kept loaded per process: a task per chunk often follows a chunk of the same object.
+# One object kept loaded per process: a task per chunk often follows a chunk of the same
+# object. The key is all that load_object reads (the spec: source, kind, scale; the mesh bytes'
+# hash; the offset radius), so a changed mesh or setting never meets an old object. More than
+# one would save few loads (simulated on measured runs of 16 scans x 50 trials on 2 workers:
+# 43-59 loads of 80 units kept 1, 40-45 kept 4) for a worker's memory times the objects kept.
 _cache: dict[tuple[Any, ...], LoadedObject] = {}
 
 
-def _load(unit: WorkUnit) -> LoadedObject:
+def _load(unit: WorkUnit) -> tuple[LoadedObject, bool]:
+    """The unit's object, and whether this call loaded it (False: it was this process's already)."""
     key = (unit.spec, unit.content_hash, unit.settings.finger_radius)
-    if key not in _cache:
+    fresh = key not in _cache
+    if fresh:
         _cache.clear()
         _cache[key] = load_object(unit.spec, unit.settings)
-    return _cache[key]
+    return _cache[key], fresh
 
 
 def run_unit(unit: WorkUnit) -> UnitResult:
@@ -89,12 +98,13 @@ def run_unit(unit: WorkUnit) -> UnitResult:
 
     began = time.perf_counter()
     try:
-        loaded = _load(unit)
+        loaded, fresh = _load(unit)
     except GraspQPError as error:
         return UnitResult(unit, skipped=" ".join(f"{type(error).__name__}: {error}".split()),
                           elapsed=time.perf_counter() - began, worker_pid=os.getpid())
     rows = []
     for chunk in unit.chunks:
         rows += run_trials(loaded, unit.spec, unit.content_hash, unit.settings, chunk)
-    return UnitResult(unit, rows_to_table(rows), warnings=tuple(loaded.warnings), load_time=loaded.load_time,
+    return UnitResult(unit, rows_to_table(rows), warnings=tuple(loaded.warnings),
+                      load_time=loaded.load_time if fresh else 0.0, loaded=fresh,
                       elapsed=time.perf_counter() - began, worker_pid=os.getpid())

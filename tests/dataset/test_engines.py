@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -18,18 +19,30 @@ def test_a_local_pool_writes_the_rows_of_the_reference(workers: int, task: str, 
     assert comparable_rows(tmp_path / "data") == comparable_rows(reference)
 
 
+def niceness() -> int:
+    return os.nice(0)
+
+
 def test_a_local_ray_cluster_writes_the_rows_of_the_reference_and_listens_on_loopback_only(
         inputs, reference, tmp_path: Path) -> None:
     ray = pytest.importorskip("ray", reason="ray is not installed (pip install 'graspqp[ray]'): the Ray engine is not tested")
-    from graspqp.dataset.engines.ray_engine import start_local_cluster
+    from graspqp.dataset.engines.ray_engine import WORKER_NICENESS_VARIABLE, start_local_cluster
     from graspqp.dataset.listeners import is_loopback, tree_listeners
 
-    start_local_cluster(2)
+    saved = os.environ.pop(WORKER_NICENESS_VARIABLE, None)
     try:
-        report = run_dataset(inputs, tmp_path / "data", SETTINGS, EngineOptions(engine="ray", task="chunk"))
-        listeners = tree_listeners()  # the driver, GCS, raylet, workers: all still up
+        start_local_cluster(2)
+        try:
+            report = run_dataset(inputs, tmp_path / "data", SETTINGS, EngineOptions(engine="ray", task="chunk"))
+            listeners = tree_listeners()  # the driver, GCS, raylet, workers: all still up
+            worker_niceness = ray.get(ray.remote(niceness).remote())
+        finally:
+            ray.shutdown()
+        assert WORKER_NICENESS_VARIABLE not in os.environ  # set for the cluster's start only
     finally:
-        ray.shutdown()
+        if saved is not None:
+            os.environ[WORKER_NICENESS_VARIABLE] = saved
+    assert worker_niceness == os.nice(0), "the workers keep the driver's niceness, as the pool's do (Ray's default: +15)"
     assert report.status == "complete"
     assert comparable_rows(tmp_path / "data") == comparable_rows(reference)
     assert listeners and [entry for entry in listeners if not is_loopback(entry[1])] == []

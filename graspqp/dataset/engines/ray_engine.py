@@ -1,7 +1,8 @@
 """The distributed engine: one Ray task per unit, on a local or an existing Ray cluster.
 
 Without ``address`` a local cluster of ``workers`` CPUs is started for the run (and shut
-down after), listening on loopback (127.0.0.1) only (:func:`start_local_cluster`); with it
+down after), listening on loopback (127.0.0.1) only, its workers at the driver's niceness
+(:func:`start_local_cluster`); with it
 the run joins that cluster (every node needs graspqp installed and the
 mesh paths readable). When this process is already connected (``ray.init`` was called),
 that connection is used and left open. Each task takes one CPU and is retried
@@ -32,6 +33,12 @@ from . import EngineOptions
 #: (a loopback node address is "resolved" to the interface's).
 SINGLE_MACHINE_VARIABLE = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
+#: Ray's niceness increment of its task workers over the raylet (Ray's default: 15). A local
+#: cluster started here sets it to "0" (unless the variable is already set), so that its
+#: workers keep the driver's niceness as the local engine's workers do: at +15 they lose the
+#: CPU to every other process of a shared machine, and the same work takes longer on Ray.
+WORKER_NICENESS_VARIABLE = "RAY_worker_niceness"
+
 
 @contextlib.contextmanager
 def loopback_only() -> Iterator[None]:
@@ -44,28 +51,40 @@ def loopback_only() -> Iterator[None]:
     """
     from ray._private import ray_constants  # the flag Ray read at import; public knob: the variable
 
-    saved_variable = os.environ.get(SINGLE_MACHINE_VARIABLE)
     saved_flag = getattr(ray_constants, "ENABLE_RAY_CLUSTER", None)
-    os.environ[SINGLE_MACHINE_VARIABLE] = "0"
     ray_constants.ENABLE_RAY_CLUSTER = False
+    try:
+        with environment({SINGLE_MACHINE_VARIABLE: "0"}):
+            yield
+    finally:
+        if saved_flag is not None:
+            ray_constants.ENABLE_RAY_CLUSTER = saved_flag
+
+
+@contextlib.contextmanager
+def environment(values: dict[str, str]) -> Iterator[None]:
+    """While inside, ``os.environ`` holds ``values`` (what a Ray node started inside inherits); restored after."""
+    saved = {name: os.environ.get(name) for name in values}
+    os.environ.update(values)
     try:
         yield
     finally:
-        if saved_variable is None:
-            os.environ.pop(SINGLE_MACHINE_VARIABLE, None)
-        else:
-            os.environ[SINGLE_MACHINE_VARIABLE] = saved_variable
-        if saved_flag is not None:
-            ray_constants.ENABLE_RAY_CLUSTER = saved_flag
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def start_local_cluster(cpus: int | None = None) -> Any:
     """``ray.init`` a local cluster of ``cpus`` CPUs (None: all) listening on 127.0.0.1 only; return ``ray``.
 
-    No dashboard, workers' output not forwarded. Stop it with ``ray.shutdown()``.
+    No dashboard, workers' output not forwarded, workers at the driver's niceness
+    (:data:`WORKER_NICENESS_VARIABLE`). Stop it with ``ray.shutdown()``.
     """
     ray = require_ray()
-    with loopback_only():
+    niceness = {WORKER_NICENESS_VARIABLE: os.environ.get(WORKER_NICENESS_VARIABLE, "0")}
+    with loopback_only(), environment(niceness):
         ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False)
     return ray
 
