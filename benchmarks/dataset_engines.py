@@ -121,19 +121,17 @@ def engines(inputs: list[str], settings: DatasetSettings, scratch: Path, rounds:
     hand = settings.hand
     runs = [timed(inputs, scratch / f"{hand}-local1", settings, EngineOptions(workers=1), "local, 1 worker")]
     listeners: set[str] = set()
-    pools, rays = [], []
+    pools: list[dict[str, Any]] = []
+    rays: list[dict[str, Any]] = []
     for index in range(rounds):
-        pool = lambda: timed(inputs, scratch / f"{hand}-local2-{index}", settings, EngineOptions(workers=2),  # noqa: E731
-                             f"local, 2 workers (round {index + 1})")
-        ray = lambda: ray_run(inputs, scratch / f"{hand}-ray-{index}", settings,  # noqa: E731
-                              f"ray, 2 CPUs (round {index + 1})", listeners)
-        if index % 2 == 0:
-            pools.append(pool())
-            rays.append(ray())
-        else:
-            rays.append(ray())
-            pools.append(pool())
-        runs += [pools[-1], rays[-1]]
+        engines_in_order = ("local2", "ray") if index % 2 == 0 else ("ray", "local2")  # swapped every round
+        for name in engines_in_order:
+            out, label = scratch / f"{hand}-{name}-{index}", f"round {index + 1}"
+            if name == "ray":
+                rays.append(ray_run(inputs, out, settings, f"ray, 2 CPUs ({label})", listeners))
+            else:
+                pools.append(timed(inputs, out, settings, EngineOptions(workers=2), f"local, 2 workers ({label})"))
+            runs.append((rays if name == "ray" else pools)[-1])
     reference = rows_of(scratch / f"{hand}-local1")
     wall_ratios = [r["wall_time"] / p["wall_time"] for p, r in zip(pools, rays)]
     cpu_ratios = [r["cpu_time"] / p["cpu_time"] for p, r in zip(pools, rays)]
