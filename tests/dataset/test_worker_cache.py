@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from graspqp.dataset import EngineOptions, run_dataset
 from graspqp.dataset.inputs import ObjectSpec, content_hash
 from graspqp.dataset.worker import WorkUnit, run_unit
 
-from .conftest import SETTINGS
+from .conftest import SETTINGS, SPECS
 
 
 def unit_of(spec: ObjectSpec, first: int, settings=SETTINGS) -> WorkUnit:
@@ -46,7 +47,9 @@ def test_a_changed_mesh_or_offset_radius_is_loaded_again_never_served_stale(tmp_
     assert not again.loaded
 
 
-def test_the_manifest_counts_each_objects_loads(reference: Path) -> None:
-    manifest = json.loads((reference / "_manifest.json").read_text())
-    loads = {summary["object_id"]: summary.get("loads") for summary in manifest["objects"] if summary["state"] == "done"}
-    assert loads == {"sphere-0.05": 1, "box-0.04-0.06-0.08": 1, "tiny": 1}  # in process, in input order: once each
+def test_the_manifest_counts_each_objects_loads(tmp_path: Path) -> None:
+    # One fresh worker runs the units in input order: each object is loaded once, by its first unit.
+    run_dataset(SPECS, tmp_path / "data", SETTINGS, EngineOptions(workers=1))
+    manifest = json.loads((tmp_path / "data" / "_manifest.json").read_text())
+    assert {summary["object_id"]: summary["loads"] for summary in manifest["objects"]} == {
+        "sphere-0.05": 1, "box-0.04-0.06-0.08": 1}
