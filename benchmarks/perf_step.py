@@ -80,7 +80,7 @@ def make_inputs(name: str, configurations: int, trajectories: int, seed: int = 2
     surface, gripper, obstacle, sets = scene(name)
     starts_of = bottle_starts if name == "mustard_bottle" else towel_roll_starts
     starts, _ = starts_of(gripper, surface, penetration_watcher(obstacle), BATCH_SIZE, seed)
-    results = refine_batch(surface, starts[:trajectories], "approximate", hand=gripper, limits=sets["with_limits"],
+    results = refine_batch(surface, starts[:trajectories], "approximate", hand=gripper, restarts=0, limits=sets["with_limits"],
                            max_steps=1500, closure=None)
     visited = np.concatenate([r.configuration[:-1] for r in results])
     rng = np.random.default_rng(0)
@@ -101,7 +101,7 @@ def probe(inputs_path: Path, repeats: int, batch_steps: int) -> dict[str, Any]:
         for key in LIMIT_SETS:
             parts = whole_step_timings(surface, gripper, sets[key], configurations, repeats)
             started = time.perf_counter()
-            results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets[key],
+            results = refine_batch(surface, starts, "approximate", hand=gripper, restarts=0, limits=sets[key],
                                    max_steps=batch_steps, closure=None)
             wall = time.perf_counter() - started
             trial_steps = int(sum(r.steps for r in results))

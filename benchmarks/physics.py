@@ -96,7 +96,7 @@ def gripper_grasps(surface: Any, trials: int, seed: int, max_steps: int) -> tupl
         approach = down / np.linalg.norm(down) if np.linalg.norm(down) > 0.3 else np.cross(line, [1.0, 0.0, 0.0])
         try:
             result = gq.refine(hand_surface, gripper.from_contacts(p1, p2, approach=approach), "approximate",
-                               hand=gripper, limits=limits, max_steps=max_steps)
+                               hand=gripper, restarts=0, limits=limits, max_steps=max_steps)
         except gq.GraspQPError:
             continue
         grasps.append(("gripper", result))

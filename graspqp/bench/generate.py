@@ -52,7 +52,7 @@ def _towel_roll_set(seed: int, count: int, trials: int, max_steps: int, rng: np.
     obstacles = [ObjectObstacle(roll), TablePlane(0.0)]
     limits = [JointLimit(), StepLimit(length=0.2 * roll.characteristic_length, angle=0.2), CollisionLimit(obstacles)]
     starts = _towel_roll_starts(gripper, roll, CollisionLimit(obstacles, safety_distance=0.0), trials, rng)
-    results = refine_batch(roll, starts, "approximate", hand=gripper, limits=limits, max_steps=max_steps,
+    results = refine_batch(roll, starts, "approximate", hand=gripper, restarts=0, limits=limits, max_steps=max_steps,
                            record_problems=True, closure=None)
     return problem_set_from_runs("towel_roll", [(results, roll, "soft")], count, seed, {
         "source": "graspqp.bench.generate_problem_sets (gripper, analytic towel roll, collision limits)",

@@ -258,7 +258,7 @@ def run_gripper_experiment(
     for name, limits in limit_sets(gripper, surface, obstacle).items():
         recording = record and name == "with_limits"
         started = time.perf_counter()
-        results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits, max_steps=max_steps,
+        results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, restarts=0, limits=limits, max_steps=max_steps,
                                record_problems=recording, closure=None)
         wall = time.perf_counter() - started
         summaries[name] = summarize_gripper_run(gripper, watcher, results, initial, kinds, wall, near_half_pi)

@@ -80,7 +80,7 @@ def record_towel_roll(seed: int, count: int = PROBLEMS_PER_SET, progress: Progre
     obstacle = ObjectObstacle(surface)
     starts, kinds = towel_roll_starts(gripper, surface, penetration_watcher(obstacle), 6, seed)
     limits = limit_sets(gripper, surface, obstacle)["with_limits"]
-    results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits, max_steps=GRIPPER_MAX_STEPS,
+    results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, restarts=0, limits=limits, max_steps=GRIPPER_MAX_STEPS,
                            record_problems=True, closure=None)
     progress(f"towel_roll: {[r.status for r in results]}")
     return problem_set_from_runs("towel_roll", [(results, surface, "soft")], count, seed, {
@@ -105,7 +105,7 @@ def record_bottles(seed: int, count: int = PROBLEMS_PER_SET, progress: Progress 
         obstacle = ObjectObstacle(surface)
         starts, _ = bottle_starts(gripper, surface, penetration_watcher(obstacle), 3, seed + index)
         limits = limit_sets(gripper, surface, obstacle)["with_limits"]
-        results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits, max_steps=GRIPPER_MAX_STEPS,
+        results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, restarts=0, limits=limits, max_steps=GRIPPER_MAX_STEPS,
                                record_problems=True, closure=None)
         runs.append((results, surface, "soft"))
         labels.append(f"{name} (meshes/{spec['mesh']}.stl)")

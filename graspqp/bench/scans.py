@@ -9,8 +9,11 @@ table at the object's base (z = the mesh's lowest point), collision-free starts 
 restarted at most :data:`GRIPPER_RESTARTS` times within its budget at reachable antipodal
 pairs (:func:`graspqp.refinement.refine_hand_with_restarts`; ``restarts=0`` is the plain
 ``refine_batch`` run of earlier sessions). Each gripper row also reports the feasibility
-search (:func:`graspqp.refinement.reachable_equilibrium`): whether any frictionless
-equilibrium the hand can reach over the table was found, with the search's counts.
+search (:func:`graspqp.refinement.reachable_equilibrium`, pairs antipodal within 0.05 rad) and
+the equilibrium census (:func:`graspqp.refinement.equilibrium_census`, the free contacts'
+equilibria classified for the hand): the row's ``outcome`` is :data:`NO_REACHABLE_EQUILIBRIUM`
+when neither found an equilibrium the hand can hold over the table, with the census's reason
+(``no_reachable_reason``); :func:`scan_summary` then also pools the objects that admit one.
 
 Per object and setting (:func:`scan_row`): the status breakdown, converged fraction, median
 steps of the converged trials, the best feasible grasp's residuals (medians of ‖f‖ and
@@ -47,6 +50,7 @@ __all__ = [
     "GRIPPER_RESTARTS",
     "GRIPPER_SCAN_LAW",
     "HELD_OUT_SCANS",
+    "NO_REACHABLE_EQUILIBRIUM",
     "SCAN_OBJECTS",
     "SCAN_SEED",
     "free_row",
@@ -74,6 +78,9 @@ GRIPPER_SCAN_LAW = "approximate"
 #: Restarts per gripper trial (:data:`graspqp.refinement.hand_escapes.DEFAULT_HAND_RESTARTS`).
 GRIPPER_RESTARTS = DEFAULT_HAND_RESTARTS
 SCAN_SEED = 1
+#: A gripper row's ``outcome`` when neither the pair search nor the census found an equilibrium the
+#: hand can hold over the table (its trials cannot converge; ``no_reachable_reason`` says why).
+NO_REACHABLE_EQUILIBRIUM = "no_reachable_equilibrium"
 #: What :func:`scan_summary` reads of each row.
 SUMMARY_KEYS = frozenset({"trials", "converged", "converged_fraction", "steps_median_converged", "seconds_per_trial"})
 
@@ -162,6 +169,7 @@ def gripper_row(surface: Any, gripper: Any, trials: int, max_steps: int, seed: i
     """
     from ..limits import CollisionLimit, ObjectObstacle, TablePlane, default_limits
     from ..refinement.antipodal_pairs import reachable_equilibrium
+    from ..refinement.equilibrium_census import equilibrium_census
     from ..refinement.hand_escapes import refine_hand_with_restarts
     from ..refinement.starts import clear_gripper_starts, object_base_height
 
@@ -180,6 +188,8 @@ def gripper_row(surface: Any, gripper: Any, trials: int, max_steps: int, seed: i
                                         table_height=table, max_steps=max_steps, restarts=restarts, seed=seed)
     row = scan_row(results, time.perf_counter() - begin)
     feasibility = reachable_equilibrium(surface, gripper, table, seed=seed)
+    census = equilibrium_census(surface, gripper, table, seed=seed, max_steps=max_steps)
+    reachable = feasibility.reachable > 0 or census.reachable > 0
     watcher = CollisionLimit([ObjectObstacle(surface), TablePlane(table)], safety_distance=0.0, detection_distance=1e-3)
     traces = [clearance_trace(gripper, watcher, result.configuration) for result in results]
     # The hand's own fingertip centres (``trajectory`` holds their projections onto S_ρ).
@@ -196,14 +206,18 @@ def gripper_row(surface: Any, gripper: Any, trials: int, max_steps: int, seed: i
         "held_by": sorted({label for result in results for label in result.outcome.held_by}),
         "restarts": sum(result.outcome.escapes for result in results),
         "converged_after_restart": sum(result.converged and result.outcome.escapes > 0 for result in results),
-        "reachable_equilibrium": feasibility.reachable > 0,
+        "reachable_equilibrium": reachable,
+        "outcome": "reachable_equilibrium" if reachable else NO_REACHABLE_EQUILIBRIUM,
+        "no_reachable_reason": "" if reachable else census.reason(),
         "equilibrium_search": feasibility.as_dict(),
+        "equilibrium_census": census.as_dict(),
     })
     return row
 
 
 def scan_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """Pooled over objects: trials, converged fraction, objects at ≥ 95 %, median of the step medians.
+    """Pooled over objects: trials, converged fraction, objects at ≥ 95 %, median of the step medians;
+    gripper rows add penetrations and the trials on objects that admit a reachable equilibrium.
 
     Raises:
         InvalidInputError: rows not a list of :func:`scan_row` dicts.
@@ -228,6 +242,13 @@ def scan_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     if rows and "penetrations" in rows[0]:
         summary["penetrations"] = sum(row["penetrations"] for row in rows)
         summary["deepest_fingertip"] = max(row["deepest_fingertip"] for row in rows)
+    if rows and "outcome" in rows[0]:
+        # The fraction over every object stays the headline; this one leaves out only the objects
+        # on which no trial can converge (each named with its reason, never dropped silently).
+        held = [row for row in rows if row["outcome"] != NO_REACHABLE_EQUILIBRIUM]
+        summary["objects_with_reachable_equilibrium"] = len(held)
+        summary["trials_where_reachable"] = sum(row["trials"] for row in held)
+        summary["converged_where_reachable"] = sum(row["converged"] for row in held)
     return summary
 
 

@@ -63,13 +63,18 @@ def _gripper_table(data: dict[str, Any]) -> list[str]:
 
 
 def _restart_cells(row: dict[str, Any]) -> str:
-    """restarts (converged after one) | reachable equilibrium (found in the search, or not)."""
+    """restarts (converged after one) | reachable equilibrium (the pair search's and the census's finds, or why none)."""
     if "restarts" not in row:
         return "- | -"
     search = row["equilibrium_search"]
-    found = ("yes" if row["reachable_equilibrium"] else
-             f"**none found** ({search['antipodal']} antipodal of {search['above_table']} samples above the table, "
-             f"{search['within_aperture']} in the aperture range)")
+    census = row.get("equilibrium_census")
+    if row["reachable_equilibrium"]:
+        found = f"yes ({search['reachable']} pairs" + (f", {census['reachable']} census equilibria)" if census else ")")
+    elif census is not None:
+        found = f"**none reachable**: {row['no_reachable_reason']}"
+    else:
+        found = (f"**none found** ({search['antipodal']} antipodal of {search['above_table']} samples above the table, "
+                 f"{search['within_aperture']} in the aperture range)")
     return f"{row['restarts']} ({row['converged_after_restart']}) | {found}"
 
 
@@ -112,7 +117,7 @@ def _targets(data: dict[str, Any]) -> list[str]:
 
 
 def _reachable_note(data: dict[str, Any]) -> str:
-    """Trials on objects with no reachable equilibrium found, and the fraction over the others."""
+    """Trials on objects with no reachable equilibrium, and the fraction over the others."""
     rows = {name: entry["gripper"] for name, entry in data["objects"].items() if entry.get("gripper", {}).get("trials")}
     without = [name for name, row in rows.items() if "reachable_equilibrium" in row and not row["reachable_equilibrium"]]
     if not without:
@@ -120,8 +125,10 @@ def _reachable_note(data: dict[str, Any]) -> str:
     rest = [row for name, row in rows.items() if name not in without]
     trials, converged = sum(r["trials"] for r in rest), sum(r["converged"] for r in rest)
     share = f"{converged / trials:.0%}" if trials else "-"
-    return (f"; {sum(rows[n]['trials'] for n in without)} trials are on objects where no reachable frictionless "
-            f"equilibrium was found ({', '.join(without)}); over the other objects {converged}/{trials} ({share})")
+    verdict = "met" if trials and converged / trials >= GRIPPER_TARGET else "not met"
+    return (f"; {sum(rows[n]['trials'] for n in without)} trials are on objects that admit no frictionless "
+            f"equilibrium the gripper can hold over the table ({', '.join(without)}; reasons in the gripper table); "
+            f"over the {len(rest)} objects that admit one {converged}/{trials} ({share}, **{verdict}** there)")
 
 
 def scans_markdown(data: dict[str, Any], notes: str = "") -> str:

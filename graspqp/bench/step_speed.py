@@ -171,7 +171,7 @@ def towel_roll_configurations(count: int, seed: int = 2010, *, hand: Any = None,
     obstacle = ObjectObstacle(surface)
     starts, _ = towel_roll_starts(gripper, surface, penetration_watcher(obstacle), trajectories, seed)
     sets = limit_sets(gripper, surface, obstacle)
-    results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets["with_limits"],
+    results = refine_batch(surface, starts, "approximate", hand=gripper, restarts=0, limits=sets["with_limits"],
                            max_steps=max_steps, closure=None)
     configurations = np.concatenate([r.configuration[:-1] for r in results])
     rng = np.random.default_rng(0)

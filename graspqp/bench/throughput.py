@@ -99,7 +99,7 @@ def _gripper(surface: Any, trials: int, load_seconds: float) -> dict[str, Any]:
     limits = default_limits(hand, surface, table_height=table)
     setup = time.perf_counter() - begin
     wall, cpu = time.perf_counter(), time.process_time()
-    results = [refine(surface, start, THROUGHPUT_LAW, hand=hand, limits=limits) for start in starts]
+    results = [refine(surface, start, THROUGHPUT_LAW, hand=hand, limits=limits, restarts=0) for start in starts]
     return _summary(results, time.perf_counter() - wall, time.process_time() - cpu, setup, load_seconds)
 
 

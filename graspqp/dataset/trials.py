@@ -307,7 +307,7 @@ def _refine(surface: Any, hand: Any, starts: list[np.ndarray], settings: Dataset
             return [refine_hand_with_restarts(surface, start[None], settings.law, table_height=table_height,
                                               restarts=settings.restarts, seed=seed, **run)[0]
                     for start, seed in zip(starts, seeds)]
-        return refine_batch(surface, np.stack(starts), settings.law, **run)
+        return refine_batch(surface, np.stack(starts), settings.law, restarts=0, **run)
     except GraspQPError as error:
         if len(starts) == 1:
             return [error]

@@ -14,12 +14,15 @@
 * :mod:`~graspqp.refinement.antipodal_pairs`: reachable antipodal pairs of a two-finger hand on
   a table (:func:`reachable_equilibrium`, the feasibility search);
 * :mod:`~graspqp.refinement.hand_escapes`: :func:`refine_hand_with_restarts`, a held or
-  stalled hand re-placed at a reachable antipodal pair within the trial's budget.
+  stalled hand re-placed at a reachable antipodal pair within the trial's budget;
+* :mod:`~graspqp.refinement.equilibrium_census`: :func:`equilibrium_census`, the free contacts'
+  equilibria of an object classified by what a two-finger hand on a table can hold.
 """
 
 from .antipodal_pairs import antipodal_pairs, reachable_equilibrium
 from .api import refine, refine_batch
 from .closure import ClosureSettings, evaluate_closure, grasp_closure
+from .equilibrium_census import EquilibriumCensus, equilibrium_census
 from .deprecated import refine_hand, refine_hand_batch
 from .free import FreeContactStepper, initial_points
 from .hand import CONTACT_TOLERANCE, QPStepper
@@ -47,6 +50,7 @@ __all__ = [
     "DEFAULT_TOL",
     "MAX_INITIAL_OFFSET",
     "ClosureSettings",
+    "EquilibriumCensus",
     "FreeContactStepper",
     "LoopSettings",
     "QPStepper",
@@ -57,6 +61,7 @@ __all__ = [
     "bottle_starts",
     "check_near_surface",
     "clear_gripper_starts",
+    "equilibrium_census",
     "evaluate_closure",
     "free_contact_starts",
     "grasp_closure",

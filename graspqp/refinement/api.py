@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import as_float_array, as_length
+from .._validate import MAX_RESTARTS, as_count, as_float_array, as_length
 from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..laws import LawLike, get_law
@@ -37,7 +37,7 @@ from .loop import (
 )
 from .result import RefineResult
 
-__all__ = ["refine", "refine_batch"]
+__all__ = ["hand_restarts", "refine", "refine_batch", "table_height_of"]
 
 
 def _stepper(
@@ -95,6 +95,8 @@ def refine_batch(
     record_problems: bool = False,
     step_rule: Any = None,
     escapes: int = DEFAULT_ESCAPES,
+    restarts: int | None = None,
+    restart_seed: int = 0,
 ) -> list[RefineResult]:
     """Refine a batch of grasps on ``surface`` in one loop: free-floating contacts, or a hand under limits.
 
@@ -138,6 +140,15 @@ def refine_batch(
             the compiled loop (:mod:`graspqp.refinement.compiled_free`), ~100x faster. With a
             hand, trust's fingertip bound (≤ 0.5 mm inside the object) applies on every surface.
         escapes: escapes per stalled free-contact grasp (:mod:`graspqp.refinement.escapes`).
+        restarts: with a two-finger hand (``TwoFingerGripper``), the restarts per trial at
+            reachable antipodal pairs within ``max_steps``
+            (:func:`~graspqp.refinement.refine_hand_with_restarts`, the table read off
+            ``limits``' :class:`~graspqp.limits.TablePlane`). Default (None):
+            :data:`~graspqp.refinement.hand_escapes.DEFAULT_HAND_RESTARTS` = 3 for a two-finger
+            hand, as ``mesh-grasp refine --hand gripper`` and datasets; 0 for free contacts
+            and other hands. ``restarts=0`` is the plain loop (one attempt of ``max_steps``).
+        restart_seed: the restart pool's seed (``mesh-grasp refine --seed S`` seeds trial i with
+            ``graspqp.app.commands.refine.restart_seed(S, i)``; pass that for the CLI's trial).
 
     Returns:
         One :class:`~graspqp.refinement.RefineResult` per grasp, in order, with
@@ -157,6 +168,15 @@ def refine_batch(
     """
     if not isinstance(surface, Surface):
         raise InvalidInputError(f"surface must be a graspqp Surface, got {type(surface).__name__}", "surface")
+    restarts = hand_restarts(hand, restarts)
+    if restarts:
+        from .hand_escapes import refine_hand_with_restarts
+
+        return refine_hand_with_restarts(
+            surface, initial, law, hand=hand, limits=limits, table_height=table_height_of(limits),
+            max_steps=max_steps, restarts=restarts, seed=restart_seed, closure=closure, solver=solver, step=step,
+            max_move=max_move, tol=tol, length_scale=length_scale, step_settings=step_settings,
+            contact_tolerance=contact_tolerance, record_problems=record_problems, step_rule=step_rule, escapes=escapes)
     if step_rule is None:
         # Free contacts on a sphere or an ellipsoid: trust would give the fixed step's runs bit
         # for bit (a smooth flow keeps τ = 1), and the fixed step runs compiled.
@@ -176,6 +196,36 @@ def refine_batch(
     if closure is not None:
         evaluate_closure(surface, results, closure)
     return results
+
+
+def hand_restarts(hand: Any, restarts: Any) -> int:
+    """The restarts a run of ``hand`` gets: ``restarts``, or by default (None)
+    :data:`~graspqp.refinement.hand_escapes.DEFAULT_HAND_RESTARTS` for a two-finger hand and 0 otherwise.
+
+    Raises:
+        InvalidInputError: not a count 0 … MAX_RESTARTS, or restarts > 0 for a hand the antipodal
+            pairs cannot place (free contacts, a model hand).
+    """
+    from .antipodal_pairs import restartable
+    from .hand_escapes import DEFAULT_HAND_RESTARTS
+
+    if restarts is None:
+        return DEFAULT_HAND_RESTARTS if restartable(hand) else 0
+    count = as_count(restarts, "restarts", high=MAX_RESTARTS)
+    if count and not restartable(hand):
+        raise InvalidInputError(
+            f"restarts={count} needs a two-finger hand (from_contacts, aperture_range) to re-place, got "
+            f"{type(hand).__name__ if hand is not None else 'free contacts'}; pass restarts=0", "restarts")
+    return count
+
+
+def table_height_of(limits: Sequence[Limit] | None) -> float | None:
+    """z (m) of the highest :class:`~graspqp.limits.TablePlane` a collision limit in ``limits`` watches (None: none)."""
+    from ..limits import TablePlane
+
+    heights = [float(obstacle.height) for limit in limits or () for obstacle in getattr(limit, "obstacles", ())
+               if isinstance(obstacle, TablePlane)]
+    return max(heights) if heights else None
 
 
 def _one_grasp(initial: ArrayLike, hand: Any) -> Any:
@@ -199,8 +249,9 @@ def refine(surface: Surface, initial: ArrayLike, law: LawLike = "exact", **optio
     """Refine one grasp: :func:`refine_batch` of the one (k, 3) contacts or (n,) hand configuration ``initial``.
 
     Takes every keyword of :func:`refine_batch` (``hand=``, ``limits=``, ``solver=``, ``step=``,
-    ``max_move=``, ``tol=``, ``max_steps=``, ``length_scale=``, ``closure=``, ...) and returns
-    its one :class:`~graspqp.refinement.RefineResult`.
+    ``max_move=``, ``tol=``, ``max_steps=``, ``length_scale=``, ``closure=``, ``restarts=``, ...)
+    and returns its one :class:`~graspqp.refinement.RefineResult`. With a two-finger hand it
+    restarts by default (``restarts=3``, as the CLI); ``restarts=0`` is the plain loop.
 
     Raises:
         InvalidInputError: a batch (use :func:`refine_batch`), and everything :func:`refine_batch` refuses.

@@ -42,7 +42,8 @@ def refine_hand_batch(
     if not isinstance(hand, Hand):
         raise InvalidInputError(f"hand must be a Hand, got {type(hand).__name__}", "hand")
     return refine_batch(surface, initial_configuration, law, hand=hand, limits=limits, solver=solver,
-                        step_settings=settings, closure=None, **options)
+                        step_settings=settings, closure=None,
+                        **{"restarts": 0, **options})
 
 
 def refine_hand(
@@ -60,4 +61,5 @@ def refine_hand(
             "refine_hand() takes one configuration (n,); use refine_hand_batch() for (B, n)", "initial_configuration"
         )
     return refine_batch(surface, config[None, :], law, hand=hand, limits=limits, solver=solver,
-                        step_settings=settings, closure=None, **options)[0]
+                        step_settings=settings, closure=None,
+                        **{"restarts": 0, **options})[0]

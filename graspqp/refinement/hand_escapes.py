@@ -163,7 +163,7 @@ def refine_hand_with_restarts(
     max_steps = as_count(max_steps, "max_steps", high=MAX_STEPS)
     starts = np.atleast_2d(hand.check_configuration(initial, "initial"))
     batch = starts.shape[0]
-    run = dict(hand=hand, limits=limits, closure=None, **options)
+    run = dict(hand=hand, limits=limits, closure=None, restarts=0, **options)
     chunk = max_steps if not restarts else min(max_steps, as_count(attempt_steps, "attempt_steps", low=1))
     attempts = [[result] for result in refine_batch(surface, starts, law, max_steps=chunk, **run)]
     anew_at = [[False] for _ in range(batch)]

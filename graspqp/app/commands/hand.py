@@ -77,7 +77,7 @@ def check_sphere(hand: Any, trials: int, max_steps: int, seed: int, out: TextIO)
     except InvalidInputError as error:
         print(f"FAILED: the hand cannot put every fingertip on the sphere ({error})", file=out)
         return False
-    results = refine_batch(sphere, starts, "approximate", hand=hand, max_steps=max_steps)
+    results = refine_batch(sphere, starts, "approximate", hand=hand, max_steps=max_steps, restarts=0)
     good = 0
     for index, result in enumerate(results):
         closed = result.closure is not None and bool(result.closure.is_force_closure)

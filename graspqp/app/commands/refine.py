@@ -103,7 +103,7 @@ def refine_trials(
             results += refine_hand_with_restarts(loaded.surface, batch, args.law, table_height=table_height,
                                                  restarts=restarts, seed=restart_seed(args.seed, first), **run)
         else:
-            results += refine_batch(loaded.surface, batch, args.law, **run)
+            results += refine_batch(loaded.surface, batch, args.law, restarts=0, **run)
         progress.advance(batch.shape[0])
     return results
 
