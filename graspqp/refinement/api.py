@@ -172,8 +172,10 @@ def refine_batch(
     if restarts:
         from .hand_escapes import refine_hand_with_restarts
 
+        # Validated as the plain loop does, so errors name the same argument.
+        configurations = hand.check_configuration(initial, "initial_configuration")
         return refine_hand_with_restarts(
-            surface, initial, law, hand=hand, limits=limits, table_height=table_height_of(limits),
+            surface, configurations, law, hand=hand, limits=limits, table_height=table_height_of(limits),
             max_steps=max_steps, restarts=restarts, seed=restart_seed, closure=closure, solver=solver, step=step,
             max_move=max_move, tol=tol, length_scale=length_scale, step_settings=step_settings,
             contact_tolerance=contact_tolerance, record_problems=record_problems, step_rule=step_rule, escapes=escapes)

@@ -11,7 +11,8 @@ ROW_FIELDS = {"trials", "statuses", "converged", "converged_fraction", "steps_me
               "best_moment_median", "in_contact", "force_closure_fraction", "epsilon_median", "seconds_per_trial"}
 GRIPPER_FIELDS = ROW_FIELDS | {"table_height", "penetrations", "penetrations_object", "penetrations_table",
                                "offenders", "deepest_fingertip", "held_by", "restarts", "converged_after_restart",
-                               "reachable_equilibrium", "equilibrium_search"}
+                               "reachable_equilibrium", "equilibrium_search", "equilibrium_census", "outcome",
+                               "no_reachable_reason"}
 
 
 @pytest.fixture(scope="module")
@@ -55,3 +56,31 @@ def test_gripper_alone_reports_no_free_contacts():
     assert entry["gripper"]["reachable_equilibrium"] is True  # the roll's side pinches
     text = scans_markdown(data)
     assert "## Free contacts" not in text and "Free ≥ 95 %" not in text and "reachable equilibrium" in text
+
+
+def _gripper_row(trials, converged, outcome, reason=""):
+    return {"trials": trials, "converged": converged, "converged_fraction": converged / trials,
+            "steps_median_converged": 100.0 if converged else None, "seconds_per_trial": 1.0, "penetrations": 0,
+            "deepest_fingertip": 0.0, "outcome": outcome, "no_reachable_reason": reason}
+
+
+def test_summary_pools_the_objects_that_admit_a_reachable_equilibrium_as_well():
+    from graspqp.bench import scan_summary
+    from graspqp.bench.scans import NO_REACHABLE_EQUILIBRIUM
+
+    rows = [_gripper_row(4, 4, "reachable_equilibrium"), _gripper_row(4, 3, "reachable_equilibrium"),
+            _gripper_row(4, 0, NO_REACHABLE_EQUILIBRIUM, "below the table reach")]
+    summary = scan_summary(rows)
+    assert summary["trials"] == 12 and summary["converged"] == 7  # every object stays in the headline
+    assert summary["objects_with_reachable_equilibrium"] == 2
+    assert summary["trials_where_reachable"] == 8 and summary["converged_where_reachable"] == 7
+
+
+def test_a_gripper_row_says_why_no_equilibrium_is_reachable():
+    data = run_scans(["026_sponge"], trials=0, gripper_trials=1, max_steps=60, laws=())
+    row = data["objects"]["026_sponge"]["gripper"]
+    assert row["outcome"] == "no_reachable_equilibrium" and row["reachable_equilibrium"] is False
+    assert row["converged"] == 0 and "below the table reach" in row["no_reachable_reason"]
+    assert row["equilibrium_census"]["reachable"] == 0
+    text = scans_markdown(data)
+    assert "none reachable" in text and row["no_reachable_reason"] in text

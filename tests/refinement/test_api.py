@@ -204,3 +204,47 @@ def test_refine_with_a_hand_rejects_far_starts_and_batches(roll, roll_starts):
         gq.refine(roll, q[:5], hand=gripper)
     with pytest.raises(gq.InvalidInputError, match="hand must be a Hand"):
         gq.refine(roll, q, hand="gripper")
+
+
+def test_a_gripper_restarts_by_default_as_the_cli_does(monkeypatch) -> None:
+    from graspqp.limits import default_limits
+    from graspqp.refinement import hand_escapes
+    from graspqp.refinement.hand_escapes import DEFAULT_HAND_RESTARTS, refine_hand_with_restarts
+    from graspqp.refinement.starts import clear_gripper_starts
+
+    gripper = TwoFingerGripper()
+    sphere = gq.Sphere(0.04, center=(0.0, 0.0, 0.04), fingertip_radius=gripper.fingertip_radius)
+    limits = default_limits(gripper, sphere, table_height=0.0)
+    starts = clear_gripper_starts(sphere, gripper, 2, seed=4, table_height=0.0)
+    calls = []
+
+    def spy(*args, **kwargs):
+        calls.append(kwargs)
+        return refine_hand_with_restarts(*args, **kwargs)
+
+    monkeypatch.setattr(hand_escapes, "refine_hand_with_restarts", spy)
+    library = gq.refine_batch(sphere, starts, "approximate", hand=gripper, limits=limits, max_steps=60, restart_seed=7)
+    assert len(calls) == 1 and calls[0]["restarts"] == DEFAULT_HAND_RESTARTS and calls[0]["seed"] == 7
+    assert calls[0]["table_height"] == 0.0  # read off the limits' table
+    direct = refine_hand_with_restarts(sphere, starts, "approximate", hand=gripper, limits=limits, table_height=0.0,
+                                       max_steps=60, seed=7)
+    for a, b in zip(library, direct):
+        assert a.status == b.status and a.steps == b.steps and np.array_equal(a.history, b.history)
+    one = gq.refine(sphere, starts[0], "approximate", hand=gripper, limits=limits, max_steps=60, restart_seed=7)
+    assert one.steps == library[0].steps and np.allclose(one.history, library[0].history, atol=1e-12) and len(calls) == 2
+
+
+def test_restarts_zero_is_the_plain_loop_and_free_contacts_refuse_restarts() -> None:
+    from graspqp.refinement.api import hand_restarts, table_height_of
+
+    gripper = TwoFingerGripper()
+    roll = gq.Cylinder(0.05, 0.2, center=(0.0, 0.0, 0.1), fingertip_radius=gripper.fingertip_radius)
+    start = gripper.from_contacts([-0.0625, 0.0, 0.1], [0.0625, 0.0, 0.1])
+    plain = gq.refine(roll, start, "approximate", hand=gripper, max_steps=20, restarts=0)
+    assert plain.outcome.escapes == 0 and plain.steps <= 20
+    assert hand_restarts(gripper, None) == 3 and hand_restarts(FreeContacts(2), None) == 0 and hand_restarts(None, 0) == 0
+    assert table_height_of(None) is None
+    with pytest.raises(gq.InvalidInputError, match="restarts"):
+        gq.refine(roll, roll.sample(2, rng=0), "exact", restarts=2)
+    with pytest.raises(gq.InvalidInputError, match="restarts"):
+        gq.refine(roll, start, "approximate", hand=gripper, restarts=-1)

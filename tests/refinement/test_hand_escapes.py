@@ -27,7 +27,8 @@ def scene():
 
 def _run(scene, starts, steps):
     sphere, limits, _ = scene
-    return gq.refine_batch(sphere, starts, "approximate", hand=GRIPPER, limits=limits, max_steps=steps, closure=None)
+    return gq.refine_batch(sphere, starts, "approximate", hand=GRIPPER, limits=limits, max_steps=steps, closure=None,
+                           restarts=0)
 
 
 def test_a_restart_is_one_iteration_and_an_escape(scene):
@@ -62,7 +63,7 @@ def test_a_continuation_adds_no_iteration(scene):
 
 def test_no_restarts_is_refine_batch(scene):
     sphere, limits, starts = scene
-    plain = gq.refine_batch(sphere, starts, "approximate", hand=GRIPPER, limits=limits, max_steps=40)
+    plain = gq.refine_batch(sphere, starts, "approximate", hand=GRIPPER, limits=limits, max_steps=40, restarts=0)
     again = refine_hand_with_restarts(sphere, starts, "approximate", hand=GRIPPER, limits=limits, table_height=0.0,
                                       max_steps=40, restarts=0)
     for a, b in zip(plain, again):
