@@ -90,6 +90,12 @@ def _summary_table(data: dict[str, Any]) -> list[str]:
         lines.append(f"| **{name}** | {row['objects']} | {row['trials']} | {row['converged']} ({row['converged_fraction']:.0%}) | "
                      f"{row['objects_at_95']}/{row['objects']} | {_number(row['steps_median_of_medians'])} | "
                      f"{row['cells_steps_at_most_400']} | {extra} |")
+    grip = summary.get("gripper", {})
+    if grip.get("trials") and grip.get("objects_with_reachable_equilibrium", grip["objects"]) < grip["objects"]:
+        trials, converged = grip["trials_where_reachable"], grip["converged_where_reachable"]
+        share = f"{converged / trials:.0%}" if trials else "-"
+        lines.append(f"| gripper, objects admitting a reachable equilibrium | {grip['objects_with_reachable_equilibrium']} | "
+                     f"{trials} | {converged} ({share}) | - | - | - | - | - |")
     return lines
 
 
