@@ -22,7 +22,7 @@
 from .antipodal_pairs import antipodal_pairs, reachable_equilibrium
 from .api import refine, refine_batch
 from .closure import ClosureSettings, evaluate_closure, grasp_closure
-from .equilibrium_census import EquilibriumCensus, equilibrium_census
+from .equilibrium_census import equilibrium_census
 from .deprecated import refine_hand, refine_hand_batch
 from .free import FreeContactStepper, initial_points
 from .hand import CONTACT_TOLERANCE, QPStepper
@@ -50,7 +50,6 @@ __all__ = [
     "DEFAULT_TOL",
     "MAX_INITIAL_OFFSET",
     "ClosureSettings",
-    "EquilibriumCensus",
     "FreeContactStepper",
     "LoopSettings",
     "QPStepper",
