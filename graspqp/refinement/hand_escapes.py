@@ -19,7 +19,10 @@ of at most C iterations (``attempt_steps``, default 500) under the same limits:
    ``seed``), for any other hand (three contacts) a settled start
    (:func:`~graspqp.refinement.model_starts.settled_starts`, the hand dropped around the object
    anew) drawn from the seed stream ``[seed, RESTART_STREAM]``, never one of the trial starts
-   ``settled_starts(..., seed)`` draws.
+   ``settled_starts(..., seed)`` draws, moved onto the free-contact equilibrium its
+   fingertips converge to where the hand can be placed there clear of the object and the table
+   (:func:`~graspqp.refinement.equilibrium_starts.equilibrium_starts`: IK, else driven under
+   the limits).
    Any other attempt (``max_steps``: the attempt's budget ran out while it was making progress;
    a held one still making progress; one with no restart left) is *continued* from its last
    configuration, unless it took no step at all (it would stop there again): that ends the trial;
@@ -84,13 +87,14 @@ def pairs_place(hand: Hand) -> bool:
 def restart_pool(surface: Surface, hand: Hand, count: int, seed: int, table_height: float | None) -> Array:
     """(P, n) restart starts, P ≤ ``count`` (module docstring, rule 2): reachable antipodal pairs
     for a hand :func:`pairs_place` places, else settled starts from the seed ``[seed, RESTART_STREAM]``
-    (P = 0 when ``count`` of them are not found)."""
+    placed on their free equilibria where the hand reaches them (P = 0 when ``count`` settled
+    starts are not found)."""
     if pairs_place(hand):
         return antipodal_pairs(surface, hand, count, seed, table_height).configurations
-    from .model_starts import settled_starts
+    from .equilibrium_starts import equilibrium_starts
 
     try:
-        return settled_starts(surface, hand, count, [seed, RESTART_STREAM], table_height=table_height)
+        return equilibrium_starts(surface, hand, count, [seed, RESTART_STREAM], table_height=table_height).configurations
     except InvalidInputError:  # too few settled starts in the draws: no restarts rather than a failed run
         return np.empty((0, hand.dof))
 
