@@ -7,8 +7,15 @@ from above, its fingertips pulled onto the offset surface under its limits), ref
 exact null-space law (``--law``) under the hand's default limits (joints, steps, collisions with
 the object and the table), each trial with at most ``--restarts`` restarts
 (:func:`graspqp.refinement.refine_hand_with_restarts`: an attempt of ``--attempt-steps`` that ends
-held by a limit without progress re-places the hand at a new settled start, all within the
-trial's ``--max-steps``; a trial is counted once, with its final outcome). Reported per mesh: trials converged (‖f‖, ‖m‖/L ≤ 1e-4, fingertips
+held by a limit without progress re-places the hand at a new start of the restart pool, all within the
+trial's ``--max-steps``; a trial is counted once, with its final outcome). The pool: settled starts of
+the seed stream [seed, 7919] moved onto the free-contact equilibrium their fingertips converge to
+wherever the hand can be placed there clear of the object and the table
+(:func:`graspqp.refinement.equilibrium_starts.equilibrium_starts`: IK, else driven under the
+limits); how many were is reported, with why the others were not. A wider survey
+(:func:`graspqp.refinement.equilibrium_reach.equilibrium_reach`, ``--reach-draws`` free grasps
+sampled anywhere on the mesh) says whether the mesh has a three-contact equilibrium the hand can
+reach at all, and how close to the safety distances it came on the others. Reported per mesh: trials converged (‖f‖, ‖m‖/L ≤ 1e-4, fingertips
 touching), force closure of the final grasps with hard contacts (μ = 0.5, 8 edges) and
 their ε, the same law on free contacts from the starts' fingertips (what the hand costs), penetrations along whole trajectories (palm/links vs the scan, any body vs the
 table), joint-range violations and the binding joint limits (:mod:`graspqp.bench.hand_runs`).
@@ -31,7 +38,9 @@ from graspqp.closure import ClosureSettings
 from graspqp.hands import barrett_hand
 from graspqp.limits import ObjectObstacle, default_limits
 from graspqp.refinement import refine_hand_with_restarts, settled_starts
-from graspqp.refinement.hand_escapes import DEFAULT_ATTEMPT_STEPS
+from graspqp.refinement.equilibrium_reach import equilibrium_reach
+from graspqp.refinement.equilibrium_starts import equilibrium_starts
+from graspqp.refinement.hand_escapes import DEFAULT_ATTEMPT_STEPS, RESTART_STREAM
 from graspqp.refinement.starts import object_base_height
 
 HARD = ClosureSettings(mu=0.5, contact="hard", edges=8)
@@ -48,9 +57,27 @@ def _limit_kind(label: str) -> str:
     return label
 
 
+def reach_fields(surface: Any, hand: Any, trials: int, seed: int, table: float, restarts: int,
+                 reach_draws: int) -> dict[str, Any]:
+    """What the restart pool placed on free equilibria, and the wider reach survey (module docstring)."""
+    pool = equilibrium_starts(surface, hand, restarts * trials, [seed, RESTART_STREAM], table_height=table) \
+        if restarts * trials else None
+    survey = equilibrium_reach(surface, hand, reach_draws, seed, table_height=table) if reach_draws else None
+    return {
+        "pool_size": 0 if pool is None else len(pool.configurations),
+        "pool_placed": 0 if pool is None else pool.placed,
+        "pool_equilibria": 0 if pool is None else pool.equilibria,
+        "pool_above_table": 0 if pool is None else pool.above_table,
+        "pool_reasons": [] if pool is None else list(pool.reasons),
+        "reach": None if survey is None else {
+            "draws": survey.draws, "equilibria": survey.equilibria, "above_table": survey.above_table,
+            "placed": survey.placed, "best_slack": list(survey.best_slack)},
+    }
+
+
 def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: str, restarts: int = 0,
-             attempt_steps: int = DEFAULT_ATTEMPT_STEPS) -> dict[str, Any]:
-    """One mesh: starts, refinement (with restarts), and its numbers."""
+             attempt_steps: int = DEFAULT_ATTEMPT_STEPS, reach_draws: int = 0) -> dict[str, Any]:
+    """One mesh: starts, refinement (with restarts), its numbers, and the reach of its free equilibria."""
     surface = gq.load_surface(name, fingertip_radius=hand.fingertip_radius)
     table = object_base_height(surface)
     shifted = table != 0.0
@@ -99,6 +126,7 @@ def run_mesh(name: str, hand: Any, trials: int, seed: int, max_steps: int, law: 
         "wall_seconds": wall,
         "restarts": restarts, "attempt_steps": attempt_steps,
         **hand_run_fields(hand, surface, results),
+        **reach_fields(surface, hand, trials, seed, table, restarts, reach_draws),
     }
 
 
@@ -154,8 +182,28 @@ def markdown(report: dict[str, Any]) -> str:
     lines += ["", f"All meshes: {both}/{total} trials converged in force closure with hard contacts.",
               "", "Statuses: " + "; ".join(f"{name} {r['statuses']}" for name, r in report["meshes"].items()),
               "", "Limits holding the trials that ended held_by_limit (trials per body pair or joint): " + "; ".join(
-                  f"{name} {r['held_by']}" for name, r in report["meshes"].items() if r["held_by"]), "", NOTES]
+                  f"{name} {r['held_by']}" for name, r in report["meshes"].items() if r["held_by"]), ""]
+    lines += reach_table(report) + ["", NOTES]
     return "\n".join(lines)
+
+
+def reach_table(report: dict[str, Any]) -> list[str]:
+    """The restart pool's placements and the reach survey, one row per mesh."""
+    lines = ["## Reachable free equilibria", "",
+             f"Restart pool: {report['restarts']} × {report['trials']} settled starts per mesh; survey: "
+             f"{report['reach_draws']} free grasps sampled anywhere per mesh. Slack s = min (d − d_safe) over body/obstacle "
+             "pairs (links: d_safe = 2 mm, palm 5 mm); s ≥ 0 places the hand.", "",
+             "| mesh | pool: placed / above table / converged free / starts | survey: placed / above table / converged / "
+             "draws | survey: best s of the unplaced (mm) |", "|---|---|---|---|"]
+    for name, r in report["meshes"].items():
+        reach = r.get("reach")
+        survey = "-" if reach is None else (f"{reach['placed']} / {reach['above_table']} / {reach['equilibria']} / "
+                                            f"{reach['draws']}")
+        slack = "-" if not reach or not reach["best_slack"] else ", ".join(
+            f"{v * 1e3:.1f}" if np.isfinite(v) else "no pose" for v in sorted(reach["best_slack"], reverse=True))
+        lines.append(f"| {name} | {r['pool_placed']} / {r['pool_above_table']} / {r['pool_equilibria']} / "
+                     f"{r['pool_size']} | {survey} | {slack} |")
+    return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -167,14 +215,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--law", default="exact", help="null-space law (default exact)")
     parser.add_argument("--restarts", type=int, default=3, help="restarts per trial at new settled starts (0: none)")
     parser.add_argument("--attempt-steps", type=int, default=DEFAULT_ATTEMPT_STEPS, help="iterations per attempt")
+    parser.add_argument("--reach-draws", type=int, default=12,
+                        help="free grasps of the survey of reachable equilibria per mesh (0: none)")
     args = parser.parse_args(argv)
     hand = barrett_hand(3)
     report: dict[str, Any] = {"hand": hand.describe(), "law": args.law, "trials": args.trials, "seed": args.seed,
                               "max_steps": args.max_steps, "restarts": args.restarts,
-                              "attempt_steps": args.attempt_steps, "meshes": {}}
+                              "attempt_steps": args.attempt_steps, "reach_draws": args.reach_draws, "meshes": {}}
     for name in args.meshes or sorted(gq.bundled_meshes()):
         report["meshes"][name] = entry = run_mesh(name, hand, args.trials, args.seed, args.max_steps, args.law,
-                                                  args.restarts, args.attempt_steps)
+                                                  args.restarts, args.attempt_steps, args.reach_draws)
         print(f"{name}: {entry['converged']}/{args.trials} converged, {entry['converged_and_force_closure_hard']} in "
               f"hard force closure, penetrations {entry['penetrations_object']}/{entry['penetrations_table']}, "
               f"{entry['wall_seconds']:.0f} s", flush=True)

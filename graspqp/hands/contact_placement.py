@@ -20,9 +20,17 @@ x_{π(i)}(q) = tᵢ for an assignment π of targets to the hand's contacts:
    coordinates only (:mod:`graspqp.hands.model_description`);
 3. a start *places* the hand when max_i ‖x_{π(i)} − tᵢ‖ ≤ ``tolerance`` within
    ``iterations`` steps and ``is_clear(q)`` (the caller's collision check, e.g. every body
-   clear of the object and the table) holds; the first such q is returned. Otherwise the
-   :class:`Placement` says why: the smallest residual reached, or that every placed start
-   collided.
+   clear of the object and the table) holds; the first such q is returned;
+4. a start that reaches the targets but is not clear *slides* along the self-motion
+   manifold: up to :data:`SLIDE_STEPS` steps each way along the hand's null space
+   (Δq = s N₁, N₁ its first basis vector, kept pointing the same way, s so that the largest
+   angle moves :data:`SLIDE_TURN`), each followed by the damped least squares back onto the
+   targets; the first clear q on the way places the hand (with 3k = n − 1, as the
+   three-contact Barrett-like hand, this scans the whole one-dimensional family of poses on
+   the targets near the start).
+
+Otherwise the :class:`Placement` says why: the smallest residual reached, or that every
+start that reached the targets collided.
 
 The normals are checked (shape) and kept for callers' collision tests; the IK needs only the
 centres, since a fingertip is a sphere.
@@ -42,7 +50,7 @@ from ..errors import InvalidInputError
 from ..geometry.rotation import log_so3
 from .wrist import WRIST_DOF
 
-__all__ = ["MAX_MOVE", "MAX_TURN", "PATH_FRACTIONS", "Placement", "place_on_points", "solve_ik"]
+__all__ = ["MAX_MOVE", "MAX_TURN", "PATH_FRACTIONS", "Placement", "SLIDE_STEPS", "SLIDE_TURN", "slide_until_clear", "place_on_points", "solve_ik"]
 
 Array = NDArray[np.float64]
 
@@ -50,6 +58,8 @@ Array = NDArray[np.float64]
 PATH_FRACTIONS = (0.5, 0.25, 0.75)
 #: Largest wrist translation (m) and angle change (rad) per IK step.
 MAX_MOVE, MAX_TURN = 0.02, 0.2
+#: Null-space steps each way and the largest angle change per step (rad) of a slide (step 4).
+SLIDE_STEPS, SLIDE_TURN = 12, 0.05
 #: λ of the damped least squares (m).
 DAMPING = 1e-3
 
@@ -128,6 +138,27 @@ def solve_ik(hand: Any, q: Array, targets: Array, order: tuple[int, ...], iterat
     return q, residual
 
 
+def slide_until_clear(hand: Any, q: Array, targets: Array, order: tuple[int, ...], is_clear: Callable[[Array], bool],
+                      tolerance: float) -> tuple[Array, float] | None:
+    """(the first clear q on the targets along the null space from q, each way, its residual) (module
+    docstring, step 4), or None."""
+    angles = np.array([kind == "angle" for kind in hand.coordinate_kinds])
+    for sign in (1.0, -1.0):
+        current, previous = q, None
+        for _ in range(SLIDE_STEPS):
+            basis = hand.null_space_unchecked(current)
+            if basis.shape[1] == 0:
+                return None
+            direction = sign * basis[:, 0] if previous is None else basis[:, 0] * np.sign(basis[:, 0] @ previous or 1.0)
+            previous = direction
+            largest = float(np.max(np.abs(direction[angles]))) if angles.any() else 1.0
+            current = hand.integrate_unchecked(current, SLIDE_TURN * direction / max(largest, 1e-12))
+            current, residual = solve_ik(hand, current, targets, order, 50, tolerance)
+            if residual <= tolerance and is_clear(current):
+                return current, residual
+    return None
+
+
 def _starts(hand: Any, targets: Array, seed: Any, initial: Array | None) -> list[tuple[tuple[int, ...], Callable[[], Array]]]:
     """(π, a function making the start) in the order tried (module docstring, step 1)."""
     k = targets.shape[0]
@@ -190,6 +221,9 @@ def place_on_points(hand: Any, targets: ArrayLike, normals: ArrayLike | None = N
             continue
         if is_clear is None or is_clear(q):
             return Placement(q, tuple(order), residual, "", tried)
+        slid = slide_until_clear(hand, q, points, order, is_clear, tolerance)
+        if slid is not None:
+            return Placement(slid[0], tuple(order), slid[1], "", tried)
         collided += 1
     if collided:
         reason = f"{collided} of {tried} starts reached the targets but collided"

@@ -42,7 +42,7 @@ from ..hands.base import Hand
 from ..surfaces.base import Surface
 from .starts import check_start_count, clear_of_obstacles
 
-__all__ = ["APPROACH_MOVE", "APPROACH_STEPS", "APPROACH_TOLERANCE", "DRIVEN_SLACK", "approach_targets", "EQUILIBRIUM_STREAM", "EquilibriumStarts", "FREE_STEPS", "PLACEMENT_MARGIN", "TABLE_MARGIN",
+__all__ = ["APPROACH_MOVE", "APPROACH_STEPS", "APPROACH_TOLERANCE", "DRIVEN_SLACK", "approach_targets", "fingertip_floor", "obstacle_watcher", "EQUILIBRIUM_STREAM", "EquilibriumStarts", "FREE_STEPS", "PLACEMENT_MARGIN", "TABLE_MARGIN",
            "equilibrium_starts"]
 
 Array = NDArray[np.float64]
@@ -77,6 +77,21 @@ class EquilibriumStarts:
     reasons: tuple[str, ...]
 
 
+def obstacle_watcher(surface: Surface, table_height: float | None) -> Any:
+    """A :class:`~graspqp.limits.CollisionLimit` on the object and, with a height, the table."""
+    from ..limits import CollisionLimit, ObjectObstacle, TablePlane
+
+    obstacles: list[Any] = [ObjectObstacle(surface)]
+    if table_height is not None:
+        obstacles.append(TablePlane(table_height))
+    return CollisionLimit(obstacles)
+
+
+def fingertip_floor(surface: Surface, table_height: float | None) -> float:
+    """The lowest z (m) of a reachable fingertip centre: table + ρ + :data:`TABLE_MARGIN` (−∞ without a table)."""
+    return -np.inf if table_height is None else table_height + surface.fingertip_radius + TABLE_MARGIN
+
+
 def approach_targets(hand: Any, surface: Surface, q: Array, targets: Array, limits: list[Any], solver: Any) -> Array:
     """q after up to :data:`APPROACH_STEPS` step QPs towards ``targets`` under ``limits`` (module docstring, step 3)."""
     from ..errors import NoSolutionFound
@@ -108,7 +123,7 @@ def equilibrium_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, t
         InvalidInputError: not a Surface or a Hand, a bad count, fewer than ``count`` settled starts.
     """
     from ..hands.contact_placement import place_on_points
-    from ..limits import CollisionLimit, ObjectObstacle, TablePlane, default_limits
+    from ..limits import default_limits
     from ..solvers import make_solver
     from .api import refine_batch
     from .model_starts import settled_starts
@@ -118,14 +133,11 @@ def equilibrium_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, t
     count = check_start_count(count)
     if count == 0:
         return EquilibriumStarts(np.empty((0, hand.dof)), 0, 0, 0, ())
-    obstacles: list[Any] = [ObjectObstacle(surface)]
-    if table_height is not None:
-        obstacles.append(TablePlane(table_height))
-    watcher = CollisionLimit(obstacles)
+    watcher = obstacle_watcher(surface, table_height)
     settled = settled_starts(surface, hand, count, seed, table_height=table_height)
     results = refine_batch(surface, hand.fingertips(settled), law, max_steps=FREE_STEPS, closure=None)
     limits, solver = default_limits(hand, surface, table_height=table_height), make_solver(None)
-    floor = -np.inf if table_height is None else table_height + surface.fingertip_radius + TABLE_MARGIN
+    floor = fingertip_floor(surface, table_height)
 
     def is_clear(q: Array, slack: float = margin) -> bool:
         return hand.within_bounds(q, tol=1e-9) and clear_of_obstacles(hand, watcher, q, slack, exact=False)
