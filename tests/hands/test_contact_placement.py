@@ -88,3 +88,13 @@ def test_the_placement_is_deterministic_by_seed(three):
     assert first.assignment == again.assignment
     orders = {place_on_points(three, targets, seed=s).assignment for s in range(6)}
     assert len(orders) > 1  # the seed orders the assignments tried
+
+
+def test_a_colliding_pose_slides_along_the_null_space_to_a_clear_one(three):
+    """is_clear here refuses the first pose's spread: the slide finds another pose on the same targets."""
+    targets, _ = _ring(0.055, 0.0)
+    first = place_on_points(three, targets, seed=2)
+    spread = first.configuration[6]
+    slid = place_on_points(three, targets, seed=2, is_clear=lambda q: abs(q[6] - spread) > 0.08)
+    _check_placed(three, slid, targets)
+    assert abs(slid.configuration[6] - spread) > 0.08 and slid.tried == 1

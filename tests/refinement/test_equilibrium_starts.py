@@ -48,3 +48,15 @@ def test_equilibria_the_hand_cannot_reach_keep_the_settled_starts_and_say_why(th
     assert found.placed == 0 and found.above_table == 0
     assert len(found.reasons) == found.equilibria >= 1
     assert all("below the table" in reason for reason in found.reasons)
+
+
+def test_the_reach_survey_counts_what_it_places_and_is_seeded(three):
+    from graspqp.bench import towel_roll_surface
+    from graspqp.refinement.equilibrium_reach import equilibrium_reach
+
+    roll = towel_roll_surface(three)
+    survey = equilibrium_reach(roll, three, 3, seed=2, table_height=0.0)
+    assert survey.draws == 3 and survey.placed <= survey.above_table <= survey.equilibria <= 3
+    assert len(survey.best_slack) == survey.above_table - survey.placed
+    assert all(slack < 0.0 for slack in survey.best_slack)
+    assert equilibrium_reach(roll, three, 3, seed=2, table_height=0.0) == survey
