@@ -94,25 +94,17 @@ def fingertip_floor(surface: Surface, table_height: float | None) -> float:
 
 def approach_targets(hand: Any, surface: Surface, q: Array, targets: Array, limits: list[Any], solver: Any) -> Array:
     """q after up to :data:`APPROACH_STEPS` step QPs towards ``targets`` under ``limits`` (module docstring, step 3)."""
-    from ..errors import NoSolutionFound
-    from ..step import StepSettings, take_step
+    from .model_starts import drive_fingertips
 
-    settings = StepSettings()
-    for _ in range(APPROACH_STEPS):
-        x = hand.fingertips(q)
-        if float(np.max(np.linalg.norm(targets - x, axis=1))) <= 0.1 * APPROACH_TOLERANCE:
-            break
-        query = surface.query(x)
+    def towards(x: Array, query: Any) -> Array | None:
         error = targets - x
+        if float(np.max(np.linalg.norm(error, axis=1))) <= 0.1 * APPROACH_TOLERANCE:
+            return None
         tangent = error - np.einsum("ij,ij->i", error, query.normal)[:, None] * query.normal
         length = np.linalg.norm(tangent, axis=1, keepdims=True)
-        tangent *= np.minimum(1.0, APPROACH_MOVE / np.maximum(length, 1e-12))
-        try:
-            outcome = take_step(hand, q, query.normal, query.distance, tangent, limits, settings, solver)
-        except NoSolutionFound:
-            break
-        q = hand.integrate_unchecked(q, outcome.dq)
-    return q
+        return tangent * np.minimum(1.0, APPROACH_MOVE / np.maximum(length, 1e-12))
+
+    return drive_fingertips(hand, surface, q, limits, solver, APPROACH_STEPS, towards)
 
 
 def equilibrium_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, table_height: float | None = None,

@@ -25,7 +25,7 @@ Everything is drawn from ``numpy.random.default_rng(seed)`` in a fixed order.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,7 +37,7 @@ from ..hands.base import Hand
 from ..surfaces.base import Surface
 from .starts import MAX_DRAWS_PER_START, START_MARGIN, clear_gripper_starts, clear_of_obstacles
 
-__all__ = ["APPROACH_CONE", "BACK_OFF", "GRASP_DEPTH", "MAX_BACK_OFF", "SETTLED_DISTANCE", "SETTLE_STEPS", "back_off", "hand_starts", "settle",
+__all__ = ["APPROACH_CONE", "BACK_OFF", "GRASP_DEPTH", "MAX_BACK_OFF", "SETTLED_DISTANCE", "SETTLE_STEPS", "back_off", "drive_fingertips", "hand_starts", "settle",
            "settled_starts"]
 
 Array = NDArray[np.float64]
@@ -99,23 +99,34 @@ def back_off(hand: Any, obstacle: Any, q: Array, margin: float) -> Array:
     return q
 
 
-def settle(hand: Any, surface: Surface, q: Array, limits: list[Any], solver: Any) -> Array:
-    """q after up to :data:`SETTLE_STEPS` normal-only step QPs (stops early once on the surface)."""
+def drive_fingertips(hand: Any, surface: Surface, q: Array, limits: list[Any], solver: Any, steps: int,
+                     desired: Callable[[Array, Any], Array | None]) -> Array:
+    """q after up to ``steps`` step QPs under ``limits``, each with the tangent displacement
+    ``desired(x, query)`` of the fingertips x (``query`` = surface.query(x)); None stops (so does
+    a step QP without a solution)."""
     from ..step import StepSettings, take_step
 
     settings = StepSettings()
-    tolerance = 1e-3 * surface.characteristic_length
-    desired = np.zeros((hand.contact_count, 3))
-    for _ in range(SETTLE_STEPS):
-        query = surface.query(hand.fingertips(q))
-        if float(np.max(np.abs(query.distance))) < tolerance:
+    for _ in range(steps):
+        x = hand.fingertips(q)
+        query = surface.query(x)
+        tangent = desired(x, query)
+        if tangent is None:
             break
         try:
-            outcome = take_step(hand, q, query.normal, query.distance, desired, limits, settings, solver)
+            outcome = take_step(hand, q, query.normal, query.distance, tangent, limits, settings, solver)
         except NoSolutionFound:
             break
         q = hand.integrate_unchecked(q, outcome.dq)
     return q
+
+
+def settle(hand: Any, surface: Surface, q: Array, limits: list[Any], solver: Any) -> Array:
+    """q after up to :data:`SETTLE_STEPS` normal-only step QPs (stops early once on the surface)."""
+    tolerance = 1e-3 * surface.characteristic_length
+    zero = np.zeros((hand.contact_count, 3))
+    return drive_fingertips(hand, surface, q, limits, solver, SETTLE_STEPS,
+                            lambda x, query: None if float(np.max(np.abs(query.distance))) < tolerance else zero)
 
 
 def settled_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, table_height: float | None = None,
