@@ -146,7 +146,21 @@ NOTES = """## Notes (diagnostics, session 5)
 - cracker_box, mug: the hand ends near the free equilibrium's family (one contact on a face, two on edge
   cylinders; the mug's three at 120°, Φ down to 0.05) with the distal links at the 2 mm link safety
   distance: the distal box ends one fingertip radius behind the tip centre, so a finger leaning by
-  ~0.1 rad brings it to the wall. Trials whose fingers enter the mug's opening end at Φ ≈ 1."""
+  ~0.1 rad brings it to the wall. Trials whose fingers enter the mug's opening end at Φ ≈ 1.
+- Placement on three contacts (`graspqp.hands.contact_placement.place_on_points`: damped least-squares
+  IK on the fingertip Jacobians, 6 assignments × 3 joint starts plus the settled start, then a slide along
+  the hand's one-dimensional null space; else driven there by step QPs under the limits) reached the
+  targets (1e-4 m) from most starts on every pool equilibrium above the table; what fails is clearance.
+  mustard_bottle: the pool put the hand on 6 of its 9 starts' equilibria; the 2 trials held at 375 steps
+  converged after one restart each (3/3, was 2/3 with settled restarts). bleach_cleanser: 3 of 5 pool
+  equilibria have a fingertip below the table (the base bevel), the other 2 end 13–20 mm short when
+  driven under the limits; no survey equilibrium is above the table. cracker_box: every IK pose on the 4
+  pool equilibria collides and the driven hand stops 2.1–12 mm short, held by its limits; on the survey's
+  equilibria the best pose has s = −33 mm. mug: 1 pool and 1 survey equilibrium above the table, best pose s = −2.1
+  mm (a distal link touching the wall). So for this hand (distal boxes ending one fingertip radius behind
+  the tip centre, links kept 2 mm clear) none of the bleach_cleanser, cracker_box or mug equilibria that
+  were found (9 from where the hand reaches + 12 from anywhere, per mesh) can be held; the target
+  (≥ 90 %) is not met on those three meshes and they stay in the count."""
 
 
 def markdown(report: dict[str, Any]) -> str:
@@ -155,8 +169,9 @@ def markdown(report: dict[str, Any]) -> str:
         "",
         f"Hand: `{report['hand']}`; {report['law']} law; {report['trials']} settled starts per mesh (seed {report['seed']}), "
         f"budget {report['max_steps']} steps per trial, at most {report['restarts']} restarts (attempts of "
-        f"{report['attempt_steps']} steps; a restart re-places the hand at a new settled start, seed stream "
-        f"[{report['seed']}, 7919]; a trial counts once, with its final outcome); default limits (joints, steps, collisions with the scan and the table at "
+        f"{report['attempt_steps']} steps; a restart re-places the hand at a start of the restart pool: a settled start "
+        f"of the seed stream [{report['seed']}, 7919] moved onto the free-contact equilibrium its fingertips converge to "
+        "where the hand can be placed there, see below; a trial counts once, with its final outcome); default limits (joints, steps, collisions with the scan and the table at "
         "the object's base). Force closure with hard contacts, μ = 0.5, 8 edges.",
         "",
         "| mesh | converged | low error (1e-2) | force closure (hard) | both | ε median | free contacts: converged / "
