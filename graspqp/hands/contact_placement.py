@@ -1,7 +1,7 @@
 r"""Placing a model hand on k chosen fingertip positions (any k): damped least-squares IK.
 
 Given k target fingertip centres t₁ … t_k (on the fingertip-centre surface S_ρ, e.g. a
-free-contact equilibrium) and optionally their outward normals n̂ᵢ, find q = (p, r, θ) with
+free-contact equilibrium), find q = (p, r, θ) with
 x_{π(i)}(q) = tᵢ for an assignment π of targets to the hand's contacts:
 
 1. *start*: the caller's ``initial`` configuration first (π the identity; e.g. the hand
@@ -32,8 +32,9 @@ x_{π(i)}(q) = tᵢ for an assignment π of targets to the hand's contacts:
 Otherwise the :class:`Placement` says why: the smallest residual reached, or that every
 start that reached the targets collided.
 
-The normals are checked (shape) and kept for callers' collision tests; the IK needs only the
-centres, since a fingertip is a sphere.
+The IK needs only the centres (a fingertip is a sphere: it touches the surface along the
+normal wherever its centre is on S_ρ); whether the rest of the hand clears the object is the
+caller's ``is_clear``.
 """
 
 from __future__ import annotations
@@ -176,7 +177,7 @@ def _starts(hand: Any, targets: Array, seed: Any, initial: Array | None) -> list
     return found
 
 
-def place_on_points(hand: Any, targets: ArrayLike, normals: ArrayLike | None = None, *,
+def place_on_points(hand: Any, targets: ArrayLike, *,
                     is_clear: Callable[[Array], bool] | None = None, initial: ArrayLike | None = None,
                     seed: Any = 0, iterations: int = 200, tolerance: float = 1e-4) -> Placement:
     """A configuration of ``hand`` with its k contacts on the k ``targets`` (module docstring).
@@ -185,15 +186,13 @@ def place_on_points(hand: Any, targets: ArrayLike, normals: ArrayLike | None = N
         hand: a hand with closing_path, fingertips, jacobian_unchecked, integrate_unchecked
             and bounds (a :class:`~graspqp.hands.ModelHand`).
         targets: (k, 3) fingertip centres, k = hand.contact_count.
-        normals: (k, 3) outward normals at the targets, or None.
         is_clear: the caller's collision check of a placed q (None: everything is clear).
         initial: (n,) the first start, contact i on target i (None: only the fitted starts).
         seed: orders the assignments (``numpy.random.default_rng(seed)``).
         iterations, tolerance: IK steps per start and the largest residual (m) that places.
 
     Raises:
-        InvalidInputError: targets or normals of the wrong shape, non-finite, a hand without
-            a closing path.
+        InvalidInputError: targets of the wrong shape or non-finite, a hand without a closing path.
     """
     if not hasattr(hand, "closing_path"):
         raise InvalidInputError(f"{type(hand).__name__} has no closing path to start the placement from", "hand")
@@ -201,11 +200,6 @@ def place_on_points(hand: Any, targets: ArrayLike, normals: ArrayLike | None = N
     points = np.asarray(targets, dtype=np.float64)
     if points.shape != (k, 3) or not np.all(np.isfinite(points)):
         raise InvalidInputError(f"targets must be ({k}, 3) finite fingertip centres, got shape {points.shape}", "targets")
-    directions = None
-    if normals is not None:
-        directions = np.asarray(normals, dtype=np.float64)
-        if directions.shape != (k, 3) or not np.all(np.isfinite(directions)):
-            raise InvalidInputError(f"normals must be ({k}, 3) finite vectors, got shape {directions.shape}", "normals")
     iterations = as_count(iterations, "iterations", low=1, high=100_000)
     tolerance = as_number(tolerance, "tolerance", low=0.0, high=1.0, unit="m")
     starts = _starts(hand, points, seed, None if initial is None else hand.check_configuration(initial, "initial"))

@@ -144,8 +144,8 @@ def equilibrium_starts(surface: Surface, hand: Any, count: int, seed: Any = 0, t
             reasons.append(f"start {i}: a fingertip of the equilibrium is below the table + rho + {TABLE_MARGIN} m")
             continue
         above += 1
-        placement = place_on_points(hand, result.points, surface.query(result.points).normal, is_clear=is_clear,
-                                    initial=start, seed=[EQUILIBRIUM_STREAM, i])
+        placement = place_on_points(hand, result.points, is_clear=is_clear, initial=start,
+                                    seed=[EQUILIBRIUM_STREAM, i])
         q = placement.configuration
         if q is None:
             q = approach_targets(hand, surface, start, result.points, limits, solver)

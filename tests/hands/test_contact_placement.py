@@ -21,7 +21,7 @@ def three():
 
 
 def _ring(radius: float, height: float, turn: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
-    """Three fingertip centres 120° apart on a horizontal circle, and their outward normals."""
+    """Three fingertip centres 120° apart on a horizontal circle, and the circle's outward normals there."""
     angles = turn + np.array([0.0, 2.0, 4.0]) * np.pi / 3
     normals = np.stack([np.cos(angles), np.sin(angles), np.zeros(3)], axis=1)
     return radius * normals + [0.0, 0.0, height], normals
@@ -44,7 +44,7 @@ def test_three_fingertips_are_placed_on_an_equilibrium_of_a_sphere(three):
     sphere = gq.Sphere(0.04, fingertip_radius=three.fingertip_radius)
     targets, normals = _ring(0.04 + three.fingertip_radius, 0.0)
     np.testing.assert_allclose(sphere.signed_distance(targets), 0.0, atol=1e-12)
-    _check_placed(three, place_on_points(three, targets, normals), targets)
+    _check_placed(three, place_on_points(three, targets), targets)
 
 
 def test_fingertips_of_a_reachable_pose_on_the_towel_roll_are_found_again(three):
@@ -55,7 +55,7 @@ def test_fingertips_of_a_reachable_pose_on_the_towel_roll_are_found_again(three)
     roll = towel_roll_surface(three)
     start = settled_starts(roll, three, 1, seed=0, table_height=0.0)[0]
     targets = three.fingertips(start)
-    placement = place_on_points(three, targets, roll.query(targets).normal)
+    placement = place_on_points(three, targets)
     _check_placed(three, placement, targets)
     # From the pose itself (initial), it is found at once.
     again = place_on_points(three, targets, initial=start)
@@ -75,8 +75,8 @@ def test_unreachable_targets_are_reported_not_raised(three):
 def test_bad_targets_are_refused(three):
     with pytest.raises(InvalidInputError, match="targets"):
         place_on_points(three, np.zeros((2, 3)))
-    with pytest.raises(InvalidInputError, match="normals"):
-        place_on_points(three, _ring(0.06, 0.0)[0], normals=np.full((3, 3), np.nan))
+    with pytest.raises(InvalidInputError, match="targets"):
+        place_on_points(three, np.full((3, 3), np.nan))
     with pytest.raises(InvalidInputError, match="closing path"):
         place_on_points(gq.FreeContacts(3), _ring(0.06, 0.0)[0])
 
