@@ -260,18 +260,13 @@ def run_gripper_experiment(
     for name, limits in limit_sets(gripper, surface, obstacle).items():
         recording = record and name == "with_limits"
         started = time.perf_counter()
-<<<<<<< HEAD
         if restarts:
             results = refine_hand_with_restarts(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits,
                                                 table_height=0.0, max_steps=max_steps, restarts=restarts, seed=seed,
                                                 record_problems=recording, closure=None)
         else:
-            results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, limits=limits, max_steps=max_steps,
-                                   record_problems=recording, closure=None)
-=======
-        results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, restarts=0, limits=limits, max_steps=max_steps,
-                               record_problems=recording, closure=None)
->>>>>>> s5-scans
+            results = refine_batch(surface, starts, GRIPPER_LAW, hand=gripper, restarts=0, limits=limits,
+                                   max_steps=max_steps, record_problems=recording, closure=None)
         wall = time.perf_counter() - started
         summaries[name] = summarize_gripper_run(gripper, watcher, results, initial, kinds, wall, near_half_pi)
         summaries[name]["force_closure_soft"] = closure_fractions(surface, results)

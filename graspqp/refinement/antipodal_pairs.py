@@ -129,8 +129,10 @@ def clearest_spin(hand: Any, watcher: Any, first: Array, second: Array, upward: 
 
 
 def restartable(hand: Any) -> bool:
-    """Whether antipodal pairs can place ``hand``: a two-finger Hand (``from_contacts``, ``aperture_range``)."""
-    return isinstance(hand, Hand) and hasattr(hand, "from_contacts") and hasattr(hand, "aperture_range")
+    """Whether antipodal pairs can place ``hand``: a two-contact Hand with an aperture range and
+    ``from_contacts`` (the gripper, a model hand's virtual finger), not three fingertips."""
+    return (isinstance(hand, Hand) and hand.contact_count == 2 and hasattr(hand, "from_contacts")
+            and getattr(hand, "aperture_range", None) is not None)
 
 
 def check_pair_hand(surface: Any, hand: Any, table_height: Any) -> float | None:

@@ -54,13 +54,13 @@ from ..errors import InvalidInputError
 from ..hands.base import Hand
 from ..limits.base import Limit
 from ..surfaces.base import Surface
-from .antipodal_pairs import antipodal_pairs
+from .antipodal_pairs import antipodal_pairs, restartable
 from .closure import ClosureSettings, evaluate_closure
 from .loop import DEFAULT_MAX_STEPS
 from .result import RefineResult, StepRecords
 
 __all__ = ["DEFAULT_ATTEMPT_STEPS", "DEFAULT_HAND_RESTARTS", "OPEN", "RESTARTED", "RESTART_BACKEND", "RESTART_STREAM",
-           "join_attempts", "pairs_place", "refine_hand_with_restarts", "restart_pool"]
+           "join_attempts", "refine_hand_with_restarts", "restart_pool"]
 
 Array = NDArray[np.float64]
 
@@ -78,18 +78,12 @@ RESTART_BACKEND = "restart"
 RESTART_STREAM = 7919
 
 
-def pairs_place(hand: Hand) -> bool:
-    """Whether antipodal pairs place ``hand``: two contacts, an aperture range and ``from_contacts``."""
-    return (hand.contact_count == 2 and getattr(hand, "aperture_range", None) is not None
-            and hasattr(hand, "from_contacts"))
-
-
 def restart_pool(surface: Surface, hand: Hand, count: int, seed: int, table_height: float | None) -> Array:
     """(P, n) restart starts, P ≤ ``count`` (module docstring, rule 2): reachable antipodal pairs
-    for a hand :func:`pairs_place` places, else settled starts from the seed ``[seed, RESTART_STREAM]``
+    for a hand :func:`~graspqp.refinement.antipodal_pairs.restartable` places, else settled starts from the seed ``[seed, RESTART_STREAM]``
     placed on their free equilibria where the hand reaches them (P = 0 when ``count`` settled
     starts are not found)."""
-    if pairs_place(hand):
+    if restartable(hand):
         return antipodal_pairs(surface, hand, count, seed, table_height).configurations
     from .equilibrium_starts import equilibrium_starts
 

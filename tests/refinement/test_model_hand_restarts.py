@@ -11,7 +11,8 @@ import graspqp as gq
 from graspqp.hands import barrett_hand
 from graspqp.limits import default_limits
 from graspqp.refinement import hand_escapes, settled_starts
-from graspqp.refinement.hand_escapes import RESTART_BACKEND, pairs_place, refine_hand_with_restarts, restart_pool
+from graspqp.refinement.antipodal_pairs import restartable
+from graspqp.refinement.hand_escapes import RESTART_BACKEND, refine_hand_with_restarts, restart_pool
 
 #: Trial 0 of benchmarks/towel_roll.py --hand barrett (seed 2010, a top/side start): with collision
 #: limits the virtual finger ends on the top rim, finger 3 at its flex minimum, the proximal links
@@ -27,7 +28,7 @@ def three():
 
 
 def test_the_pool_is_antipodal_pairs_for_two_contacts_and_settled_starts_otherwise(three):
-    assert pairs_place(barrett_hand(2)) and not pairs_place(three)
+    assert restartable(barrett_hand(2)) and not restartable(three)
     sphere = gq.Sphere(0.05, fingertip_radius=three.fingertip_radius)
     pool = restart_pool(sphere, three, 2, 5, None)
     np.testing.assert_array_equal(pool, restart_pool(sphere, three, 2, 5, None))
