@@ -143,10 +143,12 @@ def refine_batch(
         restarts: with a hand, the restarts per trial within ``max_steps``
             (:func:`~graspqp.refinement.refine_hand_with_restarts`, the table read off
             ``limits``' :class:`~graspqp.limits.TablePlane`): at reachable antipodal pairs for
-            a two-finger hand, at new settled starts for a hand from a model. Default (None):
-            :data:`~graspqp.refinement.hand_escapes.DEFAULT_HAND_RESTARTS` = 3 for a two-finger
-            hand, as ``mesh-grasp refine --hand gripper`` and datasets; 0 for free contacts
-            and other hands. ``restarts=0`` is the plain loop (one attempt of ``max_steps``).
+            a two-contact hand with an aperture range, else at free-contact equilibria placed
+            by inverse kinematics (three fingertips). Default (None):
+            :data:`~graspqp.refinement.hand_escapes.DEFAULT_HAND_RESTARTS` = 3 for the gripper
+            (``TwoFingerGripper``), as ``mesh-grasp refine --hand gripper`` and datasets; 0 for
+            free contacts and hands from models. ``restarts=0`` is the plain loop (one attempt
+            of ``max_steps``).
         restart_seed: the restart pool's seed (``mesh-grasp refine --seed S`` seeds trial i with
             ``graspqp.app.commands.refine.restart_seed(S, i)``; pass that for the CLI's trial).
 
@@ -202,18 +204,19 @@ def refine_batch(
 
 def hand_restarts(hand: Any, restarts: Any) -> int:
     """The restarts a run of ``hand`` gets: ``restarts``, or by default (None)
-    :data:`~graspqp.refinement.hand_escapes.DEFAULT_HAND_RESTARTS` for a two-finger hand and 0 otherwise
-    (a hand from a model restarts only when asked: its restart pool is settled starts, not antipodal pairs).
+    :data:`~graspqp.refinement.hand_escapes.DEFAULT_HAND_RESTARTS` for the two-finger gripper and
+    0 otherwise, as ``mesh-grasp refine`` and datasets (a hand from a model restarts only when
+    asked: at antipodal pairs with a virtual finger, at placed equilibria with three fingertips).
 
     Raises:
         InvalidInputError: not a count 0 … MAX_RESTARTS, or restarts > 0 for free contacts (no hand to re-place).
     """
     from ..hands.free import FreeContacts
-    from .antipodal_pairs import restartable
+    from ..hands.gripper import TwoFingerGripper
     from .hand_escapes import DEFAULT_HAND_RESTARTS
 
     if restarts is None:
-        return DEFAULT_HAND_RESTARTS if restartable(hand) else 0
+        return DEFAULT_HAND_RESTARTS if isinstance(hand, TwoFingerGripper) else 0
     count = as_count(restarts, "restarts", high=MAX_RESTARTS)
     if count and (not isinstance(hand, Hand) or isinstance(hand, FreeContacts)):
         raise InvalidInputError(

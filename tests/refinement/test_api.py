@@ -254,7 +254,7 @@ def test_explicit_restarts_reach_a_hand_from_a_model_and_free_contacts_refuse() 
     from graspqp.refinement.api import hand_restarts
 
     barrett = pytest.importorskip("graspqp.hands.barrett")
-    hand = barrett.barrett_hand(contacts=3)  # no antipodal pairs place three fingertips
-    assert hand_restarts(hand, None) == 0 and hand_restarts(hand, 2) == 2
+    for hand in (barrett.barrett_hand(), barrett.barrett_hand(contacts=3)):  # the CLI's default: gripper only
+        assert hand_restarts(hand, None) == 0 and hand_restarts(hand, 2) == 2
     with pytest.raises(gq.InvalidInputError, match="free contacts|FreeContacts"):
         hand_restarts(FreeContacts(2), 1)
