@@ -39,7 +39,7 @@ import sys
 from pathlib import Path
 from typing import Any, Callable, Sequence, TextIO
 
-from ..closure.settings import DEFAULT_CLOSURE
+from ..closure.defaults import DEFAULT_CONTACT, DEFAULT_EDGES, DEFAULT_MU
 from .exits import EXIT_BROKEN_PIPE, EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
 from .hand_parser import add_hand_options
 from .interrupts import handle_signals, raise_if_signalled
@@ -53,7 +53,6 @@ __all__ = ["COMMANDS", "EXIT_CODES", "CommandError", "build_parser", "command_ru
 
 LAWS = ("exact", "approximate", "switching", "force", "moment")
 DEFAULT_FINGER_RADIUS = 0.01
-DEFAULT_MU = DEFAULT_CLOSURE.mu
 DEFAULT_TRIALS = 5
 #: The subcommands, each run by ``graspqp.app.commands.<name>.run`` (imported only when it runs).
 COMMANDS = ("refine", "check", "solvers", "bench", "dataset", "validate", "hand")
@@ -87,7 +86,7 @@ def _epilog(examples: bool = False) -> str:
 
 
 def _object_help() -> str:
-    from ..geometry.meshes import bundled_meshes
+    from ..geometry.bundled import bundled_meshes  # the names only: no numpy for --help
 
     names = ", ".join(bundled_meshes()) or "none installed"
     return (
@@ -100,11 +99,11 @@ def _add_closure_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("force closure")
     group.add_argument("--mu", type=FRICTION, default=DEFAULT_MU, help=f"friction coefficient (default {DEFAULT_MU})")
     group.add_argument(
-        "--contact", choices=("soft", "hard"), default=DEFAULT_CLOSURE.contact,
-        help=f"soft: with torsional friction (two-finger closure needs it); hard: point contact (default {DEFAULT_CLOSURE.contact})",
+        "--contact", choices=("soft", "hard"), default=DEFAULT_CONTACT,
+        help=f"soft: with torsional friction (two-finger closure needs it); hard: point contact (default {DEFAULT_CONTACT})",
     )
-    group.add_argument("--edges", type=cone_edges, default=DEFAULT_CLOSURE.edges,
-                       help=f"friction-cone edges, at least 3 (default {DEFAULT_CLOSURE.edges})")
+    group.add_argument("--edges", type=cone_edges, default=DEFAULT_EDGES,
+                       help=f"friction-cone edges, at least 3 (default {DEFAULT_EDGES})")
 
 
 def _add_common_options(parser: argparse.ArgumentParser, plot: bool = True) -> None:

@@ -13,7 +13,7 @@ import os
 from pathlib import Path
 from typing import Any, Callable
 
-from .._validate import (
+from ..ranges import (
     LENGTH_MAX, MASS_MAX, MASS_MIN, MAX_BATCH, MAX_EDGES, MAX_NOISE_SAMPLES, MAX_RESTARTS, MAX_SEED, MAX_STEPS, MU_MAX, TOL_MAX,
 )
 

@@ -50,6 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validate import LENGTH_MAX, MAX_EDGES, MU_MAX, as_count, as_number
+from .defaults import CONTACT_MODELS, DEFAULT_EDGES
 
 __all__ = [
     "CONTACT_MODELS",
@@ -61,14 +62,8 @@ __all__ = [
     "cone_angles",
 ]
 
-DEFAULT_EDGES = 8
-"""Default number m of friction-cone edges."""
-
 DEFAULT_TORSION_FACTOR = 0.1
 """Default soft-finger torsion γ = DEFAULT_TORSION_FACTOR · μ · L (see module docstring)."""
-
-CONTACT_MODELS = ("hard", "soft")
-"""Names accepted as ``contact`` (:class:`graspqp.closure.settings.ClosureSettings`)."""
 
 ContactName = Literal["hard", "soft"]
 

@@ -13,7 +13,8 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
 from ..errors import InvalidInputError, UnknownNameError
-from .contacts import CONTACT_MODELS, DEFAULT_EDGES, ContactModel, HardFinger, SoftFinger
+from .contacts import ContactModel, HardFinger, SoftFinger
+from .defaults import CONTACT_MODELS, DEFAULT_CONTACT, DEFAULT_EDGES, DEFAULT_MU
 
 __all__ = ["ClosureSettings", "DEFAULT_CLOSURE", "contact_model"]
 
@@ -48,8 +49,8 @@ class ClosureSettings:
             torsion given for hard contacts.
     """
 
-    mu: float = 0.5
-    contact: str | ContactModel = "soft"
+    mu: float = DEFAULT_MU
+    contact: str | ContactModel = DEFAULT_CONTACT
     edges: int = DEFAULT_EDGES
     torsion: float | None = None
     phase: float = 0.0

@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from .._validate import LENGTH_MAX, MAX_BATCH, MAX_EDGES, MAX_RESTARTS, MAX_SEED, MAX_STEPS, MU_MAX, TOL_MAX, as_positive
+from ..ranges import LENGTH_MAX, MAX_BATCH, MAX_EDGES, MAX_RESTARTS, MAX_SEED, MAX_STEPS, MU_MAX, TOL_MAX, as_positive
 from ..errors import HandModelError, InvalidInputError, UnknownNameError
 
 #: The hands named by name: free-floating contacts, the two-finger gripper, the bundled

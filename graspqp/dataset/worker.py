@@ -10,12 +10,14 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import GraspQPError
-from .inputs import ObjectSpec
-from .settings import DatasetSettings
-from .trials import LoadedObject, load_object, run_trials
+
+if TYPE_CHECKING:  # annotations only: the engines (and so the parser's --help) import this module, numpy-free
+    from .inputs import ObjectSpec
+    from .settings import DatasetSettings
+    from .trials import LoadedObject
 
 
 @dataclass(frozen=True)
@@ -76,6 +78,8 @@ _cache: dict[tuple[Any, ...], LoadedObject] = {}
 
 
 def _load(unit: WorkUnit) -> LoadedObject:
+    from .trials import load_object
+
     key = (unit.spec, unit.content_hash, unit.settings.finger_radius)
     if key not in _cache:
         _cache.clear()
@@ -86,6 +90,7 @@ def _load(unit: WorkUnit) -> LoadedObject:
 def run_unit(unit: WorkUnit) -> UnitResult:
     """Load the unit's object and refine its trials; an unusable object gives ``skipped``."""
     from .schema import rows_to_table
+    from .trials import run_trials
 
     began = time.perf_counter()
     try:

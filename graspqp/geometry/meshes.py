@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from .._validate import LENGTH_MAX
 from ..errors import GraspQPWarning, InvalidInputError, MeshError
+from .bundled import MESH_DIR, bundled_meshes  # noqa: F401  (re-exported: their old home)
 from .solids import SPEC_KINDS
 
 __all__ = ["MESH_FORMATS", "MeshEdges", "bundled_meshes", "convex_pieces", "degenerate_faces", "load_mesh", "mesh_edges"]
@@ -34,19 +35,6 @@ SUSPICIOUSLY_LARGE = 5.0
 
 # A triangle whose doubled area is at most this times the mesh size squared is degenerate.
 DEGENERATE_AREA = 1e-12
-
-MESH_DIR = Path(__file__).resolve().parent.parent.parent / "meshes"
-
-
-def bundled_meshes() -> dict[str, Path]:
-    """Name -> path of each mesh in the repository's ``meshes/`` (e.g. ``"towel_roll"``).
-
-    Found relative to the package (``graspqp/../meshes``), so it works from a source
-    checkout or an editable install; empty if that directory is absent.
-    """
-    if not MESH_DIR.is_dir():
-        return {}
-    return {path.stem: path for path in sorted(MESH_DIR.glob("*.stl"))}
 
 
 def _check_mesh_file(file: Path) -> str:

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterator, Sequence
 
-from ..._validate import as_positive
+from ...ranges import as_positive
 from ...errors import InvalidInputError, UnknownNameError
 from ..worker import UnitFailure, UnitResult, WorkUnit
 
