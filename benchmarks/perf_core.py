@@ -144,7 +144,7 @@ def _cold_start_markdown(cold: dict[str, Any]) -> str:
     return f"""## Cold start (targets: `mesh-grasp --help` ≤ {COLD_START_TARGETS['help']:g} s; time to first step ≤ {COLD_START_TARGETS['first_step']:g} s)
 
 `mesh-grasp --help`: **{cold['help_seconds_median']:.2f} s** wall, {cold['help_cpu_seconds_median']:.2f} s CPU
-(medians of {cold['repeats']} fresh processes).
+(medians of {cold['repeats']} fresh processes of `{cold.get('help_command', 'python -m graspqp.app.cli --help')}`).
 
 Bundled mustard bottle (16,380 faces), fresh processes, medians of {cold['repeats']}, CPU / wall seconds: time to
 first step = `load_surface` (load, repair check, offset tables, BVH) + the first refinement step.

@@ -3,7 +3,10 @@
 Each figure is measured in fresh subprocesses (median of ``repeats``), wall and CPU time (the
 CPU time is what other jobs on the cores do not inflate):
 
-* ``mesh-grasp --help`` (``python -m graspqp.app.cli --help``), wall time;
+* ``mesh-grasp --help``: the installed console script beside this interpreter, run by it
+  (what a fresh virtual environment's ``mesh-grasp`` is; a pyenv shim in front of it adds its
+  own start, ~0.25 s, that is not the package's), or ``python -m graspqp`` when none is
+  installed (the same entry point, :mod:`graspqp.app.entry`); wall and CPU time;
 * the bundled mustard bottle (16,380 faces): importing graspqp, trimesh and FCL; then
   :func:`graspqp.load_surface` (mesh load, repair check, offset tables, BVH) and the first
   refinement step (``refine(..., max_steps=1, closure=None)``: one query, residuals, law,
@@ -15,6 +18,7 @@ from __future__ import annotations
 
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -44,13 +48,20 @@ print(*[b[i] - a[i] for i in (0, 1) for a, b in zip(marks, marks[1:])])
 """
 
 
+def help_command() -> list[str]:
+    """The ``mesh-grasp --help`` a user runs: the console script beside ``sys.executable``, else ``-m graspqp``."""
+    script = shutil.which("mesh-grasp", path=os.path.dirname(sys.executable))
+    return [sys.executable, script, "--help"] if script else [sys.executable, "-m", "graspqp", "--help"]
+
+
 def _help_seconds(repeats: int) -> tuple[list[float], list[float]]:
     """Wall and CPU (user + sys of the child) seconds of each ``--help`` run."""
     walls, cpus = [], []
+    command = help_command()
     for _ in range(repeats):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         begin = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "graspqp.app.cli", "--help"], capture_output=True, check=True)
+        subprocess.run(command, capture_output=True, check=True)
         walls.append(time.perf_counter() - begin)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
@@ -93,6 +104,7 @@ def cold_start(repeats: int = 5) -> dict[str, Any]:
         "help_seconds_median": float(np.median(help_samples)),
         "help_seconds_all": help_samples,
         "help_cpu_seconds_median": float(np.median(help_cpu)),
+        "help_command": " ".join(os.path.basename(part) for part in help_command()),
         "mustard_bottle": {"cache_off": _medians(off), "cache_empty": _medians(empty), "cache_warm": _medians(warm)},
         "repeats": repeats,
     }
