@@ -16,8 +16,9 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "graspqp"
 
 #: Layer of each top-level module or package (lower layers know nothing of higher ones).
-LAYERS: dict[str, int] = {
+LAYERS: dict[str, float] = {
     "errors": 0,
+    "ranges": 0.5,  # the valid ranges and as_positive: above errors, below _validate (which re-exports them)
     "_linalg": 1, "_validate": 1, "_jit": 1, "caches": 1,
     "geometry": 2, "optim": 2, "atomic": 2,  # atomic checks its paths with _validate
     "surfaces": 3, "solvers": 3,

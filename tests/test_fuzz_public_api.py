@@ -54,12 +54,13 @@ SKIPPED_SUBPACKAGES = {"graspqp.app", "graspqp.cli", "graspqp.report", "graspqp.
 #: unregistering a name that is not registered is documented as doing nothing, a preset of
 #: None is the default preset, a table cell shows NaN (nothing measured) as "-", and a
 #: residual may be any finite size (a diverged solver's is huge); "abc" is a valid file name
-#: (the atomic writer writes text "abc" to it, which the fuzz does not run).
+#: (the atomic writer writes text "abc" to it, which the fuzz does not run); 10^85 is positive
+#: (as_positive's bound is its ``high``, which the fuzz leaves at infinity).
 ACCEPTED = {("graspqp.closure.build_closure_lp", "ragged"), ("graspqp.closure.wrench_rank", "ragged"),
             ("graspqp.solvers.unregister_backend", "str"), ("graspqp.physics.get_preset", "None"),
             ("graspqp.bench.format_us", "nan"), ("graspqp.bench.format_sci", "nan"), ("graspqp.bench.format_sci", "huge"),
             ("graspqp.atomic.atomic_write", "str"), ("graspqp.atomic.resolved_destination", "str"),
-            ("graspqp.atomic.is_special_file", "str")}
+            ("graspqp.atomic.is_special_file", "str"), ("graspqp.ranges.as_positive", "huge")}
 
 
 def _subpackages() -> list[str]:
