@@ -25,9 +25,12 @@ Errors end the command with one line on stderr and the exit code of :data:`EXIT_
 (never a traceback, except for a bug: set ``MESH_GRASP_TRACEBACK=1`` to see it). Output
 files are written atomically, together, at the end: a failed run leaves none behind.
 
-Start-up is kept short (a grasp command should answer in about a second): this module
-imports only numpy and the core; trimesh, matplotlib, tqdm, the closure LP and QP backends
-are imported by the commands that need them, and cvxpy, qpsolvers and MuJoCo never at start.
+Start-up is kept short (a grasp command should answer in about a second): this module and
+the parser import only the standard library and graspqp's light modules (the option bounds of
+:mod:`graspqp.ranges`, :mod:`graspqp.closure.defaults`, the bundled mesh names), so ``--help``
+and usage errors load no numpy, scipy or trimesh (``tests/app/test_cold_start.py``); numpy,
+trimesh, matplotlib, tqdm, the closure LP and QP backends are imported by the commands that
+need them, and cvxpy, qpsolvers and MuJoCo never at start.
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ for _number in (signal.SIGINT, signal.SIGTERM):
 
 import sys  # noqa: E402  (after the handlers, on purpose)
 
-from .cli import main as _cli_main  # noqa: E402  (numpy and the core: the slow part of start-up)
+from .cli import main as _cli_main  # noqa: E402  (the parser: numpy and the core load when a command runs)
 
 __all__ = ["main"]
 
