@@ -10,12 +10,14 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import GraspQPError
-from .inputs import ObjectSpec
-from .settings import DatasetSettings
-from .trials import LoadedObject, load_object, run_trials
+
+if TYPE_CHECKING:  # annotations only: the engines (and so the parser's --help) import this module, numpy-free
+    from .inputs import ObjectSpec
+    from .settings import DatasetSettings
+    from .trials import LoadedObject
 
 
 @dataclass(frozen=True)
@@ -84,6 +86,8 @@ _cache: dict[tuple[Any, ...], LoadedObject] = {}
 
 def _load(unit: WorkUnit) -> tuple[LoadedObject, bool]:
     """The unit's object, and whether this call loaded it (False: it was this process's already)."""
+    from .trials import load_object
+
     key = (unit.spec, unit.content_hash, unit.settings.finger_radius)
     fresh = key not in _cache
     if fresh:
@@ -95,6 +99,7 @@ def _load(unit: WorkUnit) -> tuple[LoadedObject, bool]:
 def run_unit(unit: WorkUnit) -> UnitResult:
     """Load the unit's object and refine its trials; an unusable object gives ``skipped``."""
     from .schema import rows_to_table
+    from .trials import run_trials
 
     began = time.perf_counter()
     try:
