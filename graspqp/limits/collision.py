@@ -109,6 +109,18 @@ class CollisionLimit(Limit):
             )
         self._needs_fingertips = any("fingertip" in o.watches for o in self.obstacles)
         self._row_labels: dict[str, str] = {}
+        self._prunable_of: tuple[tuple[Obstacle, ...], tuple[bool, ...], frozenset[str]] | None = None
+
+    def _prunable_flags(self) -> tuple[tuple[bool, ...], frozenset[str]]:
+        """Per obstacle whether its rows may be pruned (:func:`_prunable`), and the body kinds
+        those obstacles watch; made once per tuple of obstacles (an isinstance check against
+        an ABC per body and step costs more than the rows' bookkeeping)."""
+        cached = self._prunable_of
+        if cached is None or cached[0] is not self.obstacles:
+            flags = tuple(_prunable(obstacle) for obstacle in self.obstacles)
+            kinds = frozenset(kind for obstacle, flag in zip(self.obstacles, flags) if flag for kind in obstacle.watches)
+            cached = self._prunable_of = (self.obstacles, flags, kinds)
+        return cached[1], cached[2]
 
     def proximities(self, hand, q: Array, within: float | None = None) -> list[tuple[Body, Proximity]]:
         """Every watched (body, proximity) closer than ``within`` (default the detection distance)."""
@@ -137,7 +149,8 @@ class CollisionLimit(Limit):
         Only rows against meshes are left out: on primitives and the table the rows cost less
         than the reach that would prove them idle (measured on the towel roll)."""
         bodies = hand.bodies(q, include_fingertips=self._needs_fingertips)
-        watched = [body for body in bodies if any(_prunable(o) and body.kind in o.watches for o in self.obstacles)]
+        kinds = self._prunable_flags()[1]
+        watched = [body for body in bodies if body.kind in kinds]
         if not watched:
             return self._rows(hand, q, bodies, None)
         pruning = RowPruning.around(hand, q, watched, step_guess, self.safety_distance, self.gain,
@@ -147,25 +160,26 @@ class CollisionLimit(Limit):
     def _rows(self, hand, q: Array, bodies, pruning: RowPruning | None) -> Constraint:
         """The rows of ``bodies`` (all of them without ``pruning``), body by body, then obstacle by obstacle."""
         per_obstacle = []
-        for obstacle in self.obstacles:
+        for obstacle, prunable in zip(self.obstacles, self._prunable_flags()[0]):
             watched = [body for body in bodies if body.kind in obstacle.watches]
-            if pruning is not None and _prunable(obstacle):
+            if pruning is not None and prunable:
                 near = [pruning.thresholds[body.name] for body in watched]
                 found = obstacle.rows_of(watched, self.detection_distance, near)
             else:
                 found = obstacle.rows_of(watched, self.detection_distance)
             per_obstacle.append(dict(zip((body.name for body in watched), found)))
-        blocks, names, margins = [], [], []
+        blocks, names, margins, counts = [], [], [], []
         for body in bodies:
             for rows in per_obstacle:
                 block = rows.get(body.name)
                 if block is not None and len(block):
                     blocks.append(block)
                     names.extend([body.name] * len(block))
-                    margins.extend([self.safety_distance[body.kind]] * len(block))
+                    margins.append(self.safety_distance[body.kind])
+                    counts.append(len(block))
         info: dict = {"distances": {}} if pruning is None else {"distances": {}, "pruning": pruning}
         if not blocks:
-            return Constraint(np.zeros((0, hand.dof)), np.zeros(0), (), np.zeros(0, dtype=bool), info)
+            return Constraint.trusted(np.zeros((0, hand.dof)), np.zeros(0), (), np.zeros(0, dtype=bool), info)
         distance = np.concatenate([block.distance for block in blocks])
         points = np.concatenate([block.point for block in blocks])
         normals = np.concatenate([block.normal for block in blocks])
@@ -173,7 +187,7 @@ class CollisionLimit(Limit):
         labels = tuple([known(label) or self._row_label(label) for block in blocks for label in block.labels])
         gradients = hand.point_gradients(q, names, points, normals)
         info["distances"] = dict(zip(labels, distance.tolist()))
-        return Constraint.trusted(-gradients, self.gain * (distance - np.array(margins)), labels,
+        return Constraint.trusted(-gradients, self.gain * (distance - np.repeat(margins, counts)), labels,
                                   np.ones(len(labels), dtype=bool), info)
 
     def _row_label(self, label: str) -> str:

@@ -50,6 +50,8 @@ _FLAT = 1.0 - 1e-9
 #: An edge row must be nearer than both its corners' rows by this much (m), so a box edge lying
 #: level with a face (its corners' values equal up to rounding) adds nothing.
 _NEARER = 1e-9
+#: Each box edge's two corners (columns of :data:`BOX_EDGES`, contiguous for fancy indexing).
+_EDGE_FIRST, _EDGE_SECOND = np.ascontiguousarray(BOX_EDGES[:, 0]), np.ascontiguousarray(BOX_EDGES[:, 1])
 #: Most edges per block of nearby edges (the kernel skips a whole block whose ball misses the box's).
 BLOCK = 16
 
@@ -127,10 +129,10 @@ class PieceEdges:
             (m, 3), normals a (m, 3)), piece by piece in the given order, each in box-edge order.
         """
         count = len(pieces)
-        limit = np.broadcast_to(np.asarray(within, dtype=np.float64), (count,))[:, None]
+        limit = (np.full(count, within) if np.ndim(within) == 0 else np.asarray(within, dtype=np.float64))[:, None]
         # A row needs e below the detection distance and below both corners' values by 1 nm.
-        nearer = np.minimum(corner_values[:, BOX_EDGES[:, 0]], corner_values[:, BOX_EDGES[:, 1]])
-        bound = np.clip(np.minimum(nearer, limit), 0.0, None) + 1e-9
+        nearer = np.minimum(corner_values[:, _EDGE_FIRST], corner_values[:, _EDGE_SECOND])
+        bound = np.maximum(np.minimum(nearer, limit), 0.0) + 1e-9
         corners = np.ascontiguousarray(corners)
         if self._kernel is None:
             found = [edge_candidates_numpy(corners, bound[p], self.start[piece], self.direction[piece],
