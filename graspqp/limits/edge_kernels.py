@@ -29,7 +29,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["BOX_EDGES", "HELPERS", "edge_candidates_kernel", "edge_candidates_numpy"]
+__all__ = ["BOX_EDGES", "HELPERS", "ROW_HELPERS", "edge_candidates_kernel", "edge_candidates_numpy", "edge_rows_kernel"]
 
 Array = NDArray[np.float64]
 
@@ -235,5 +235,50 @@ def _edge_candidates(corners: Array, c0: float, c1: float, c2: float, axes: Arra
         normal[p, k, 0], normal[p, k, 1], normal[p, k, 2] = x0, x1, x2
 
 
+def edge_rows_kernel(corners: Array, corner_values: Array, pieces: NDArray[np.int64], pair_distance: Array,
+                     witness: Array, limit: Array, nearer_by: float, piece_blocks: NDArray[np.int64],
+                     block_first: NDArray[np.int64], block_centre: Array, block_radius: Array, start: Array,
+                     direction: Array, n1: Array, n2: Array, original: NDArray[np.int64],
+                     plane_first: NDArray[np.int64], normals: Array, offsets: Array, bound: Array, value: Array,
+                     point: Array, normal: Array, best: NDArray[np.int64], out_position: NDArray[np.int64],
+                     out_edge: NDArray[np.int64], out_value: Array, out_point: Array, out_normal: Array) -> int:
+    """The edge rows of one box on P pieces in one call: what
+    :meth:`graspqp.limits.piece_edges.PieceEdges.edge_rows_of_pieces` does around
+    :func:`edge_candidates_kernel` in numpy, in the same order and the same floating-point operations.
+
+    Per piece p and box edge k, with m_pk the smaller of its two corners' values
+    (``corner_values[p]``): bound = max(min(m_pk, limit[p]), 0) + 1e-9; then the candidates;
+    then a row wherever value > −∞, value < limit[p], value < m_pk − ``nearer_by`` and
+    |point − witness[p]|² ≥ 1e-18, written to the first m entries of the out arrays (each
+    sized 12 P) piece by piece in box-edge order; returns m. ``bound``, ``value``
+    (−∞ on entry), ``point``, ``normal`` and ``best`` are the candidates' scratch.
+    """
+    count = pieces.shape[0]
+    for p in range(count):
+        for k in range(12):
+            nearer = min(corner_values[p, BOX_EDGES[k, 0]], corner_values[p, BOX_EDGES[k, 1]])
+            bound[p, k] = max(min(nearer, limit[p]), 0.0) + 1e-9
+    edge_candidates_kernel(corners, bound, pieces, pair_distance, piece_blocks, block_first, block_centre,
+                           block_radius, start, direction, n1, n2, original, plane_first, normals, offsets, value,
+                           point, normal, best)
+    m = 0
+    for p in range(count):
+        for k in range(12):
+            e = value[p, k]
+            nearer = min(corner_values[p, BOX_EDGES[k, 0]], corner_values[p, BOX_EDGES[k, 1]])
+            if not (e > -np.inf and e < limit[p] and e < nearer - nearer_by):
+                continue
+            o0, o1, o2 = point[p, k, 0] - witness[p, 0], point[p, k, 1] - witness[p, 1], point[p, k, 2] - witness[p, 2]
+            if not o0 * o0 + o1 * o1 + o2 * o2 >= 1e-18:
+                continue
+            out_position[m], out_edge[m], out_value[m] = p, k, e
+            for a in range(3):
+                out_point[m, a], out_normal[m, a] = point[p, k, a], normal[p, k, a]
+            m += 1
+    return m
+
+
 #: The plain helpers :func:`edge_candidates_kernel` calls (compiled with it).
 HELPERS = (_edge_candidates,)
+#: ... and those :func:`edge_rows_kernel` calls.
+ROW_HELPERS = (_edge_candidates, edge_candidates_kernel)

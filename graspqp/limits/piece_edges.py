@@ -38,7 +38,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._jit import compiled
-from .edge_kernels import BOX_EDGES, HELPERS, edge_candidates_kernel, edge_candidates_numpy
+from .edge_kernels import (BOX_EDGES, HELPERS, ROW_HELPERS, edge_candidates_kernel, edge_candidates_numpy,
+                           edge_rows_kernel)
 
 __all__ = ["BOX_EDGES", "PieceEdges"]
 
@@ -70,6 +71,7 @@ class PieceEdges:
                  planes: Sequence[tuple[Array, Array]], compile: bool = True) -> None:
         self.planes = [(np.ascontiguousarray(n), np.ascontiguousarray(b)) for n, b in planes]
         self._kernel = compiled(edge_candidates_kernel, HELPERS) if compile else None
+        self._rows_kernel = compiled(edge_rows_kernel, ROW_HELPERS) if compile else None
         self.start: list[Array] = []
         self.direction: list[Array] = []
         self.normals: list[tuple[Array, Array]] = []
@@ -129,6 +131,8 @@ class PieceEdges:
             (m, 3), normals a (m, 3)), piece by piece in the given order, each in box-edge order.
         """
         count = len(pieces)
+        if self._rows_kernel is not None:  # the same rows, the glue below in the kernel too
+            return self._compiled_rows(corners, corner_values, pair_distance, witness, pieces, within)
         limit = (np.full(count, within) if np.ndim(within) == 0 else np.asarray(within, dtype=np.float64))[:, None]
         # A row needs e below the detection distance and below both corners' values by 1 nm.
         nearer = np.minimum(corner_values[:, _EDGE_FIRST], corner_values[:, _EDGE_SECOND])
@@ -149,6 +153,23 @@ class PieceEdges:
                   & (np.einsum("pkj,pkj->pk", offset, offset) >= 1e-18))
         position, edges = np.nonzero(chosen)
         return position, edges, value[position, edges], point[position, edges], normal[position, edges]
+
+    def _compiled_rows(self, corners: Array, corner_values: Array, pair_distance: Array, witness: Array,
+                       pieces: NDArray[np.int64], within: float | Array
+                       ) -> tuple[NDArray[np.int64], NDArray[np.int64], Array, Array, Array]:
+        """:meth:`edge_rows_of_pieces` in one call of :func:`~graspqp.limits.edge_kernels.edge_rows_kernel`."""
+        count = len(pieces)
+        limit = np.full(count, within) if np.ndim(within) == 0 else np.ascontiguousarray(within, dtype=np.float64)
+        value = np.full((count, 12), -np.inf)
+        point, normal = np.empty((count, 12, 3)), np.empty((count, 12, 3))
+        position, edges = np.empty(12 * count, dtype=np.int64), np.empty(12 * count, dtype=np.int64)
+        out_value, out_point, out_normal = np.empty(12 * count), np.empty((12 * count, 3)), np.empty((12 * count, 3))
+        rows = self._rows_kernel(np.ascontiguousarray(corners), np.ascontiguousarray(corner_values),
+                                 np.ascontiguousarray(pieces, dtype=np.int64), np.ascontiguousarray(pair_distance),
+                                 np.ascontiguousarray(witness), limit, _NEARER, *self._flat,
+                                 np.empty((count, 12)), value, point, normal, np.zeros((count, 12), dtype=np.int64),
+                                 position, edges, out_value, out_point, out_normal)
+        return position[:rows], edges[:rows], out_value[:rows], out_point[:rows], out_normal[:rows]
 
 
 def _blocked_edges(start: list[Array], direction: list[Array], normals: list[tuple[Array, Array]],

@@ -155,6 +155,39 @@ def test_compiled_edge_candidates_match_the_numpy_twin():
     assert compared > 100 and found > 50
 
 
+def test_the_fused_edge_rows_kernel_gives_the_numpy_glue_rows():
+    """edge_rows_of_pieces through edge_rows_kernel (bounds, search, selection in one call) and
+    through the numpy glue around the candidates kernel: the same rows, bit for bit, on the
+    recorded mustard gripper poses (one threshold and one per piece, pairs apart and touching)."""
+    from graspqp._jit import numba_enabled
+    from graspqp.hands import TwoFingerGripper
+    from graspqp.surfaces.load import load_surface
+    from pathlib import Path
+
+    if not numba_enabled():
+        pytest.skip("numba is not installed")
+    gripper = TwoFingerGripper()
+    obstacle = ObjectObstacle(load_surface("mustard_bottle", fingertip_radius=gripper.fingertip_radius))
+    fused = obstacle._mesh_rows.edges
+    glue = object.__new__(PieceEdges)
+    glue.__dict__.update(fused.__dict__, _rows_kernel=None)
+    configurations = np.load(Path(__file__).parent / "data" / "mustard_configurations.npz")["configurations"]
+    pieces = np.arange(obstacle.piece_count, dtype=np.int64)
+    found = 0
+    for q in configurations:
+        for body in gripper.bodies(q):
+            corners = body.vertices()
+            values, _ = obstacle._planes.point_maxima(corners, pieces, 0.03)
+            witness = corners[np.argmin(values, axis=1)]
+            for pair_distance, within in ((0.002, 0.03), (-0.001, np.linspace(0.004, 0.03, len(pieces)))):
+                arguments = (corners, values, np.full(len(pieces), pair_distance), witness, pieces, within)
+                mine, theirs = fused.edge_rows_of_pieces(*arguments), glue.edge_rows_of_pieces(*arguments)
+                for a, b in zip(mine, theirs):
+                    np.testing.assert_array_equal(a, b)
+                found += len(mine[0])
+    assert found > 50
+
+
 def test_the_fallback_gives_the_same_edge_rows(monkeypatch):
     """Without numba (GRASPQP_NO_JIT=1) the twin runs and the rows are the same."""
     from graspqp._jit import JIT_SWITCH
