@@ -209,7 +209,8 @@ def test_the_fallback_gives_the_same_edge_rows(monkeypatch):
 
 def test_rows_equal_the_rows_recorded_before_the_edge_search_was_batched():
     """The array and Proximity paths' rows (pairs, corners, edges) on recorded mustard and cracker box
-    poses equal, bit for bit, those recorded at 4a3b48f (one edge kernel call per piece then)."""
+    poses equal, bit for bit, those recorded at 4a3b48f (one edge kernel call per piece then); the
+    numpy twins (no numba) to 1e-12."""
     from pathlib import Path
 
     from .recorded_edge_rows import recorded_rows
@@ -218,5 +219,10 @@ def test_rows_equal_the_rows_recorded_before_the_edge_search_was_batched():
     today = recorded_rows()
     assert today["labels"].tolist() == recorded["labels"].tolist()
     assert sum(":e" in label for label in today["labels"].tolist()) > 100
+    from graspqp._jit import numba_enabled
+
     for key in ("distance", "point", "normal"):
-        np.testing.assert_array_equal(today[key], recorded[key])
+        if numba_enabled():  # recorded with the kernels: bit for bit
+            np.testing.assert_array_equal(today[key], recorded[key])
+        else:  # the numpy twins agree with the kernels to 1e-12
+            np.testing.assert_allclose(today[key], recorded[key], rtol=0, atol=1e-12)
