@@ -31,6 +31,7 @@ Run: ``python benchmarks/perf_step.py`` (a few minutes on 2 cores; ``--quick`` f
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import os
 import statistics
@@ -73,6 +74,12 @@ def scene(name: str) -> tuple[Any, Any, Any, dict[str, list]]:
     return surface, gripper, obstacle, limit_sets(gripper, surface, obstacle)
 
 
+def plain_loop(refine_batch: Any) -> dict[str, int]:
+    """``restarts=0`` where the tree's refine_batch restarts a gripper by default (the baseline
+    tree may predate the keyword, and then never restarts)."""
+    return {"restarts": 0} if "restarts" in inspect.signature(refine_batch).parameters else {}
+
+
 def make_inputs(name: str, configurations: int, trajectories: int, seed: int = 2010) -> dict[str, np.ndarray]:
     """Configurations from refined trajectories (with collision limits) and 64 batch starts."""
     from graspqp.bench import penetration_watcher
@@ -81,8 +88,8 @@ def make_inputs(name: str, configurations: int, trajectories: int, seed: int = 2
     surface, gripper, obstacle, sets = scene(name)
     starts_of = bottle_starts if name == "mustard_bottle" else towel_roll_starts
     starts, _ = starts_of(gripper, surface, penetration_watcher(obstacle), BATCH_SIZE, seed)
-    results = refine_batch(surface, starts[:trajectories], "approximate", hand=gripper, restarts=0, limits=sets["with_limits"],
-                           max_steps=1500, closure=None)
+    results = refine_batch(surface, starts[:trajectories], "approximate", hand=gripper, limits=sets["with_limits"],
+                           max_steps=1500, **plain_loop(refine_batch), closure=None)
     visited = np.concatenate([r.configuration[:-1] for r in results])
     rng = np.random.default_rng(0)
     chosen = visited[np.sort(rng.choice(len(visited), size=min(configurations, len(visited)), replace=False))]
@@ -102,8 +109,8 @@ def probe(inputs_path: Path, repeats: int, batch_steps: int) -> dict[str, Any]:
         for key in LIMIT_SETS:
             parts = whole_step_timings(surface, gripper, sets[key], configurations, repeats)
             started = time.perf_counter()
-            results = refine_batch(surface, starts, "approximate", hand=gripper, restarts=0, limits=sets[key],
-                                   max_steps=batch_steps, closure=None)
+            results = refine_batch(surface, starts, "approximate", hand=gripper, limits=sets[key],
+                                   max_steps=batch_steps, **plain_loop(refine_batch), closure=None)
             wall = time.perf_counter() - started
             trial_steps = int(sum(r.steps for r in results))
             parts["batch_trial_step"] = wall / max(1, trial_steps)
