@@ -67,7 +67,8 @@ def _markdown(data: dict[str, Any]) -> str:
 Law {settings['law']}, fingertip radius ρ = {settings['fingertip_radius']:g} m, default settings; per object
 {settings['free_trials']} free-contact trials (two contacts, `refine_batch` in batches of 10) and
 {settings['gripper_trials']} gripper trials (`gq.refine` with `TwoFingerGripper`, `default_limits` and a table at the
-object's base, as `mesh-grasp refine --hand gripper`); every grasp's force closure judged (μ = 0.5, soft contacts).
+object's base and refine's default restarts, up to 3 at reachable antipodal pairs within the 2000-step budget,
+as `mesh-grasp refine --hand gripper`); every grasp's force closure judged (μ = 0.5, soft contacts).
 grasps/s = trials / (refinement + closure time), in one process (one core); CPU is the process's CPU time, which
 other jobs on the cores do not inflate; "with load" adds `load_surface` and the starts. "cache": whether the disk
 cache of offset tables already held the object. Goal (issue 11): ≥ {settings['goal_gripper_grasps_per_second']:g}

@@ -12,7 +12,8 @@ in this one process (one core):
 * **gripper**: ``trials`` collision-free starts of :class:`graspqp.TwoFingerGripper` (ρ = 1 cm)
   with a table at the object's base (:func:`~graspqp.refinement.clear_gripper_starts`), one
   :func:`graspqp.refine` call each with :func:`graspqp.default_limits` (joints, step, aperture,
-  collision with object and table), law "exact", as ``mesh-grasp refine --hand gripper`` does.
+  collision with object and table), law "exact", with refine's default restarts (up to 3 at
+  reachable antipodal pairs, trial i's pool seeded i), as ``mesh-grasp refine --hand gripper`` does.
 
 Reported: grasps/s = trials / (refine + closure seconds) — every grasp refined and its closure
 judged; the converged fraction and the force-closure fraction beside it, so speed is never
@@ -99,7 +100,8 @@ def _gripper(surface: Any, trials: int, load_seconds: float) -> dict[str, Any]:
     limits = default_limits(hand, surface, table_height=table)
     setup = time.perf_counter() - begin
     wall, cpu = time.perf_counter(), time.process_time()
-    results = [refine(surface, start, THROUGHPUT_LAW, hand=hand, limits=limits, restarts=0) for start in starts]
+    results = [refine(surface, start, THROUGHPUT_LAW, hand=hand, limits=limits, restart_seed=index)
+               for index, start in enumerate(starts)]
     return _summary(results, time.perf_counter() - wall, time.process_time() - cpu, setup, load_seconds)
 
 
