@@ -45,7 +45,7 @@ from typing import Any, Callable, Sequence, TextIO
 from ..closure.defaults import DEFAULT_CONTACT, DEFAULT_EDGES, DEFAULT_MU
 from .exits import EXIT_BROKEN_PIPE, EXIT_CODES, EXIT_INTERNAL, EXIT_USAGE, CommandError, exit_for
 from .hand_parser import add_hand_options
-from .interrupts import handle_signals, raise_if_signalled
+from .interrupts import handle_signals, raise_if_signalled, received_interruption
 from .loading import DEFAULT_OBJECT
 from .options import (
     BENCH_MAX_LP_GRASPS, BENCH_MAX_PROBLEMS, BENCH_MAX_REPEATS, COUNT, FINGER_RADIUS, FRICTION, HEIGHT, MASS, MAX_STEPS_OPTION,
@@ -335,7 +335,8 @@ def _run(argv: list[str], out: TextIO, err: TextIO) -> int:
     except BrokenPipeError:
         return _quiet_broken_pipe(out)
     except (Exception, KeyboardInterrupt) as error:
-        message, code = exit_for(error)
+        # After a signal, the run ends as interrupted whatever a library turned the interruption into.
+        message, code = exit_for(received_interruption() or error)
         if code == EXIT_INTERNAL and os.environ.get("MESH_GRASP_TRACEBACK"):
             raise  # a bug, and the traceback was asked for
     print(f"mesh-grasp: error: {' '.join(message.split())}", file=err)

@@ -77,7 +77,14 @@ def test_a_signal_stops_the_run_with_one_line_and_no_files(tmp_path: Path, numbe
         process.kill()  # never left running, whatever happened
     code, word = EXPECTED[number]
     assert process.returncode == code, stderr
-    assert stderr.strip().splitlines() == [f"mesh-grasp: error: {word}"]
+    lines = stderr.strip().splitlines()
+    if moment == "inside the imports":
+        # A third-party import interrupted may print a line of its own first (rtree's library finder
+        # does); graspqp's is the last, and Python reported no dropped exception or traceback.
+        assert lines[-1:] == [f"mesh-grasp: error: {word}"], stderr
+        assert not any("Traceback" in line or "Exception ignored" in line for line in lines), stderr
+    else:
+        assert lines == [f"mesh-grasp: error: {word}"]
     assert list(tmp_path.iterdir()) == []
 
 
@@ -112,3 +119,36 @@ def test_a_closed_stdout_ends_quietly(tmp_path: Path) -> None:
     finally:
         process.kill()
     assert process.returncode in (0, EXIT_BROKEN_PIPE) and stderr == ""
+
+
+def test_a_signal_in_the_import_locks_callback_is_sent_again_and_raised_outside_it() -> None:
+    from types import SimpleNamespace
+
+    from graspqp.app.interrupts import _record_and_raise, received_interruption
+
+    lock_callback = SimpleNamespace(f_code=SimpleNamespace(co_filename="<frozen importlib._bootstrap>", co_name="cb"))
+    with handle_signals():
+        _record_and_raise(signal.SIGINT, lock_callback)  # recorded, not raised: Python would drop it there
+        assert isinstance(received_interruption(), KeyboardInterrupt)
+        with pytest.raises(KeyboardInterrupt):
+            time.sleep(1)  # the signal comes again 10 ms later and is raised here
+    assert received_interruption() is None  # outside the block: forgotten
+
+
+def test_an_error_after_a_signal_ends_the_run_as_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
+    import io
+
+    from graspqp.app import cli
+
+    def turned_into_a_type_error(*_: object) -> int:  # as a library that wraps the KeyboardInterrupt it got
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)
+        except KeyboardInterrupt:
+            raise TypeError("unsupported operand type(s)") from None
+        return 0
+
+    monkeypatch.setattr(cli, "command_runner", lambda name: turned_into_a_type_error)
+    err = io.StringIO()
+    assert cli.main(["solvers"], out=io.StringIO(), err=err) == EXPECTED[signal.SIGTERM][0]
+    assert err.getvalue().strip() == f"mesh-grasp: error: {EXPECTED[signal.SIGTERM][1]}"
