@@ -47,20 +47,21 @@ def _dropped_there(frame: Any) -> bool:
 
 def _record_and_raise(signum: int, frame: Any) -> None:
     _received.append(signum)
-    _raise_unless_dropped(frame)
+    _raise_unless_dropped(signum, frame)
 
 
-def _raise_unless_dropped(frame: Any) -> None:
+def _raise_unless_dropped(signum: int, frame: Any) -> None:
     if _dropped_there(frame):
         signal.setitimer(signal.ITIMER_REAL, _RETRY_DELAY)  # SIGALRM: _retry, in the main thread
         return
     _raised.append(True)
-    raise _interruption(_received[0])
+    raise _interruption(signum)
 
 
 def _retry(signum: int, frame: Any) -> None:
+    # SIGALRM's own number is not the interruption's: raise the signal that was dropped.
     if _received and not _raised:
-        _raise_unless_dropped(frame)
+        _raise_unless_dropped(_received[-1], frame)
 
 
 def received_interruption() -> KeyboardInterrupt | None:
